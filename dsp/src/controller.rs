@@ -1,0 +1,233 @@
+//! One control sample: law + optional disturbance observer + output stage.
+//!
+//! ```text
+//!              ┌──────────┐ u*                 ┌────────────┐ u_a (clamped) ┌─────┐
+//!  r, θ, θ̇ ──►│   law    ├───►(+)── u* − d̂ ──►│ Output     ├──────────────►│ DAC │
+//!              └──────────┘      ▲(−)          │ clamp, NaN │               └─────┘
+//!              ┌──────────┐  d̂   │             └─────┬──────┘
+//!  θ, θ̇ ──────►│ observer ├──────┘                   │ u_a of the previous sample
+//!              └────▲─────┘◄─────────────────────────┘
+//! ```
+//!
+//! # Rules
+//! * u = u* − d̂; the observer is fed the voltage actually applied in the
+//!   previous sample (after the clamp; 0 while faulted), so saturation does
+//!   not wind its estimate up (SPEC §4).
+//! * A non-finite measurement, u* or d̂ latches the output fault: the DAC
+//!   gets midscale (0x8000) and the applied voltage is 0 until
+//!   [`Controller::clear_fault`]. The law's state is not advanced on a bad
+//!   measurement.
+//! * No heap: the observer is a type parameter ([`NoObserver`] or any
+//!   [`Observer`], `Option<O>` for a run-time choice).
+
+use crate::jctoc::{Jctoc, JctocTrace, Mode, Reference};
+use crate::output::{Applied, Output, MIDSCALE};
+use crate::pd::Pd;
+use crate::toc2::Toc2;
+
+// ---------------------------------------------------------------------------
+// Observer contract
+// ---------------------------------------------------------------------------
+
+/// A disturbance observer as the controller uses it.
+pub trait Observer {
+    /// Back to the initial state.
+    fn reset(&mut self);
+    /// Once per sample: measured θ (rad), θ̇ (rad/s) and the voltage actually
+    /// applied over the previous sample; returns d̂ (V) for this sample.
+    fn step(&mut self, theta: f32, omega: f32, u_applied_prev: f32) -> f32;
+}
+
+/// No observer: d̂ = 0.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn reset(&mut self) {}
+    fn step(&mut self, _: f32, _: f32, _: f32) -> f32 {
+        0.0
+    }
+}
+
+impl<O: Observer> Observer for Option<O> {
+    fn reset(&mut self) {
+        if let Some(o) = self {
+            o.reset()
+        }
+    }
+    fn step(&mut self, theta: f32, omega: f32, u: f32) -> f32 {
+        match self {
+            Some(o) => o.step(theta, omega, u),
+            None => 0.0,
+        }
+    }
+}
+
+// `impl Observer for crate::dob::Dob` is added here once dob.rs defines it.
+
+// ---------------------------------------------------------------------------
+// Law and signals
+// ---------------------------------------------------------------------------
+
+/// The nominal control law.
+#[derive(Debug, Clone)]
+pub enum Law {
+    /// Jerk-constrained time-optimal control.
+    Jctoc(Jctoc),
+    /// PD by pole placement.
+    Pd(Pd),
+    /// Second-order time-optimal control.
+    Toc2(Toc2),
+}
+
+/// What the DSP measured at the tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measurement {
+    /// Position θ, rad.
+    pub theta: f32,
+    /// Velocity θ̇, rad/s.
+    pub omega: f32,
+}
+
+/// Everything one sample produced.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlOutput {
+    /// Nominal law output u*, V.
+    pub u_star: f32,
+    /// Disturbance estimate d̂, V.
+    pub d_hat: f32,
+    /// Voltage applied (clamped; 0 on fault), V.
+    pub u: f32,
+    /// DAC code written.
+    pub code: u16,
+    /// Fault latched.
+    pub fault: bool,
+    /// JCTOC internals (zeros for PD; for TOC2 `nu` holds U and `big_e1` E*).
+    pub law: JctocTrace,
+}
+
+/// Law + observer + output stage.
+#[derive(Debug, Clone)]
+pub struct Controller<O: Observer = NoObserver> {
+    law: Law,
+    obs: O,
+    out: Output,
+    u_prev: f32,
+}
+
+impl Controller<NoObserver> {
+    /// A controller without observer, ±5.5 V output.
+    pub fn new(law: Law) -> Self {
+        Self::with_observer(law, NoObserver, Output::new())
+    }
+}
+
+impl<O: Observer> Controller<O> {
+    /// A controller with an observer and an output stage.
+    pub fn with_observer(law: Law, obs: O, out: Output) -> Self {
+        Self { law, obs, out, u_prev: 0.0 }
+    }
+
+    /// The law.
+    pub fn law(&self) -> &Law {
+        &self.law
+    }
+
+    /// The observer.
+    pub fn observer(&self) -> &O {
+        &self.obs
+    }
+
+    /// Fault latched?
+    pub fn fault(&self) -> bool {
+        self.out.fault()
+    }
+
+    /// Clear a latched fault (the law and observer keep their state).
+    pub fn clear_fault(&mut self) {
+        self.out.reset();
+    }
+
+    /// Everything back to rest, fault cleared.
+    pub fn reset(&mut self) {
+        match &mut self.law {
+            Law::Jctoc(j) => j.reset(),
+            Law::Pd(_) => {}
+            Law::Toc2(_) => {}
+        }
+        self.obs.reset();
+        self.out.reset();
+        self.u_prev = 0.0;
+    }
+
+    /// One sample for a step reference r (rad).
+    pub fn step(&mut self, meas: &Measurement, r: f32) -> ControlOutput {
+        self.step_ref(meas, &Reference::step(r))
+    }
+
+    /// One sample for a full reference (r, ṙ, r̈).
+    pub fn step_ref(&mut self, meas: &Measurement, r: &Reference) -> ControlOutput {
+        let ok = meas.theta.is_finite() && meas.omega.is_finite() && r.r.is_finite() && r.rd.is_finite() && r.rdd.is_finite();
+        if !ok || self.out.fault() {
+            self.out.trip_if(!ok);
+            self.u_prev = 0.0;
+            return ControlOutput { code: MIDSCALE, fault: true, ..ControlOutput::default() };
+        }
+        let (u_star, sig) = match &mut self.law {
+            Law::Jctoc(j) => {
+                let u = j.step(meas.theta, meas.omega, r);
+                (u, *j.trace())
+            }
+            Law::Pd(p) => {
+                let u = p.step(meas.theta, meas.omega, r);
+                let sig = JctocTrace { e1: r.r - meas.theta, e2: r.rd - meas.omega, mode: Mode::E1Surface, ..JctocTrace::default() };
+                (u, sig)
+            }
+            Law::Toc2(t) => {
+                let u = t.step(meas.theta, meas.omega, r);
+                let sig = JctocTrace {
+                    e1: r.r - meas.theta,
+                    e2: r.rd - meas.omega,
+                    nu: t.last_u_cap,
+                    big_e1: t.last_e_star,
+                    ..JctocTrace::default()
+                };
+                (u, sig)
+            }
+        };
+        let d_hat = self.obs.step(meas.theta, meas.omega, self.u_prev);
+        let a: Applied = self.out.apply(u_star - d_hat);
+        self.u_prev = a.volts;
+        ControlOutput { u_star, d_hat, u: a.volts, code: a.code, fault: a.fault, law: sig }
+    }
+}
+
+impl Output {
+    /// Latch a fault when `cond` holds.
+    fn trip_if(&mut self, cond: bool) {
+        if cond {
+            self.trip();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{JctocParams, Model};
+
+    #[test]
+    fn nan_measurement_gives_midscale_and_latches() {
+        let j = Jctoc::new(JctocParams::new(1024.0, 10.0).unwrap(), Model::nominal());
+        let mut c = Controller::new(Law::Jctoc(j));
+        let o = c.step(&Measurement { theta: 0.0, omega: 0.0 }, 2.0);
+        assert!(!o.fault && o.u > 0.0 && o.code > MIDSCALE);
+        let o = c.step(&Measurement { theta: f32::NAN, omega: 0.0 }, 2.0);
+        assert!(o.fault && o.code == MIDSCALE && o.u == 0.0);
+        let o = c.step(&Measurement { theta: 0.0, omega: 0.0 }, 2.0);
+        assert!(o.fault && o.code == MIDSCALE, "fault must stay latched");
+        c.clear_fault();
+        let o = c.step(&Measurement { theta: 0.0, omega: 0.0 }, 2.0);
+        assert!(!o.fault && o.code > MIDSCALE);
+    }
+}

@@ -1,0 +1,351 @@
+//! Jerk-constrained time-optimal control (JCTOC, thesis §3.2, SPEC §3).
+//!
+//! ```text
+//!            e1,e2 (measured)      ┌────────────── plan over the coming Ts ─────────────┐
+//!  r ──►(−)──────────────────────► │ N sub-steps of ė1=e2, ė2=e3, ė3=k·ρ(e1,e2,e3)      │
+//!  θ,θ̇ ──┘      e3 = z (own state) │ from (e1, e2, z): Δz, ∫e3                          │
+//!                                  └───────┬────────────────────────────────────────────┘
+//!                                          │ ν = Δz/Ts,  z ← z + Δz,  z̄ = (1/Ts)∫e3
+//!                                          ▼
+//!                            u* = (a·θ̇ + r̈ − z̄)/b   ──► ZOH ──► plant
+//! ```
+//!
+//! The controller owns the integrator state z (= e3, since with u* above the
+//! plant's acceleration is θ̈ ≈ r̈ − z) and commands the jerk of the error,
+//! ė3 = ν with |ν| ≤ k.
+//!
+//! # The switching law (continuous time)
+//!
+//! * E2(e3) = −e3·|e3|/(2k),   σ = sgn(e2 − E2)   (σ = sgn(e3) on the curve, +1 at e3 = 0)
+//! * E1(e2,e3) = −(1/k²)·[e3³/3 + σ·k·e2·e3 + σ·(e3²/2 + σ·k·e2)^{3/2}]
+//! * level 0: ρ = −sgn(e1 − E1) while off the E1 surface;
+//! * level 1: on it, ρ = −sgn(e2 − E2) while off the E2 curve;
+//! * level 2/3: on the final curve ρ = −sgn(e3) outside Ω, ρ = −sgn(S) inside Ω,
+//!   S = e3 + 2λ·e2 + λ²·e1,
+//!   Ω = {|e1| ≤ k·q³/(6λ³), |e2| ≤ k·q²/(2λ²), |e3| ≤ k·q/λ}, q = 3 − √3.
+//!
+//! # The sampled-time decision
+//!
+//! "= 0" never happens exactly in sampled time.  Each sample this module
+//! integrates the continuous law above over the coming sample from the
+//! measured state, with `substeps` sub-steps of length h = Ts/N (the triple
+//! integrator is integrated exactly for the constant ρ of a sub-step), and
+//! re-plans every sample.  "On a surface" means inside a band as wide as one
+//! sub-step of jerk reversal moves the switching function:
+//!
+//! * band 1 = |E1(e2, e3 + k·h) − E1(e2, e3 − k·h)|,
+//! * band 2 = |E2(e3 + k·h) − E2(e3 − k·h)| = 2·|e3|·h,
+//!
+//! so sliding along a surface follows the lower-level rule instead of
+//! chattering across it.  What is applied:
+//!
+//! * ν = Δz/Ts, the sample-averaged jerk of the plan, |ν| ≤ k by construction
+//!   (it is k times the mean of the sub-steps' ρ ∈ {−1, 0, +1});
+//! * z ← z + ν·Ts, continuous (never jumps);
+//! * z̄ = (1/Ts)·∫e3 dt over the plan, the mean error acceleration of the
+//!   coming sample.  With a zero-order hold the plant's acceleration is
+//!   constant over a sample, so applying z̄ (rather than the end value z)
+//!   makes the sampled plant's e2 at the next sample equal the plan's, and
+//!   successive z̄ differ by at most k·Ts (the plan's e3 is continuous with
+//!   slope ≤ k), so the plant's jerk measured sample to sample is ≤ k.
+//!
+//! The mode reported is the level used by the first sub-step.
+
+use crate::params::{JctocParams, Model, ParamError};
+
+// ---------------------------------------------------------------------------
+// Types
+// ---------------------------------------------------------------------------
+
+/// Which rule decided ρ (at the first sub-step of the sample).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Off the E1 surface: ρ = −sgn(e1 − E1).
+    #[default]
+    E1Surface = 0,
+    /// On the E1 surface, off the E2 curve: ρ = −sgn(e2 − E2).
+    E2Curve = 1,
+    /// On the final curve, outside Ω: ρ = −sgn(e3).
+    Final = 2,
+    /// On the final curve, inside Ω: ρ = −sgn(S).
+    Omega = 3,
+}
+
+/// A reference trajectory sample: r, ṙ, r̈.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reference {
+    /// Position r, rad.
+    pub r: f32,
+    /// Velocity ṙ, rad/s.
+    pub rd: f32,
+    /// Acceleration r̈, rad/s².
+    pub rdd: f32,
+}
+
+impl Reference {
+    /// A constant (step) reference: ṙ = r̈ = 0.
+    pub fn step(r: f32) -> Self {
+        Self { r, rd: 0.0, rdd: 0.0 }
+    }
+}
+
+/// Internal signals of one JCTOC sample, for traces.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JctocTrace {
+    /// e1 = r − θ (measured), rad.
+    pub e1: f32,
+    /// e2 = ṙ − θ̇ (measured), rad/s.
+    pub e2: f32,
+    /// e3 as the controller knows it: its own z at the sample, rad/s².
+    pub e3: f32,
+    /// E1(e2, e3), rad.
+    pub big_e1: f32,
+    /// E2(e3), rad/s.
+    pub big_e2: f32,
+    /// S = e3 + 2λ·e2 + λ²·e1.
+    pub s: f32,
+    /// Sample-averaged ρ = ν/k ∈ [−1, 1].
+    pub rho: f32,
+    /// Sample-averaged commanded jerk ν = Δz/Ts, rad/s³.
+    pub nu: f32,
+    /// Integrator state z after the update, rad/s².
+    pub z: f32,
+    /// Mean planned e3 over the coming sample, used in u*, rad/s².
+    pub z_bar: f32,
+    /// Rule used at the first sub-step.
+    pub mode: Mode,
+}
+
+/// The JCTOC law with its integrator state.
+#[derive(Debug, Clone)]
+pub struct Jctoc {
+    p: JctocParams,
+    m: Model,
+    z: f32,
+    // Ω box half-widths.
+    om1: f32,
+    om2: f32,
+    om3: f32,
+    last: JctocTrace,
+}
+
+// ---------------------------------------------------------------------------
+// Switching functions
+// ---------------------------------------------------------------------------
+
+#[inline]
+fn sgn(x: f32) -> f32 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// E2(e3) = −e3·|e3|/(2k).
+#[inline]
+pub fn big_e2(e3: f32, k: f32) -> f32 {
+    -e3 * libm::fabsf(e3) / (2.0 * k)
+}
+
+/// σ = sgn(e2 − E2), with σ = sgn(e3) on the curve and +1 when both are 0.
+#[inline]
+pub fn sigma(e2: f32, e3: f32, k: f32) -> f32 {
+    let d = e2 - big_e2(e3, k);
+    if d > 0.0 {
+        1.0
+    } else if d < 0.0 {
+        -1.0
+    } else if e3 < 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
+/// E1(e2, e3) = −(1/k²)·[e3³/3 + σ·k·e2·e3 + σ·(e3²/2 + σ·k·e2)^{3/2}].
+#[inline]
+pub fn big_e1(e2: f32, e3: f32, k: f32) -> f32 {
+    let s = sigma(e2, e3, k);
+    let w = libm::fmaxf(0.5 * e3 * e3 + s * k * e2, 0.0);
+    let w32 = w * libm::sqrtf(w);
+    -(e3 * e3 * e3 / 3.0 + s * k * e2 * e3 + s * w32) / (k * k)
+}
+
+/// q = 3 − √3, the Ω box parameter.
+pub const Q: f32 = 3.0 - 1.732_050_8;
+
+impl Jctoc {
+    /// A JCTOC for validated parameters and model; z starts at 0 (plant at rest).
+    pub fn new(p: JctocParams, m: Model) -> Self {
+        let (k, l) = (p.k, p.lambda);
+        Self {
+            p,
+            m,
+            z: 0.0,
+            om1: k * Q * Q * Q / (6.0 * l * l * l),
+            om2: k * Q * Q / (2.0 * l * l),
+            om3: k * Q / l,
+            last: JctocTrace::default(),
+        }
+    }
+
+    /// Checked constructor from raw numbers.
+    pub fn from_raw(k: f32, lambda: f32, substeps: u32, m: Model) -> Result<Self, ParamError> {
+        Ok(Self::new(JctocParams::with_substeps(k, lambda, substeps)?, m))
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &JctocParams {
+        &self.p
+    }
+
+    /// Integrator state z.
+    pub fn z(&self) -> f32 {
+        self.z
+    }
+
+    /// Back to rest (z = 0).
+    pub fn reset(&mut self) {
+        self.z = 0.0;
+        self.last = JctocTrace::default();
+    }
+
+    /// Signals of the last sample.
+    pub fn trace(&self) -> &JctocTrace {
+        &self.last
+    }
+
+    /// Ω box half-widths (e1, e2, e3).
+    pub fn omega_box(&self) -> (f32, f32, f32) {
+        (self.om1, self.om2, self.om3)
+    }
+
+    /// The continuous switching law at one state with sub-step length h:
+    /// returns (ρ, rule).
+    pub fn rho_at(&self, e1: f32, e2: f32, e3: f32, h: f32) -> (f32, Mode) {
+        let k = self.p.k;
+        let kh = k * h;
+        let d1 = e1 - big_e1(e2, e3, k);
+        let band1 = libm::fabsf(big_e1(e2, e3 + kh, k) - big_e1(e2, e3 - kh, k));
+        if libm::fabsf(d1) > band1 {
+            return (-sgn(d1), Mode::E1Surface);
+        }
+        let d2 = e2 - big_e2(e3, k);
+        let band2 = 2.0 * libm::fabsf(e3) * h;
+        if libm::fabsf(d2) > band2 {
+            return (-sgn(d2), Mode::E2Curve);
+        }
+        let inside = libm::fabsf(e1) <= self.om1 && libm::fabsf(e2) <= self.om2 && libm::fabsf(e3) <= self.om3;
+        if inside {
+            let l = self.p.lambda;
+            let s = e3 + 2.0 * l * e2 + l * l * e1;
+            (-sgn(s), Mode::Omega)
+        } else {
+            (-sgn(e3), Mode::Final)
+        }
+    }
+
+    /// One control sample: measured θ (rad), θ̇ (rad/s) and the reference.
+    /// Returns u* (V), before any observer and before the output clamp.
+    pub fn step(&mut self, theta: f32, omega: f32, r: &Reference) -> f32 {
+        let k = self.p.k;
+        let ts = self.m.ts;
+        let n = self.p.substeps;
+        let h = ts / n as f32;
+        let e1 = r.r - theta;
+        let e2 = r.rd - omega;
+        let z0 = self.z;
+
+        // --- plan: integrate the continuous law over the coming sample ---
+        let (mut x1, mut x2, mut x3) = (e1, e2, z0);
+        let mut sum_rho = 0.0f32; // Σ ρ_i
+        let mut sum_w = 0.0f32; // Σ ρ_i·(n − i − ½)
+        let mut mode = Mode::E1Surface;
+        let h2 = h * h * 0.5;
+        let h3 = h * h * h / 6.0;
+        for i in 0..n {
+            let (rho, m) = self.rho_at(x1, x2, x3, h);
+            if i == 0 {
+                mode = m;
+            }
+            let nu = k * rho;
+            x1 += x2 * h + x3 * h2 + nu * h3;
+            x2 += x3 * h + nu * h2;
+            x3 += nu * h;
+            sum_rho += rho;
+            sum_w += rho * ((n - i) as f32 - 0.5);
+        }
+        let nf = n as f32;
+        let rho_avg = sum_rho / nf;
+        let nu = k * rho_avg;
+        let z1 = z0 + nu * ts;
+        // z̄ = z0 + Σ ν_i·h·(n − i − ½)·h / Ts
+        let z_bar = z0 + k * sum_w * h * h / ts;
+        self.z = z1;
+
+        let l = self.p.lambda;
+        self.last = JctocTrace {
+            e1,
+            e2,
+            e3: z0,
+            big_e1: big_e1(e2, z0, k),
+            big_e2: big_e2(z0, k),
+            s: z0 + 2.0 * l * e2 + l * l * e1,
+            rho: rho_avg,
+            nu,
+            z: z1,
+            z_bar,
+            mode,
+        };
+        (self.m.a * omega + r.rdd - z_bar) / self.m.b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law(k: f32) -> Jctoc {
+        Jctoc::new(JctocParams::new(k, 10.0).unwrap(), Model::nominal())
+    }
+
+    #[test]
+    fn final_arc_is_on_both_curves() {
+        // From the end of the final arc backwards: e3 = k·τ, e2 = −kτ²/2, e1 = kτ³/6
+        // reaches the origin with ν = −k (first principles).
+        let k = 1024.0;
+        let tau = 0.05f32;
+        let (e1, e2, e3) = (k * tau * tau * tau / 6.0, -k * tau * tau / 2.0, k * tau);
+        assert!((big_e2(e3, k) - e2).abs() < 1e-5);
+        assert!((big_e1(e2, e3, k) - e1).abs() < 1e-5);
+    }
+
+    #[test]
+    fn first_move_of_a_positive_step_is_negative_jerk() {
+        let mut j = law(1024.0);
+        let u = j.step(0.0, 0.0, &Reference::step(2.0));
+        assert!(j.trace().nu < 0.0 && u > 0.0);
+        assert!((j.trace().nu + 1024.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn at_rest_on_target_stays() {
+        let mut j = law(1024.0);
+        let u = j.step(2.0, 0.0, &Reference::step(2.0));
+        assert_eq!(u, 0.0);
+        assert_eq!(j.z(), 0.0);
+    }
+
+    #[test]
+    fn omega_box_matches_spec() {
+        let j = law(1024.0);
+        let (a, b, c) = j.omega_box();
+        let q = 3.0 - 3f32.sqrt();
+        assert!((a - 1024.0 * q * q * q / 6000.0).abs() < 1e-4);
+        assert!((b - 1024.0 * q * q / 200.0).abs() < 1e-4);
+        assert!((c - 1024.0 * q / 10.0).abs() < 1e-3);
+    }
+}

@@ -1,0 +1,1 @@
+//! Typed Verilog/VHDL emitters over rust-hdl's AST (work in progress).

@@ -1,0 +1,1 @@
+//! Simulator, lint, formal and synthesis flows over the generated HDL (work in progress).

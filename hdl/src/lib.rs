@@ -1,0 +1,22 @@
+//! # jcservo-hdl
+//!
+//! The FPGA blocks of `jcservo_core` described with rust-hdl 0.46, each the
+//! twin of the model block of the same name in `jcservo-model`, and (issue 3)
+//! our own typed Verilog/VHDL emitters over rust-hdl's AST.
+
+pub mod emit;
+pub mod flow;
+pub mod harness;
+
+pub mod dac;
+pub mod divider;
+pub mod emif;
+pub mod encoder;
+pub mod fault;
+pub mod filter;
+pub mod quad;
+pub mod sampler;
+pub mod timer;
+pub mod velocity;
+
+pub mod core;

@@ -1,0 +1,31 @@
+//! # jcservo-model
+//!
+//! A fast, bit-exact, cycle-accurate model of the jcservo FPGA core
+//! (`jcservo_core`, SPEC §2). Every block here has a rust-hdl twin of the same
+//! name in `jcservo-hdl`, and the two are proven equal cycle by cycle.
+//!
+//! Convention: `Block::step(&mut self, &BlockIn) -> BlockOut` returns the
+//! outputs *during* the current clock cycle (a function of the registers and
+//! the inputs) and then advances every register by one rising edge of `clk`.
+//! Reset is synchronous and active high (`rst` is an ordinary input).
+//!
+//! This crate also holds what every other layer shares: the validated
+//! generator configuration ([`config`]) and the register map ([`regs`]), the
+//! single source of truth for the HDL, the docs and the C header.
+
+pub mod config;
+pub mod regs;
+pub mod trace;
+
+pub mod dac;
+pub mod divider;
+pub mod emif;
+pub mod encoder;
+pub mod fault;
+pub mod filter;
+pub mod quad;
+pub mod sampler;
+pub mod timer;
+pub mod velocity;
+
+pub mod core;

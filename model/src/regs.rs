@@ -1,0 +1,481 @@
+//! The register map of `jcservo_core` — the single source of truth.
+//!
+//! SPEC §2 defines the contract; this module writes it down once, as Rust
+//! constants and as a table ([`REGISTERS`]) built from those constants. The
+//! model, the rust-hdl description, the generated HDL, the Markdown register
+//! map and the C header `jcservo_regs.h` all read it from here.
+//!
+//! ```text
+//!  word  name          acc  content
+//!  0x00  ID            RO   0x4A435356 "JCSV"
+//!  0x01  CONFIG        RO   generator parameters (see CONFIG_* fields)
+//!  0x02  CONTROL       RW   OUT_EN | VEL_MODE | QERR_FAULT | CLEAR(w1, reads 0)
+//!  0x03  STATUS        RO   QUAD_ERR | WDT_TRIP | DAC_BUSY | OVERSPEED | FAULT
+//!  0x04  POSITION      RO   i32 count, snapshot at the tick
+//!  0x05  VELOCITY      RO   i32 Q16.16 counts/period, snapshot
+//!  0x06  SAMPLE_COUNT  RO   u32 ticks since reset, snapshot
+//!  0x07  QUAD_ERRORS   RO   u32 saturating count of illegal transitions
+//!  0x08  DAC_CODE      RW   [15:0] offset-binary code; a write sends a frame
+//!  0x09  DAC_LIMIT     RW   [15:0] max |code - 0x8000|, reset 18022
+//!  0x0A  WATCHDOG      RW   silent sample periods before FAULT; 0 = off
+//!  0x0B  EDGE_TIME     RO   u32 cycle stamp of the last counted edge, snapshot
+//!  0x0C  TICK_TIME     RO   u32 cycle stamp of the tick, snapshot
+//! ```
+
+// ---------------------------------------------------------------------------
+// Addresses (EMIF word addresses, `emif_ea[4:0]`)
+// ---------------------------------------------------------------------------
+
+/// Width of the EMIF word address bus `emif_ea`.
+pub const ADDR_BITS: u32 = 5;
+/// Identification register.
+pub const ADDR_ID: u8 = 0x00;
+/// Generator parameters.
+pub const ADDR_CONFIG: u8 = 0x01;
+/// Control bits.
+pub const ADDR_CONTROL: u8 = 0x02;
+/// Status bits.
+pub const ADDR_STATUS: u8 = 0x03;
+/// Position snapshot.
+pub const ADDR_POSITION: u8 = 0x04;
+/// Velocity snapshot.
+pub const ADDR_VELOCITY: u8 = 0x05;
+/// Sample-tick counter snapshot.
+pub const ADDR_SAMPLE_COUNT: u8 = 0x06;
+/// Illegal-transition counter.
+pub const ADDR_QUAD_ERRORS: u8 = 0x07;
+/// DAC code (write sends a frame).
+pub const ADDR_DAC_CODE: u8 = 0x08;
+/// DAC clamp limit.
+pub const ADDR_DAC_LIMIT: u8 = 0x09;
+/// Watchdog period count.
+pub const ADDR_WATCHDOG: u8 = 0x0A;
+/// Last-edge timestamp snapshot.
+pub const ADDR_EDGE_TIME: u8 = 0x0B;
+/// Tick timestamp snapshot.
+pub const ADDR_TICK_TIME: u8 = 0x0C;
+
+// ---------------------------------------------------------------------------
+// Values and bits
+// ---------------------------------------------------------------------------
+
+/// Content of ID: ASCII "JCSV".
+pub const ID_VALUE: u32 = 0x4A43_5356;
+
+/// CONTROL bit 0: outputs enabled (0: DAC held at midscale, `drv_enable` low).
+pub const CONTROL_OUT_EN: u32 = 1 << 0;
+/// CONTROL bit 1: velocity method (0: M, 1: M/T).
+pub const CONTROL_VEL_MODE: u32 = 1 << 1;
+/// CONTROL bit 2: an illegal quadrature transition latches FAULT.
+pub const CONTROL_QERR_FAULT: u32 = 1 << 2;
+/// CONTROL bit 8: write 1 to clear sticky STATUS bits, QUAD_ERRORS and FAULT; reads 0.
+pub const CONTROL_CLEAR: u32 = 1 << 8;
+/// CONTROL bits that are stored (and read back).
+pub const CONTROL_STORED_MASK: u32 = CONTROL_OUT_EN | CONTROL_VEL_MODE | CONTROL_QERR_FAULT;
+/// CONTROL reset value.
+pub const CONTROL_RESET: u32 = 0;
+
+/// STATUS bit 0: sticky, an illegal transition was seen.
+pub const STATUS_QUAD_ERR: u32 = 1 << 0;
+/// STATUS bit 1: sticky, the watchdog tripped.
+pub const STATUS_WDT_TRIP: u32 = 1 << 1;
+/// STATUS bit 2: a DAC frame is being sent or is pending.
+pub const STATUS_DAC_BUSY: u32 = 1 << 2;
+/// STATUS bit 3: sticky, encoder edges closer than the filter can resolve.
+pub const STATUS_OVERSPEED: u32 = 1 << 3;
+/// STATUS bit 4: a fault is latched; outputs forced to midscale.
+pub const STATUS_FAULT: u32 = 1 << 4;
+
+/// VELOCITY: number of fractional bits (Q16.16).
+pub const VELOCITY_FRAC_BITS: u32 = 16;
+/// VELOCITY: the register value of one count per sample period.
+pub const VELOCITY_ONE: i32 = 1 << VELOCITY_FRAC_BITS;
+
+/// DAC_CODE mask (16-bit offset binary).
+pub const DAC_CODE_MASK: u32 = 0xFFFF;
+/// DAC code of 0 V.
+pub const DAC_MIDSCALE: u16 = 0x8000;
+/// DAC_LIMIT reset value: the code span of 5.5 V on the ±10 V range.
+pub const DAC_LIMIT_RESET: u16 = 18022;
+/// DAC_LIMIT mask.
+pub const DAC_LIMIT_MASK: u32 = 0xFFFF;
+/// WATCHDOG reset value (sample periods).
+pub const WATCHDOG_RESET: u32 = 8;
+
+/// DAC full-scale span in volts (±10 V range: 20 V over 65536 codes).
+pub const DAC_SPAN_V: f64 = 20.0;
+/// DAC volts per code.
+pub const DAC_LSB_V: f64 = DAC_SPAN_V / 65536.0;
+/// Driver input limit in volts.
+pub const DRIVER_LIMIT_V: f64 = 5.5;
+
+/// DAC frame command: write input register and update DAC register.
+pub const DAC_CMD_WRITE_UPDATE: u8 = 0b0011;
+/// DAC frame command: write control register.
+pub const DAC_CMD_CONTROL: u8 = 0b0100;
+/// Bits in one DAC SPI frame.
+pub const DAC_FRAME_BITS: u32 = 24;
+
+/// The 24-bit DAC frame for `cmd` and `data` (4 don't-care zero bits first).
+pub const fn dac_frame(cmd: u8, data: u16) -> u32 {
+    (((cmd & 0xF) as u32) << 16) | data as u32
+}
+
+/// CONFIG field: glitch-filter length (cycles).
+pub const CONFIG_FILTER_LEN: FieldPos = FieldPos { lsb: 0, width: 4 };
+/// CONFIG field: SPI clock divider (clk / SCLK).
+pub const CONFIG_SCLK_DIV: FieldPos = FieldPos { lsb: 4, width: 8 };
+/// CONFIG field: log2 of the sample divider (cycles per sample period).
+pub const CONFIG_SAMPLE_DIV_LOG2: FieldPos = FieldPos { lsb: 12, width: 5 };
+/// CONFIG field: signed width of the per-period count delta.
+pub const CONFIG_VEL_COUNT_BITS: FieldPos = FieldPos { lsb: 17, width: 5 };
+/// CONFIG field: layout version of this register map.
+pub const CONFIG_VERSION: FieldPos = FieldPos { lsb: 28, width: 4 };
+/// Layout version written into CONFIG.
+pub const REGMAP_VERSION: u32 = 1;
+
+/// Position of a field inside a 32-bit register.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FieldPos {
+    /// Least significant bit.
+    pub lsb: u32,
+    /// Width in bits (1..=32).
+    pub width: u32,
+}
+
+impl FieldPos {
+    /// Mask of the field in place.
+    pub const fn mask(self) -> u32 {
+        (((1u64 << self.width) - 1) as u32) << self.lsb
+    }
+    /// `value` placed into the field (truncated to the width).
+    pub const fn place(self, value: u32) -> u32 {
+        (value << self.lsb) & self.mask()
+    }
+    /// The field's value extracted from `reg`.
+    pub const fn get(self, reg: u32) -> u32 {
+        (reg & self.mask()) >> self.lsb
+    }
+    /// A single-bit field at `bit`.
+    pub const fn bit(bit: u32) -> FieldPos {
+        FieldPos { lsb: bit, width: 1 }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The table — docs, C header and HDL read it
+// ---------------------------------------------------------------------------
+
+/// Register access from the bus.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// Read only.
+    Ro,
+    /// Read and write.
+    Rw,
+}
+
+impl Access {
+    /// "RO" / "RW".
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Access::Ro => "RO",
+            Access::Rw => "RW",
+        }
+    }
+}
+
+/// How a field behaves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FieldKind {
+    /// Read only, live value.
+    Ro,
+    /// Read only, set by hardware and held until CLEAR.
+    Sticky,
+    /// Read and write, stored.
+    Rw,
+    /// Write 1 to act once; reads 0.
+    WriteOnePulse,
+}
+
+impl FieldKind {
+    /// Short name used in the docs.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            FieldKind::Ro => "RO",
+            FieldKind::Sticky => "RO, sticky",
+            FieldKind::Rw => "RW",
+            FieldKind::WriteOnePulse => "W1, reads 0",
+        }
+    }
+}
+
+/// One field of a register.
+#[derive(Clone, Copy, Debug)]
+pub struct Field {
+    /// Upper-case name, used as the C macro suffix.
+    pub name: &'static str,
+    /// Position in the register.
+    pub pos: FieldPos,
+    /// Behaviour.
+    pub kind: FieldKind,
+    /// One-line description.
+    pub doc: &'static str,
+}
+
+/// How the reset value of a register is determined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reset {
+    /// A fixed value.
+    Value(u32),
+    /// Depends on the generator configuration (CONFIG).
+    Generated,
+}
+
+/// One 32-bit register.
+#[derive(Clone, Copy, Debug)]
+pub struct Register {
+    /// Upper-case name.
+    pub name: &'static str,
+    /// EMIF word address.
+    pub addr: u8,
+    /// Bus access.
+    pub access: Access,
+    /// Value after reset.
+    pub reset: Reset,
+    /// One-paragraph description.
+    pub doc: &'static str,
+    /// Fields (empty: the whole word is one value).
+    pub fields: &'static [Field],
+}
+
+const fn bitfield(name: &'static str, mask: u32, kind: FieldKind, doc: &'static str) -> Field {
+    Field {
+        name,
+        pos: FieldPos::bit(mask.trailing_zeros()),
+        kind,
+        doc,
+    }
+}
+
+/// Every register of `jcservo_core`, in address order.
+pub const REGISTERS: &[Register] = &[
+    Register {
+        name: "ID",
+        addr: ADDR_ID,
+        access: Access::Ro,
+        reset: Reset::Value(ID_VALUE),
+        doc: "Identification: ASCII \"JCSV\".",
+        fields: &[],
+    },
+    Register {
+        name: "CONFIG",
+        addr: ADDR_CONFIG,
+        access: Access::Ro,
+        reset: Reset::Generated,
+        doc: "Generator parameters the bitstream was built with.",
+        fields: &[
+            Field { name: "FILTER_LEN", pos: CONFIG_FILTER_LEN, kind: FieldKind::Ro, doc: "glitch-filter length in clock cycles (0-15)" },
+            Field { name: "SCLK_DIV", pos: CONFIG_SCLK_DIV, kind: FieldKind::Ro, doc: "DAC SPI clock divider: SCLK = clk / SCLK_DIV" },
+            Field { name: "SAMPLE_DIV_LOG2", pos: CONFIG_SAMPLE_DIV_LOG2, kind: FieldKind::Ro, doc: "sample period = 2^SAMPLE_DIV_LOG2 clock cycles" },
+            Field { name: "VEL_COUNT_BITS", pos: CONFIG_VEL_COUNT_BITS, kind: FieldKind::Ro, doc: "signed width of the per-period count delta" },
+            Field { name: "VERSION", pos: CONFIG_VERSION, kind: FieldKind::Ro, doc: "register-map layout version" },
+        ],
+    },
+    Register {
+        name: "CONTROL",
+        addr: ADDR_CONTROL,
+        access: Access::Rw,
+        reset: Reset::Value(CONTROL_RESET),
+        doc: "Output enable, velocity method, fault policy and the CLEAR strobe.",
+        fields: &[
+            bitfield("OUT_EN", CONTROL_OUT_EN, FieldKind::Rw, "1: DAC follows DAC_CODE and drv_enable may go high; 0: DAC held at midscale, drv_enable low"),
+            bitfield("VEL_MODE", CONTROL_VEL_MODE, FieldKind::Rw, "velocity method: 0 M-method, 1 M/T"),
+            bitfield("QERR_FAULT", CONTROL_QERR_FAULT, FieldKind::Rw, "1: an illegal quadrature transition latches FAULT like the watchdog"),
+            bitfield("CLEAR", CONTROL_CLEAR, FieldKind::WriteOnePulse, "write 1: clears sticky STATUS bits, QUAD_ERRORS and a latched FAULT"),
+        ],
+    },
+    Register {
+        name: "STATUS",
+        addr: ADDR_STATUS,
+        access: Access::Ro,
+        reset: Reset::Value(0),
+        doc: "Fault and activity flags. Sticky bits hold until CONTROL.CLEAR.",
+        fields: &[
+            bitfield("QUAD_ERR", STATUS_QUAD_ERR, FieldKind::Sticky, "an illegal transition (A and B changed together) was seen"),
+            bitfield("WDT_TRIP", STATUS_WDT_TRIP, FieldKind::Sticky, "the watchdog expired"),
+            bitfield("DAC_BUSY", STATUS_DAC_BUSY, FieldKind::Ro, "a DAC frame is in flight or pending"),
+            bitfield("OVERSPEED", STATUS_OVERSPEED, FieldKind::Sticky, "encoder edges arrived closer than the filter can resolve"),
+            bitfield("FAULT", STATUS_FAULT, FieldKind::Ro, "fault latched: output forced to midscale until CLEAR, then OUT_EN re-armed"),
+        ],
+    },
+    Register {
+        name: "POSITION",
+        addr: ADDR_POSITION,
+        access: Access::Ro,
+        reset: Reset::Value(0),
+        doc: "Signed 32-bit wrapping encoder count (x4 decoding), snapshot taken at the sample tick.",
+        fields: &[],
+    },
+    Register {
+        name: "VELOCITY",
+        addr: ADDR_VELOCITY,
+        access: Access::Ro,
+        reset: Reset::Value(0),
+        doc: "Signed Q16.16 counts per sample period (method per CONTROL.VEL_MODE), snapshot at the same tick.",
+        fields: &[],
+    },
+    Register {
+        name: "SAMPLE_COUNT",
+        addr: ADDR_SAMPLE_COUNT,
+        access: Access::Ro,
+        reset: Reset::Value(0),
+        doc: "Unsigned 32-bit count of sample ticks since reset, snapshot at the tick.",
+        fields: &[],
+    },
+    Register {
+        name: "QUAD_ERRORS",
+        addr: ADDR_QUAD_ERRORS,
+        access: Access::Ro,
+        reset: Reset::Value(0),
+        doc: "Unsigned 32-bit saturating count of illegal transitions; never counted as position. Cleared by CONTROL.CLEAR.",
+        fields: &[],
+    },
+    Register {
+        name: "DAC_CODE",
+        addr: ADDR_DAC_CODE,
+        access: Access::Rw,
+        reset: Reset::Value(DAC_MIDSCALE as u32),
+        doc: "16-bit offset-binary DAC code. Each write sends one frame with the code clamped to DAC_LIMIT (midscale while OUT_EN=0 or FAULT).",
+        fields: &[Field { name: "CODE", pos: FieldPos { lsb: 0, width: 16 }, kind: FieldKind::Rw, doc: "offset binary: 0x0000 = -10 V, 0x8000 = 0 V, 0xFFFF = +10 V - 1 LSB" }],
+    },
+    Register {
+        name: "DAC_LIMIT",
+        addr: ADDR_DAC_LIMIT,
+        access: Access::Rw,
+        reset: Reset::Value(DAC_LIMIT_RESET as u32),
+        doc: "Largest allowed |code - 0x8000|; the reset value is the code span of 5.5 V.",
+        fields: &[Field { name: "LIMIT", pos: FieldPos { lsb: 0, width: 16 }, kind: FieldKind::Rw, doc: "clamp limit in codes" }],
+    },
+    Register {
+        name: "WATCHDOG",
+        addr: ADDR_WATCHDOG,
+        access: Access::Rw,
+        reset: Reset::Value(WATCHDOG_RESET),
+        doc: "Sample periods with OUT_EN=1 and no DAC_CODE write before the core latches FAULT, forces midscale and sets WDT_TRIP; 0 disables.",
+        fields: &[],
+    },
+    Register {
+        name: "EDGE_TIME",
+        addr: ADDR_EDGE_TIME,
+        access: Access::Ro,
+        reset: Reset::Value(0),
+        doc: "Free-running 32-bit clock-cycle timestamp of the last counted edge, snapshot at the tick (for DSP-side M/T).",
+        fields: &[],
+    },
+    Register {
+        name: "TICK_TIME",
+        addr: ADDR_TICK_TIME,
+        access: Access::Ro,
+        reset: Reset::Value(0),
+        doc: "Free-running 32-bit clock-cycle timestamp of the tick itself, same snapshot.",
+        fields: &[],
+    },
+];
+
+/// The register at `addr`, if any.
+pub fn by_addr(addr: u8) -> Option<&'static Register> {
+    REGISTERS.iter().find(|r| r.addr == addr)
+}
+
+/// The register called `name`, if any.
+pub fn by_name(name: &str) -> Option<&'static Register> {
+    REGISTERS.iter().find(|r| r.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table against SPEC §2, written from the SPEC text.
+    #[test]
+    fn table_matches_spec() {
+        let spec: &[(&str, u8, &str)] = &[
+            ("ID", 0x00, "RO"),
+            ("CONFIG", 0x01, "RO"),
+            ("CONTROL", 0x02, "RW"),
+            ("STATUS", 0x03, "RO"),
+            ("POSITION", 0x04, "RO"),
+            ("VELOCITY", 0x05, "RO"),
+            ("SAMPLE_COUNT", 0x06, "RO"),
+            ("QUAD_ERRORS", 0x07, "RO"),
+            ("DAC_CODE", 0x08, "RW"),
+            ("DAC_LIMIT", 0x09, "RW"),
+            ("WATCHDOG", 0x0A, "RW"),
+            ("EDGE_TIME", 0x0B, "RO"),
+            ("TICK_TIME", 0x0C, "RO"),
+        ];
+        assert_eq!(REGISTERS.len(), spec.len());
+        for (r, (name, addr, acc)) in REGISTERS.iter().zip(spec) {
+            assert_eq!((r.name, r.addr, r.access.as_str()), (*name, *addr, *acc));
+        }
+        assert_eq!(by_name("ID").unwrap().reset, Reset::Value(0x4A43_5356));
+        assert_eq!(by_name("DAC_LIMIT").unwrap().reset, Reset::Value(18022));
+        assert_eq!(by_name("WATCHDOG").unwrap().reset, Reset::Value(8));
+        assert_eq!(by_name("CONTROL").unwrap().reset, Reset::Value(0));
+        let bit = |reg: &str, f: &str| {
+            let r = by_name(reg).unwrap();
+            let f = r.fields.iter().find(|x| x.name == f).unwrap();
+            assert_eq!(f.pos.width, 1);
+            f.pos.lsb
+        };
+        assert_eq!(bit("CONTROL", "OUT_EN"), 0);
+        assert_eq!(bit("CONTROL", "VEL_MODE"), 1);
+        assert_eq!(bit("CONTROL", "QERR_FAULT"), 2);
+        assert_eq!(bit("CONTROL", "CLEAR"), 8);
+        assert_eq!(bit("STATUS", "QUAD_ERR"), 0);
+        assert_eq!(bit("STATUS", "WDT_TRIP"), 1);
+        assert_eq!(bit("STATUS", "DAC_BUSY"), 2);
+        assert_eq!(bit("STATUS", "OVERSPEED"), 3);
+        assert_eq!(bit("STATUS", "FAULT"), 4);
+    }
+
+    #[test]
+    fn addresses_unique_and_fields_disjoint() {
+        for (i, r) in REGISTERS.iter().enumerate() {
+            assert!(
+                u32::from(r.addr) < (1 << ADDR_BITS),
+                "{} outside the bus",
+                r.name
+            );
+            for q in &REGISTERS[i + 1..] {
+                assert_ne!(r.addr, q.addr, "{} and {} share an address", r.name, q.name);
+            }
+            let mut used = 0u32;
+            for f in r.fields {
+                assert!(
+                    f.pos.width >= 1 && f.pos.lsb + f.pos.width <= 32,
+                    "{}.{}",
+                    r.name,
+                    f.name
+                );
+                assert_eq!(used & f.pos.mask(), 0, "{}.{} overlaps", r.name, f.name);
+                used |= f.pos.mask();
+            }
+        }
+    }
+
+    #[test]
+    fn field_helpers_and_dac_frame() {
+        let f = FieldPos { lsb: 4, width: 8 };
+        assert_eq!(f.mask(), 0x0000_0FF0);
+        assert_eq!(f.place(0x1AB), 0xAB0);
+        assert_eq!(f.get(0x1234_5678), 0x67);
+        assert_eq!(FieldPos { lsb: 0, width: 32 }.mask(), u32::MAX);
+        // SPEC: 4 don't-care bits (0), command 0b0011, 16-bit code, MSB first.
+        assert_eq!(dac_frame(DAC_CMD_WRITE_UPDATE, 0x8000), 0x03_8000);
+        assert_eq!(dac_frame(DAC_CMD_CONTROL, 0x0248), 0x04_0248);
+        // 5.5 V is 18022 codes from midscale on the ±10 V range (SPEC).
+        assert_eq!((5.5 / DAC_LSB_V).round() as u16, DAC_LIMIT_RESET);
+    }
+}

@@ -1,0 +1,140 @@
+//! Matched disturbances d(t) in volts (added to the driver input, SPEC §1).
+//!
+//! ```text
+//!  Step      d = amp            for t ≥ t0, else 0
+//!  Sine      d = amp·sin(ω·t + phase)
+//!  Triangle  d = offset + amp·tri(f·t),  tri: 0 at t = 0, rising, peak +1 at ¼ period,
+//!            −1 at ¾ period (the thesis's: 10 Hz, amp 0.2 V, offset −0.2 V)
+//!  Sum       d = Σ parts
+//! ```
+//!
+//! The plant evaluates d at the midpoint of each of its sub-steps and holds
+//! it over the sub-step (see [`crate::plant`]).
+
+/// A disturbance signal, volts.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Disturbance {
+    /// d = 0.
+    #[default]
+    None,
+    /// d = amp for t ≥ t0.
+    Step {
+        /// Onset, s.
+        t0: f64,
+        /// Size, V.
+        amp: f64,
+    },
+    /// d = amp·sin(ω·t + phase).
+    Sine {
+        /// Amplitude, V.
+        amp: f64,
+        /// Angular frequency, rad/s.
+        omega: f64,
+        /// Phase, rad.
+        phase: f64,
+    },
+    /// d = offset + amp·tri(freq·t).
+    Triangle {
+        /// Frequency, Hz.
+        freq: f64,
+        /// Amplitude, V.
+        amp: f64,
+        /// Offset, V.
+        offset: f64,
+    },
+    /// Sum of several.
+    Sum(Vec<Disturbance>),
+}
+
+/// Unit triangle wave of the phase x (periods): 0 at x = 0, +1 at ¼, −1 at ¾.
+pub fn tri(x: f64) -> f64 {
+    let p = (x - 0.25).rem_euclid(1.0);
+    4.0 * (p - 0.5).abs() - 1.0
+}
+
+impl Disturbance {
+    /// The thesis's triangle (Exp 4-x): 10 Hz, amplitude 0.2 V, offset −0.2 V.
+    pub fn thesis_triangle() -> Self {
+        Disturbance::Triangle { freq: 10.0, amp: 0.2, offset: -0.2 }
+    }
+
+    /// d(t), V.
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            Disturbance::None => 0.0,
+            Disturbance::Step { t0, amp } => {
+                if t >= *t0 {
+                    *amp
+                } else {
+                    0.0
+                }
+            }
+            Disturbance::Sine { amp, omega, phase } => amp * (omega * t + phase).sin(),
+            Disturbance::Triangle { freq, amp, offset } => offset + amp * tri(freq * t),
+            Disturbance::Sum(v) => v.iter().map(|d| d.at(t)).sum(),
+        }
+    }
+
+    /// True if d is constant within every sample (no sub-stepping needed).
+    pub fn is_piecewise_constant(&self) -> bool {
+        match self {
+            Disturbance::None | Disturbance::Step { .. } => true,
+            Disturbance::Sum(v) => v.iter().all(|d| d.is_piecewise_constant()),
+            _ => false,
+        }
+    }
+
+    /// Checks every number; the error names the field and its rule.
+    pub fn validate(&self) -> Result<(), String> {
+        fn fin(name: &str, v: f64) -> Result<(), String> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("disturbance {name} must be finite, got {v}"))
+            }
+        }
+        match self {
+            Disturbance::None => Ok(()),
+            Disturbance::Step { t0, amp } => {
+                fin("step t0", *t0)?;
+                fin("step amp", *amp)
+            }
+            Disturbance::Sine { amp, omega, phase } => {
+                fin("sine amp", *amp)?;
+                fin("sine omega", *omega)?;
+                fin("sine phase", *phase)
+            }
+            Disturbance::Triangle { freq, amp, offset } => {
+                fin("triangle amp", *amp)?;
+                fin("triangle offset", *offset)?;
+                if freq.is_finite() && *freq > 0.0 {
+                    Ok(())
+                } else {
+                    Err(format!("disturbance triangle freq must be finite and > 0 Hz, got {freq}"))
+                }
+            }
+            Disturbance::Sum(v) => v.iter().try_for_each(|d| d.validate()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thesis_triangle_shape() {
+        let d = Disturbance::thesis_triangle();
+        assert!((d.at(0.0) + 0.2).abs() < 1e-12);
+        assert!((d.at(0.025) - 0.0).abs() < 1e-12); // peak: −0.2 + 0.2
+        assert!((d.at(0.075) + 0.4).abs() < 1e-12); // trough
+        assert!((d.at(0.0125) + 0.1).abs() < 1e-12); // halfway up
+        assert!((d.at(0.1) - d.at(0.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let d = Disturbance::Triangle { freq: 0.0, amp: 0.2, offset: 0.0 };
+        assert_eq!(d.validate().unwrap_err(), "disturbance triangle freq must be finite and > 0 Hz, got 0");
+    }
+}

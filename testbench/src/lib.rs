@@ -1,0 +1,6 @@
+//! Plant, encoder and DAC physics, the closed loop and the thesis experiments.
+
+pub mod closed_loop;
+pub mod disturbance;
+pub mod indices;
+pub mod plant;

@@ -1,0 +1,1 @@
+//! Cross-crate test support for jcservo (see `tests/tests/`).
