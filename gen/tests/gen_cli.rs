@@ -1,0 +1,92 @@
+//! `jcservo gen` end to end: files appear atomically, bad configs are
+//! rejected with the parameter named and nothing is written.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn jcservo() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_jcservo"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("jcservo_gen_cli_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn gen_writes_register_docs_and_header() {
+    let d = scratch("ok");
+    let out = d.join("out");
+    let r = jcservo().args(["gen", "--out"]).arg(&out).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let h = std::fs::read_to_string(out.join("jcservo_regs.h")).unwrap();
+    assert!(
+        h.contains("#define JCSERVO_DAC_LIMIT_RESET 0x00004666u"),
+        "18022 = 0x4666"
+    );
+    let md = std::fs::read_to_string(out.join("jcservo_regs.md")).unwrap();
+    assert!(md.contains("| 0x0A | WATCHDOG | RW | 0x00000008 |"));
+    // Deterministic: a second run produces byte-identical files.
+    let out2 = d.join("out2");
+    assert!(jcservo()
+        .args(["gen", "--out"])
+        .arg(&out2)
+        .status()
+        .unwrap()
+        .success());
+    assert_eq!(
+        h,
+        std::fs::read_to_string(out2.join("jcservo_regs.h")).unwrap()
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn bad_config_is_rejected_and_nothing_is_written() {
+    let d = scratch("bad");
+    let cases = [
+        (
+            "sample_div = 0\n",
+            "sample_div must be a power of two in 256..=1048576, got 0",
+        ),
+        (
+            "sclk_div = 3\n",
+            "sclk_div must be even and in 2..=254, got 3",
+        ),
+        ("filter_len = 99\n", "filter_len must be in 0..=15, got 99"),
+        ("bogus = 1\n", "unknown field `bogus`"),
+    ];
+    for (i, (toml, msg)) in cases.iter().enumerate() {
+        let cfg = d.join(format!("c{i}.toml"));
+        std::fs::write(&cfg, toml).unwrap();
+        let out = d.join(format!("out{i}"));
+        let r = jcservo()
+            .args(["gen", "--out"])
+            .arg(&out)
+            .arg("--config")
+            .arg(&cfg)
+            .output()
+            .unwrap();
+        assert!(!r.status.success());
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(err.contains(msg), "expected {msg:?} in {err:?}");
+        assert!(!out.exists(), "nothing may be written on error");
+    }
+    // Only the config files remain: no staging directories left behind.
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), cases.len(), "{left:?}");
+    let r = jcservo()
+        .args(["gen", "--out"])
+        .arg(d.join("x"))
+        .args(["--config", "/nonexistent.toml"])
+        .output()
+        .unwrap();
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--config /nonexistent.toml"));
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The whole jcservo test suite, from a fresh machine.
+#   1. installs the HDL tools it needs (Debian packages) if any is missing,
+#   2. checks formatting, lints with clippy (-D warnings) and builds the docs,
+#   3. runs every test (model, rust-hdl, Icarus, Verilator, GHDL, Yosys, nextpnr).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+need=()
+for pair in iverilog:iverilog verilator:verilator ghdl:ghdl yosys:yosys nextpnr-ice40:nextpnr-ice40 gtkwave:gtkwave; do
+    tool=${pair%%:*}; pkg=${pair#*:}
+    command -v "$tool" >/dev/null 2>&1 || need+=("$pkg")
+done
+if [ ${#need[@]} -gt 0 ]; then
+    echo "== installing ${need[*]}"
+    SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}" >/dev/null
+fi
+for tool in iverilog verilator ghdl yosys nextpnr-ice40; do
+    command -v "$tool" >/dev/null || { echo "error: $tool is still missing after apt-get" >&2; exit 1; }
+done
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy"
+cargo clippy --workspace --all-targets -- -D warnings
+echo "== cargo doc"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
+echo "== cargo test"
+cargo test --workspace
