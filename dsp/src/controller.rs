@@ -16,7 +16,9 @@
 //! * A non-finite measurement, u* or d̂ latches the output fault: the DAC
 //!   gets midscale (0x8000) and the applied voltage is 0 until
 //!   [`Controller::clear_fault`]. The law's state is not advanced on a bad
-//!   measurement.
+//!   measurement; a law or observer whose own output went non-finite (e.g.
+//!   from an overflowing but finite input) is reset, so clearing the fault
+//!   restarts it cleanly.
 //! * No heap: the observer is a type parameter ([`NoObserver`] or any
 //!   [`Observer`], `Option<O>` for a run-time choice).
 
@@ -63,7 +65,14 @@ impl<O: Observer> Observer for Option<O> {
     }
 }
 
-// `impl Observer for crate::dob::Dob` is added here once dob.rs defines it.
+impl Observer for crate::dob::Dob {
+    fn reset(&mut self) {
+        crate::dob::Dob::reset(self)
+    }
+    fn step(&mut self, theta: f32, omega: f32, u: f32) -> f32 {
+        crate::dob::Dob::step(self, theta, omega, u)
+    }
+}
 
 // ---------------------------------------------------------------------------
 // Law and signals
@@ -125,7 +134,12 @@ impl Controller<NoObserver> {
 impl<O: Observer> Controller<O> {
     /// A controller with an observer and an output stage.
     pub fn with_observer(law: Law, obs: O, out: Output) -> Self {
-        Self { law, obs, out, u_prev: 0.0 }
+        Self {
+            law,
+            obs,
+            out,
+            u_prev: 0.0,
+        }
     }
 
     /// The law.
@@ -167,11 +181,19 @@ impl<O: Observer> Controller<O> {
 
     /// One sample for a full reference (r, ṙ, r̈).
     pub fn step_ref(&mut self, meas: &Measurement, r: &Reference) -> ControlOutput {
-        let ok = meas.theta.is_finite() && meas.omega.is_finite() && r.r.is_finite() && r.rd.is_finite() && r.rdd.is_finite();
+        let ok = meas.theta.is_finite()
+            && meas.omega.is_finite()
+            && r.r.is_finite()
+            && r.rd.is_finite()
+            && r.rdd.is_finite();
         if !ok || self.out.fault() {
             self.out.trip_if(!ok);
             self.u_prev = 0.0;
-            return ControlOutput { code: MIDSCALE, fault: true, ..ControlOutput::default() };
+            return ControlOutput {
+                code: MIDSCALE,
+                fault: true,
+                ..ControlOutput::default()
+            };
         }
         let (u_star, sig) = match &mut self.law {
             Law::Jctoc(j) => {
@@ -180,7 +202,12 @@ impl<O: Observer> Controller<O> {
             }
             Law::Pd(p) => {
                 let u = p.step(meas.theta, meas.omega, r);
-                let sig = JctocTrace { e1: r.r - meas.theta, e2: r.rd - meas.omega, mode: Mode::E1Surface, ..JctocTrace::default() };
+                let sig = JctocTrace {
+                    e1: r.r - meas.theta,
+                    e2: r.rd - meas.omega,
+                    mode: Mode::E1Surface,
+                    ..JctocTrace::default()
+                };
                 (u, sig)
             }
             Law::Toc2(t) => {
@@ -196,9 +223,25 @@ impl<O: Observer> Controller<O> {
             }
         };
         let d_hat = self.obs.step(meas.theta, meas.omega, self.u_prev);
+        // a non-finite internal value must not survive a fault clear
+        if !u_star.is_finite() {
+            if let Law::Jctoc(j) = &mut self.law {
+                j.reset();
+            }
+        }
+        if !d_hat.is_finite() {
+            self.obs.reset();
+        }
         let a: Applied = self.out.apply(u_star - d_hat);
         self.u_prev = a.volts;
-        ControlOutput { u_star, d_hat, u: a.volts, code: a.code, fault: a.fault, law: sig }
+        ControlOutput {
+            u_star,
+            d_hat,
+            u: a.volts,
+            code: a.code,
+            fault: a.fault,
+            law: sig,
+        }
     }
 }
 
@@ -220,14 +263,38 @@ mod tests {
     fn nan_measurement_gives_midscale_and_latches() {
         let j = Jctoc::new(JctocParams::new(1024.0, 10.0).unwrap(), Model::nominal());
         let mut c = Controller::new(Law::Jctoc(j));
-        let o = c.step(&Measurement { theta: 0.0, omega: 0.0 }, 2.0);
+        let o = c.step(
+            &Measurement {
+                theta: 0.0,
+                omega: 0.0,
+            },
+            2.0,
+        );
         assert!(!o.fault && o.u > 0.0 && o.code > MIDSCALE);
-        let o = c.step(&Measurement { theta: f32::NAN, omega: 0.0 }, 2.0);
+        let o = c.step(
+            &Measurement {
+                theta: f32::NAN,
+                omega: 0.0,
+            },
+            2.0,
+        );
         assert!(o.fault && o.code == MIDSCALE && o.u == 0.0);
-        let o = c.step(&Measurement { theta: 0.0, omega: 0.0 }, 2.0);
+        let o = c.step(
+            &Measurement {
+                theta: 0.0,
+                omega: 0.0,
+            },
+            2.0,
+        );
         assert!(o.fault && o.code == MIDSCALE, "fault must stay latched");
         c.clear_fault();
-        let o = c.step(&Measurement { theta: 0.0, omega: 0.0 }, 2.0);
+        let o = c.step(
+            &Measurement {
+                theta: 0.0,
+                omega: 0.0,
+            },
+            2.0,
+        );
         assert!(!o.fault && o.code > MIDSCALE);
     }
 }

@@ -119,7 +119,10 @@ pub enum DobSpec {
     /// Any proper `C(s) = B(s)/D(s)`.  Coefficients in **ascending powers
     /// of s**: `num[i]` and `den[i]` multiply `s^i` (so `den = [3, 1, 0, 0, 0]`
     /// is `s + 3`).  Trailing zeros set the degree.
-    General { num: [f32; NCOEF], den: [f32; NCOEF] },
+    General {
+        num: [f32; NCOEF],
+        den: [f32; NCOEF],
+    },
 }
 
 /// A polynomial in ascending powers of s (index = power), f64.
@@ -302,7 +305,7 @@ impl DobSpec {
 /// the text parses back to the same value), else as a plain number.
 fn write_freq(f: &mut fmt::Formatter<'_>, v: f32) -> fmt::Result {
     let m = v / PI;
-    if m != 0.0 && m.fract() == 0.0 && m.abs() < 1.0e6 && m * PI == v {
+    if m != 0.0 && libm::truncf(m) == m && libm::fabsf(m) < 1.0e6 && m * PI == v {
         write!(f, "{}pi", m)
     } else {
         write!(f, "{}", v)
@@ -494,7 +497,11 @@ impl FromStr for DobSpec {
             (buf, n)
         };
         let (buf, n) = lower(kind.trim());
-        let key: &[u8] = if kind.trim().len() > 8 { b"?" } else { &buf[..n] };
+        let key: &[u8] = if kind.trim().len() > 8 {
+            b"?"
+        } else {
+            &buf[..n]
+        };
         let one = |name: &'static str| -> Result<f32, DobParseError> {
             match (p1, p2, extra) {
                 (Some(a), None, false) => parse_number("wn", a),
@@ -1064,11 +1071,20 @@ mod tests {
     #[test]
     fn parse_and_display_round_trip() {
         let s: DobSpec = "imp:45:20pi".parse().unwrap();
-        assert_eq!(s, DobSpec::Imp { wn: 45.0, w: 20.0 * PI });
+        assert_eq!(
+            s,
+            DobSpec::Imp {
+                wn: 45.0,
+                w: 20.0 * PI
+            }
+        );
         let text = format!("{}", s);
         assert_eq!(text, "imp:45:20pi");
         assert_eq!(text.parse::<DobSpec>().unwrap(), s);
-        assert_eq!("T1O1:100".parse::<DobSpec>().unwrap(), DobSpec::Idob { wn: 100.0 });
+        assert_eq!(
+            "T1O1:100".parse::<DobSpec>().unwrap(),
+            DobSpec::Idob { wn: 100.0 }
+        );
         let g: DobSpec = "general:100:1".parse().unwrap();
         assert_eq!(format!("{}", g), "general:100:1");
     }

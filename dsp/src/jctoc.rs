@@ -50,6 +50,13 @@
 //!   slope ≤ k), so the plant's jerk measured sample to sample is ≤ k.
 //!
 //! The mode reported is the level used by the first sub-step.
+//!
+//! # Limits
+//! The law bounds jerk, not acceleration: the peak effort of a rest-to-rest
+//! step is k·t_s1/b = k^{2/3}·(|r|/2)^{1/3}/b.  When that exceeds the driver's
+//! ±5.5 V the plant cannot follow the plan and the step overshoots (measured
+//! on the nominal plant, r = 2: 270 counts at k = 40000, 3100 counts at
+//! k = 60000; k = 30000 needs 5.35 V and is fine).
 
 use crate::params::{JctocParams, Model, ParamError};
 
@@ -85,7 +92,11 @@ pub struct Reference {
 impl Reference {
     /// A constant (step) reference: ṙ = r̈ = 0.
     pub fn step(r: f32) -> Self {
-        Self { r, rd: 0.0, rdd: 0.0 }
+        Self {
+            r,
+            rd: 0.0,
+            rdd: 0.0,
+        }
     }
 }
 
@@ -154,14 +165,10 @@ pub fn big_e2(e3: f32, k: f32) -> f32 {
 #[inline]
 pub fn sigma(e2: f32, e3: f32, k: f32) -> f32 {
     let d = e2 - big_e2(e3, k);
-    if d > 0.0 {
+    if d > 0.0 || (d == 0.0 && e3 >= 0.0) {
         1.0
-    } else if d < 0.0 {
-        -1.0
-    } else if e3 < 0.0 {
-        -1.0
     } else {
-        1.0
+        -1.0
     }
 }
 
@@ -194,7 +201,10 @@ impl Jctoc {
 
     /// Checked constructor from raw numbers.
     pub fn from_raw(k: f32, lambda: f32, substeps: u32, m: Model) -> Result<Self, ParamError> {
-        Ok(Self::new(JctocParams::with_substeps(k, lambda, substeps)?, m))
+        Ok(Self::new(
+            JctocParams::with_substeps(k, lambda, substeps)?,
+            m,
+        ))
     }
 
     /// Parameters.
@@ -238,7 +248,9 @@ impl Jctoc {
         if libm::fabsf(d2) > band2 {
             return (-sgn(d2), Mode::E2Curve);
         }
-        let inside = libm::fabsf(e1) <= self.om1 && libm::fabsf(e2) <= self.om2 && libm::fabsf(e3) <= self.om3;
+        let inside = libm::fabsf(e1) <= self.om1
+            && libm::fabsf(e2) <= self.om2
+            && libm::fabsf(e3) <= self.om3;
         if inside {
             let l = self.p.lambda;
             let s = e3 + 2.0 * l * e2 + l * l * e1;

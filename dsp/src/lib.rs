@@ -1,6 +1,26 @@
 //! The jcservo control law as the TMS320C6713 runs it: `no_std`, `f32`, no heap.
 //!
 //! See `../shared/SPEC.md` §3–4 for the equations and sign conventions.
+//!
+//! ```text
+//!  POSITION, VELOCITY / EDGE_TIME, TICK_TIME        DAC_CODE
+//!        │                                              ▲
+//!        ▼                                              │
+//!   [sensor] ──θ, θ̇──► [controller::Controller] ──► [output]
+//!                        law: [jctoc] | [pd] | [toc2]
+//!                        observer: [dob] (u = u* − d̂)
+//! ```
+//!
+//! | module | what |
+//! |---|---|
+//! | [`params`] | validated design parameters, system constants (Ts, a, b, 5.5 V) |
+//! | [`jctoc`] | jerk-constrained time-optimal control with its sampled-time decision |
+//! | [`pd`] | PD by pole placement |
+//! | [`toc2`] | second-order TOC (identification experiment) |
+//! | [`dob`] | DC-IDOB disturbance observers |
+//! | [`sensor`] | POSITION unwrapping, Q16.16 velocity, DSP-side M/T |
+//! | [`output`] | volts → DAC code, clamp, latched NaN fault |
+//! | [`controller`] | one `step` per sample combining the above |
 #![no_std]
 
 pub mod controller;
@@ -11,3 +31,7 @@ pub mod params;
 pub mod pd;
 pub mod sensor;
 pub mod toc2;
+
+pub use controller::{ControlOutput, Controller, Law, Measurement, NoObserver, Observer};
+pub use jctoc::{Jctoc, Reference};
+pub use params::{ParamError, TS};

@@ -65,14 +65,22 @@ impl Default for Output {
 impl Output {
     /// ±5.5 V, code limit 18022.
     pub fn new() -> Self {
-        Self { u_max: U_MAX, limit: LIMIT_5V5, fault: false }
+        Self {
+            u_max: U_MAX,
+            limit: LIMIT_5V5,
+            fault: false,
+        }
     }
 
     /// A custom limit in volts (0, 10].
     pub fn with_limit(u_max: f32) -> Result<Self, ParamError> {
         let u_max = check_u_max(u_max)?;
         let limit = libm::roundf(u_max * CODES_PER_VOLT).min(32767.0) as u16;
-        Ok(Self { u_max, limit, fault: false })
+        Ok(Self {
+            u_max,
+            limit,
+            fault: false,
+        })
     }
 
     /// Limit in volts.
@@ -101,11 +109,19 @@ impl Output {
             self.fault = true;
         }
         if self.fault {
-            return Applied { volts: 0.0, code: MIDSCALE, fault: true };
+            return Applied {
+                volts: 0.0,
+                code: MIDSCALE,
+                fault: true,
+            };
         }
         let volts = v.clamp(-self.u_max, self.u_max);
         let code = volts_to_code(volts, self.limit);
-        Applied { volts, code, fault: false }
+        Applied {
+            volts,
+            code,
+            fault: false,
+        }
     }
 }
 
@@ -143,5 +159,20 @@ mod tests {
             Output::with_limit(12.0).unwrap_err().to_string(),
             "u_max (output limit) must be finite and in (0, 10] V, got 12"
         );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, ..Default::default() })]
+        #[test]
+        fn codes_are_monotone_and_within_5v5(v in -20.0f32..20.0, dv in 0.0f32..1.0) {
+            let (c1, c2) = (volts_to_code(v, LIMIT_5V5), volts_to_code(v + dv, LIMIT_5V5));
+            proptest::prop_assert!(c1 <= c2);
+            proptest::prop_assert!((c1 as i32 - 0x8000).abs() <= 18022);
+            // within half an LSB of the ideal inside the range
+            if v.abs() < 5.49 {
+                let ideal = 32768.0 + v as f64 * 32768.0 / 10.0;
+                proptest::prop_assert!((c1 as f64 - ideal).abs() <= 0.5 + 1e-3);
+            }
+        }
     }
 }

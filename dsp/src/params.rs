@@ -78,7 +78,11 @@ fn positive(name: &'static str, v: f32) -> Result<f32, ParamError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(ParamError { name, rule: "finite and > 0", got: v })
+        Err(ParamError {
+            name,
+            rule: "finite and > 0",
+            got: v,
+        })
     }
 }
 
@@ -86,7 +90,11 @@ fn non_negative(name: &'static str, v: f32) -> Result<f32, ParamError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(ParamError { name, rule: "finite and >= 0", got: v })
+        Err(ParamError {
+            name,
+            rule: "finite and >= 0",
+            got: v,
+        })
     }
 }
 
@@ -119,7 +127,11 @@ pub fn check_ts(ts: f32) -> Result<f32, ParamError> {
     if ts.is_finite() && ts > 0.0 && ts <= 1.0 {
         Ok(ts)
     } else {
-        Err(ParamError { name: "ts (sample period)", rule: "finite and in (0, 1] s", got: ts })
+        Err(ParamError {
+            name: "ts (sample period)",
+            rule: "finite and in (0, 1] s",
+            got: ts,
+        })
     }
 }
 /// u_max (V): finite and in (0, 10].
@@ -127,7 +139,11 @@ pub fn check_u_max(u: f32) -> Result<f32, ParamError> {
     if u.is_finite() && u > 0.0 && u <= 10.0 {
         Ok(u)
     } else {
-        Err(ParamError { name: "u_max (output limit)", rule: "finite and in (0, 10] V", got: u })
+        Err(ParamError {
+            name: "u_max (output limit)",
+            rule: "finite and in (0, 10] V",
+            got: u,
+        })
     }
 }
 /// r (rad): finite.
@@ -135,7 +151,11 @@ pub fn check_r(r: f32) -> Result<f32, ParamError> {
     if r.is_finite() {
         Ok(r)
     } else {
-        Err(ParamError { name: "r (reference)", rule: "finite", got: r })
+        Err(ParamError {
+            name: "r (reference)",
+            rule: "finite",
+            got: r,
+        })
     }
 }
 /// JCTOC sub-steps per sample: 1..=256.
@@ -143,7 +163,11 @@ pub fn check_substeps(n: u32) -> Result<u32, ParamError> {
     if (1..=MAX_SUBSTEPS).contains(&n) {
         Ok(n)
     } else {
-        Err(ParamError { name: "substeps (JCTOC sub-steps per sample)", rule: "an integer in 1..=256", got: n as f32 })
+        Err(ParamError {
+            name: "substeps (JCTOC sub-steps per sample)",
+            rule: "an integer in 1..=256",
+            got: n as f32,
+        })
     }
 }
 
@@ -168,11 +192,19 @@ pub struct Model {
 impl Model {
     /// Checked constructor.
     pub fn new(a: f32, b: f32, ts: f32) -> Result<Self, ParamError> {
-        Ok(Self { a: check_a(a)?, b: check_b(b)?, ts: check_ts(ts)? })
+        Ok(Self {
+            a: check_a(a)?,
+            b: check_b(b)?,
+            ts: check_ts(ts)?,
+        })
     }
     /// The thesis's nominal model (eq. 7) at Ts = 8192/90 MHz.
     pub fn nominal() -> Self {
-        Self { a: NOMINAL_A, b: NOMINAL_B, ts: TS }
+        Self {
+            a: NOMINAL_A,
+            b: NOMINAL_B,
+            ts: TS,
+        }
     }
 }
 
@@ -196,7 +228,11 @@ impl JctocParams {
     }
     /// Checked constructor.
     pub fn with_substeps(k: f32, lambda: f32, substeps: u32) -> Result<Self, ParamError> {
-        Ok(Self { k: check_k(k)?, lambda: check_lambda(lambda)?, substeps: check_substeps(substeps)? })
+        Ok(Self {
+            k: check_k(k)?,
+            lambda: check_lambda(lambda)?,
+            substeps: check_substeps(substeps)?,
+        })
     }
 }
 
@@ -210,7 +246,9 @@ pub struct PdParams {
 impl PdParams {
     /// Checked constructor.
     pub fn new(omega: f32) -> Result<Self, ParamError> {
-        Ok(Self { omega: check_omega_pd(omega)? })
+        Ok(Self {
+            omega: check_omega_pd(omega)?,
+        })
     }
 }
 
@@ -224,7 +262,9 @@ pub struct Toc2Params {
 impl Toc2Params {
     /// Checked constructor.
     pub fn new(k_so: f32) -> Result<Self, ParamError> {
-        Ok(Self { k_so: check_k_so(k_so)? })
+        Ok(Self {
+            k_so: check_k_so(k_so)?,
+        })
     }
 }
 

@@ -25,7 +25,10 @@ impl Pd {
     /// Gains by pole placement at −ω_pd (double).
     pub fn new(p: PdParams, m: Model) -> Self {
         let w = p.omega;
-        Self { kp: w * w / m.b, kd: (2.0 * w - m.a) / m.b }
+        Self {
+            kp: w * w / m.b,
+            kd: (2.0 * w - m.a) / m.b,
+        }
     }
 
     /// Checked constructor from a raw ω_pd.

@@ -188,17 +188,46 @@ mod tests {
             let tick = t0.wrapping_add(i * 8192);
             let pos = (i * 10) as i32;
             let edge = tick.wrapping_sub(100);
-            v = m.update(&Snapshot { position: pos, edge_time: edge, tick_time: tick });
+            v = m.update(&Snapshot {
+                position: pos,
+                edge_time: edge,
+                tick_time: tick,
+            });
         }
         let truth = 10.0 * RAD_PER_COUNT * CLOCK_HZ / 8192.0;
         assert!((v - truth).abs() < 1e-3 * truth, "{v} vs {truth}");
         // no more edges: bounded by 1 count / time since the last edge
         let last_edge = t0.wrapping_add(5 * 8192).wrapping_sub(100);
         let tick = t0.wrapping_add(200 * 8192);
-        let v2 = m.update(&Snapshot { position: 50, edge_time: last_edge, tick_time: tick });
+        let v2 = m.update(&Snapshot {
+            position: 50,
+            edge_time: last_edge,
+            tick_time: tick,
+        });
         let bound = RAD_PER_COUNT * CLOCK_HZ / tick.wrapping_sub(last_edge) as f32;
         assert!(v2 > 0.0 && v2 <= bound * 1.0001);
-        let v3 = m.update(&Snapshot { position: 50, edge_time: last_edge, tick_time: tick.wrapping_add(9_100_000) });
+        let v3 = m.update(&Snapshot {
+            position: 50,
+            edge_time: last_edge,
+            tick_time: tick.wrapping_add(9_100_000),
+        });
         assert_eq!(v3, 0.0);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 64, ..Default::default() })]
+        #[test]
+        fn unwrapped_count_tracks_the_true_count(start in proptest::num::i64::ANY, steps in proptest::collection::vec(-100_000i64..100_000, 1..50)) {
+            let start = start / 4; // stay far from i64 overflow
+            let mut u = PositionUnwrapper::new();
+            let mut truth = start;
+            u.update(truth as i32);
+            let base = (truth as i32) as i64 - truth; // first read is taken as is
+            for d in steps {
+                truth += d;
+                let got = u.update(truth as i32); // the register is the low 32 bits
+                proptest::prop_assert_eq!(got, truth + base);
+            }
+        }
     }
 }

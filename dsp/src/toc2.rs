@@ -38,7 +38,12 @@ fn sgn(x: f32) -> f32 {
 impl Toc2 {
     /// A TOC for validated parameters.
     pub fn new(p: Toc2Params, m: Model) -> Self {
-        Self { p, m, last_u_cap: 0.0, last_e_star: 0.0 }
+        Self {
+            p,
+            m,
+            last_u_cap: 0.0,
+            last_e_star: 0.0,
+        }
     }
 
     /// Checked constructor.
@@ -54,7 +59,11 @@ impl Toc2 {
         let e_star = -e2 * libm::fabsf(e2) / (2.0 * k);
         let d = e1 - e_star;
         let band = libm::fabsf(e2) * self.m.ts;
-        let u_cap = if libm::fabsf(d) > band { k * sgn(d) } else { k * sgn(e2) };
+        let u_cap = if libm::fabsf(d) > band {
+            k * sgn(d)
+        } else {
+            k * sgn(e2)
+        };
         self.last_u_cap = u_cap;
         self.last_e_star = e_star;
         (u_cap + self.m.a * omega) / self.m.b

@@ -1,1 +1,297 @@
-//! (work in progress)
+//! `DacMaster` and `DacControl` in rust-hdl: the 24-bit SPI frame shifter
+//! and the logic that decides which DAC frames to send.
+//!
+//! Twins of `jcservo_model::dac::{DacMaster, DacControl}`; the frame timing
+//! diagram and the request rules (reset sequence, clamp, midscale, held
+//! requests, "at once" while a frame is in flight) are in the model's module
+//! docs. Parameters are validated by `jcservo_model::dac::check_sclk_div`.
+
+use jcservo_model::dac::{check_sclk_div, DacParamError};
+use jcservo_model::regs;
+use rust_hdl::prelude::*;
+
+use crate::harness::Clocked;
+
+// ---------------------------------------------------------------------------
+// DacMaster
+// ---------------------------------------------------------------------------
+
+/// 24-bit SPI frame shifter (SCLK idles high, data changes on rising edges).
+#[derive(LogicBlock)]
+pub struct DacMaster {
+    // ---- ports ----
+    /// Clock.
+    pub clock: Signal<In, Clock>,
+    /// Synchronous reset, active high.
+    pub rst: Signal<In, Bit>,
+    /// Start a frame with `word` (ignored while busy).
+    pub start: Signal<In, Bit>,
+    /// Frame bits 23..0.
+    pub word: Signal<In, Bits<24>>,
+    /// SPI clock.
+    pub dac_sclk: Signal<Out, Bit>,
+    /// Frame sync, active low.
+    pub dac_sync_n: Signal<Out, Bit>,
+    /// Serial data.
+    pub dac_sdin: Signal<Out, Bit>,
+    /// Frame or gap in progress.
+    pub busy: Signal<Out, Bit>,
+    // ---- registers ----
+    active: DFF<Bit>,
+    sclk_low: DFF<Bit>,
+    sync: DFF<Bit>,
+    sdin: DFF<Bit>,
+    shreg: DFF<Bits<24>>,
+    hcnt: DFF<Bits<8>>,
+    half: DFF<Bits<6>>,
+    // ---- locals ----
+    half_inc: Signal<Local, Bits<6>>,
+    // ---- parameters ----
+    hmax: Constant<Bits<8>>,
+}
+
+impl DacMaster {
+    /// A frame shifter for `sclk_div` (even, 2..=254).
+    pub fn new(sclk_div: u32) -> Result<DacMaster, DacParamError> {
+        let d = check_sclk_div(sclk_div)?;
+        Ok(DacMaster {
+            clock: Default::default(),
+            rst: Default::default(),
+            start: Default::default(),
+            word: Default::default(),
+            dac_sclk: Default::default(),
+            dac_sync_n: Default::default(),
+            dac_sdin: Default::default(),
+            busy: Default::default(),
+            active: Default::default(),
+            sclk_low: Default::default(),
+            sync: Default::default(),
+            sdin: Default::default(),
+            shreg: Default::default(),
+            hcnt: Default::default(),
+            half: Default::default(),
+            half_inc: Default::default(),
+            hmax: Constant::new(((d / 2 - 1) as u64).into()),
+        })
+    }
+}
+
+impl Clocked for DacMaster {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}
+
+impl Logic for DacMaster {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, active, sclk_low, sync, sdin, shreg, hcnt, half);
+        // ---- outputs: registers only ----
+        self.dac_sclk.next = !self.sclk_low.q.val();
+        self.dac_sync_n.next = !self.sync.q.val();
+        self.dac_sdin.next = self.sdin.q.val();
+        self.busy.next = self.active.q.val();
+        // ---- frame sequencer ----
+        self.half_inc.next = self.half.q.val() + 1;
+        if !self.active.q.val() {
+            if self.start.val() {
+                self.active.d.next = true;
+                self.sync.d.next = true;
+                self.sclk_low.d.next = false;
+                self.sdin.d.next = self.word.val().get_bit(23);
+                self.shreg.d.next = self.word.val() << 1;
+                self.hcnt.d.next = 0.into();
+                self.half.d.next = 0.into();
+            }
+        } else if self.hcnt.q.val() == self.hmax.val() {
+            self.hcnt.d.next = 0.into();
+            if self.half_inc.val() == 50 {
+                self.active.d.next = false;
+                self.half.d.next = 0.into();
+            } else {
+                self.half.d.next = self.half_inc.val();
+                if self.half_inc.val() == 48 {
+                    self.sync.d.next = false;
+                    self.sclk_low.d.next = false;
+                    self.sdin.d.next = false;
+                } else if self.half_inc.val() < 48 {
+                    if self.half_inc.val().get_bit(0) {
+                        self.sclk_low.d.next = true;
+                    } else {
+                        self.sclk_low.d.next = false;
+                        self.sdin.d.next = self.shreg.q.val().get_bit(23);
+                        self.shreg.d.next = self.shreg.q.val() << 1;
+                    }
+                }
+            }
+        } else {
+            self.hcnt.d.next = self.hcnt.q.val() + 1;
+        }
+        // ---- synchronous reset ----
+        if self.rst.val() {
+            self.active.d.next = false;
+            self.sclk_low.d.next = false;
+            self.sync.d.next = false;
+            self.sdin.d.next = false;
+            self.shreg.d.next = 0.into();
+            self.hcnt.d.next = 0.into();
+            self.half.d.next = 0.into();
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// DacControl
+// ---------------------------------------------------------------------------
+
+/// Decides which DAC frames to send and drives a [`DacMaster`].
+#[derive(LogicBlock)]
+pub struct DacControl {
+    // ---- ports ----
+    /// Clock.
+    pub clock: Signal<In, Clock>,
+    /// Synchronous reset, active high.
+    pub rst: Signal<In, Bit>,
+    /// DAC_CODE register.
+    pub dac_code: Signal<In, Bits<16>>,
+    /// Pulse: DAC_CODE written.
+    pub dac_code_wr: Signal<In, Bit>,
+    /// DAC_LIMIT register.
+    pub dac_limit: Signal<In, Bits<16>>,
+    /// Output enabled (FaultUnit `drv_enable`).
+    pub drv_enable: Signal<In, Bit>,
+    /// SPI clock.
+    pub dac_sclk: Signal<Out, Bit>,
+    /// Frame sync, active low.
+    pub dac_sync_n: Signal<Out, Bit>,
+    /// Serial data.
+    pub dac_sdin: Signal<Out, Bit>,
+    /// STATUS.DAC_BUSY.
+    pub busy: Signal<Out, Bit>,
+    // ---- sub-blocks and registers ----
+    master: DacMaster,
+    init: DFF<Bits<2>>,
+    pend: DFF<Bit>,
+    pend_code: DFF<Bits<16>>,
+    en_prev: DFF<Bit>,
+    // ---- locals ----
+    code17: Signal<Local, Bits<17>>,
+    limit17: Signal<Local, Bits<17>>,
+    hi17: Signal<Local, Bits<17>>,
+    clamped: Signal<Local, Bits<16>>,
+    // ---- parameters ----
+    ctrl_frame: Constant<Bits<24>>,
+    mid_frame: Constant<Bits<24>>,
+    cmd_update: Constant<Bits<24>>,
+    midscale: Constant<Bits<16>>,
+    midscale17: Constant<Bits<17>>,
+}
+
+impl DacControl {
+    /// DAC control for `sclk_div` (even, 2..=254) and the control-register
+    /// word sent after reset.
+    pub fn new(sclk_div: u32, ctrl_word: u16) -> Result<DacControl, DacParamError> {
+        let frame = |cmd: u8, data: u16| -> Constant<Bits<24>> {
+            Constant::new((regs::dac_frame(cmd, data) as u64).into())
+        };
+        Ok(DacControl {
+            clock: Default::default(),
+            rst: Default::default(),
+            dac_code: Default::default(),
+            dac_code_wr: Default::default(),
+            dac_limit: Default::default(),
+            drv_enable: Default::default(),
+            dac_sclk: Default::default(),
+            dac_sync_n: Default::default(),
+            dac_sdin: Default::default(),
+            busy: Default::default(),
+            master: DacMaster::new(sclk_div)?,
+            init: Default::default(),
+            pend: Default::default(),
+            pend_code: Default::default(),
+            en_prev: Default::default(),
+            code17: Default::default(),
+            limit17: Default::default(),
+            hi17: Default::default(),
+            clamped: Default::default(),
+            ctrl_frame: frame(regs::DAC_CMD_CONTROL, ctrl_word),
+            mid_frame: frame(regs::DAC_CMD_WRITE_UPDATE, regs::DAC_MIDSCALE),
+            cmd_update: frame(regs::DAC_CMD_WRITE_UPDATE, 0),
+            midscale: Constant::new((regs::DAC_MIDSCALE as u64).into()),
+            midscale17: Constant::new((regs::DAC_MIDSCALE as u64).into()),
+        })
+    }
+}
+
+impl Clocked for DacControl {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}
+
+impl Logic for DacControl {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, init, pend, pend_code, en_prev);
+        clock!(self, clock, master);
+        // ---- outputs: registers only ----
+        self.dac_sclk.next = self.master.dac_sclk.val();
+        self.dac_sync_n.next = self.master.dac_sync_n.val();
+        self.dac_sdin.next = self.master.dac_sdin.val();
+        self.busy.next =
+            self.master.busy.val() | self.pend.q.val() | (self.init.q.val() != 2);
+        // ---- clamp: |code - 0x8000| <= limit ----
+        self.code17.next = bit_cast::<17, 16>(self.dac_code.val());
+        self.limit17.next = bit_cast::<17, 16>(self.dac_limit.val());
+        self.hi17.next = self.midscale17.val() + self.limit17.val();
+        if self.code17.val() > self.hi17.val() {
+            self.clamped.next = self.hi17.val().get_bits::<16>(0);
+        } else if self.code17.val() + self.limit17.val() < self.midscale17.val() {
+            self.clamped.next = (self.midscale17.val() - self.limit17.val()).get_bits::<16>(0);
+        } else {
+            self.clamped.next = self.dac_code.val();
+        }
+        // ---- start the next frame when the master is idle ----
+        self.master.rst.next = self.rst.val();
+        self.master.start.next = false;
+        self.master.word.next = 0.into();
+        if !self.master.busy.val() {
+            if self.init.q.val() == 0 {
+                self.master.start.next = true;
+                self.master.word.next = self.ctrl_frame.val();
+                self.init.d.next = 1.into();
+            } else if self.init.q.val() == 1 {
+                self.master.start.next = true;
+                self.master.word.next = self.mid_frame.val();
+                self.init.d.next = 2.into();
+            } else if self.pend.q.val() {
+                self.master.start.next = true;
+                self.master.word.next =
+                    self.cmd_update.val() | bit_cast::<24, 16>(self.pend_code.q.val());
+                self.pend.d.next = false;
+            }
+        }
+        // ---- new requests (the latest wins) ----
+        if self.en_prev.q.val() & !self.drv_enable.val() {
+            self.pend.d.next = true;
+            self.pend_code.d.next = self.midscale.val();
+        }
+        if self.dac_code_wr.val() {
+            self.pend.d.next = true;
+            if self.drv_enable.val() {
+                self.pend_code.d.next = self.clamped.val();
+            } else {
+                self.pend_code.d.next = self.midscale.val();
+            }
+        }
+        self.en_prev.d.next = self.drv_enable.val();
+        // ---- synchronous reset ----
+        if self.rst.val() {
+            self.master.start.next = false;
+            self.init.d.next = 0.into();
+            self.pend.d.next = false;
+            self.pend_code.d.next = 0.into();
+            self.en_prev.d.next = false;
+        }
+    }
+}

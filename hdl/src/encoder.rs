@@ -1,1 +1,167 @@
-//! (work in progress)
+//! `Encoder` (rust-hdl): the encoder front end — two [`EncFilter`]s, a
+//! [`QuadDecoder`], the 32-bit wrapping position counter, the free-running
+//! cycle timestamp `now` and the last-edge timestamp. Twin of
+//! [`jcservo_model::encoder::Encoder`], whose module docs hold the timing
+//! diagram.
+//!
+//! ```text
+//!  enc_a ─▶[EncFilter N]─ fa ─┐                         ┌─▶[pos_r]──▶ position
+//!                             ├─▶[QuadDecoder OC=N+2]─▶─┼─▶[edge_pulse_r, qerr_r, overspeed_r]
+//!  enc_b ─▶[EncFilter N]─ fb ─┘        ▲ rst | arm≠0    └─▶[edge_time_r] ◀── now+1
+//!  rst ──▶[arm: N+3 → 0]───────────────┘            [now_r] ──▶ now
+//! ```
+//!
+//! Rules: every output is a register. With `rst`: position, now, edge_time,
+//! pulses ← 0, `arm ← N + 3`, filters reset. Otherwise `now ← now + 1`,
+//! `arm ← arm − 1` unless 0, pulses ← the decoder's, `position ± 1` on
+//! up/dn and then `edge_time ← now + 1` (so `edge_time == now` in the cycle
+//! `edge_pulse` is high). The decoder is held in reset while `rst | arm ≠ 0`.
+//! Latency enc → position/edge_pulse: N + 3 cycles.
+
+use jcservo_model::config::ConfigError;
+use rust_hdl::prelude::*;
+
+use crate::filter::EncFilter;
+use crate::harness::Clocked;
+use crate::quad::QuadDecoder;
+
+/// The encoder front end.
+#[derive(LogicBlock)]
+pub struct Encoder {
+    /// Clock.
+    pub clock: Signal<In, Clock>,
+    /// Synchronous active-high reset.
+    pub rst: Signal<In, Bit>,
+    /// Raw encoder channel A (asynchronous).
+    pub enc_a: Signal<In, Bit>,
+    /// Raw encoder channel B (asynchronous).
+    pub enc_b: Signal<In, Bit>,
+    /// Position count (bits of a wrapping i32).
+    pub position: Signal<Out, Bits<32>>,
+    /// Free-running cycle timestamp (0 in the cycle after reset).
+    pub now: Signal<Out, Bits<32>>,
+    /// One-cycle pulse: a step was counted (`position` includes it).
+    pub edge_pulse: Signal<Out, Bit>,
+    /// `now` of the last cycle with `edge_pulse = 1`.
+    pub edge_time: Signal<Out, Bits<32>>,
+    /// One-cycle pulse: an illegal transition.
+    pub qerr: Signal<Out, Bit>,
+    /// One-cycle pulse: a level change faster than the filter resolves.
+    pub overspeed: Signal<Out, Bit>,
+    // -- parameters --
+    arm_init: Constant<Bits<5>>,
+    // -- sub-blocks --
+    fa: EncFilter,
+    fb: EncFilter,
+    quad: QuadDecoder,
+    // -- registers --
+    arm: DFF<Bits<5>>,
+    pos_r: DFF<Bits<32>>,
+    now_r: DFF<Bits<32>>,
+    edge_time_r: DFF<Bits<32>>,
+    edge_pulse_r: DFF<Bit>,
+    qerr_r: DFF<Bit>,
+    overspeed_r: DFF<Bit>,
+    // -- combinational locals --
+    hold: Signal<Local, Bit>,
+    now1: Signal<Local, Bits<32>>,
+}
+
+impl Encoder {
+    /// An encoder front end with glitch-filter length `filter_len` (0..=15)
+    /// and overspeed threshold `filter_len + 2`.
+    pub fn new(filter_len: u8) -> Result<Encoder, ConfigError> {
+        Ok(Encoder {
+            clock: Default::default(),
+            rst: Default::default(),
+            enc_a: Default::default(),
+            enc_b: Default::default(),
+            position: Default::default(),
+            now: Default::default(),
+            edge_pulse: Default::default(),
+            edge_time: Default::default(),
+            qerr: Default::default(),
+            overspeed: Default::default(),
+            fa: EncFilter::new(filter_len)?,
+            fb: EncFilter::new(filter_len)?,
+            quad: QuadDecoder::new(u32::from(filter_len) + 2)?,
+            arm_init: Constant::new((u64::from(filter_len) + 3).into()),
+            arm: Default::default(),
+            pos_r: Default::default(),
+            now_r: Default::default(),
+            edge_time_r: Default::default(),
+            edge_pulse_r: Default::default(),
+            qerr_r: Default::default(),
+            overspeed_r: Default::default(),
+            hold: Default::default(),
+            now1: Default::default(),
+        })
+    }
+}
+
+impl Logic for Encoder {
+    #[hdl_gen]
+    fn update(&mut self) {
+        clock!(self, clock, fa, fb, quad);
+        dff_setup!(
+            self,
+            clock,
+            arm,
+            pos_r,
+            now_r,
+            edge_time_r,
+            edge_pulse_r,
+            qerr_r,
+            overspeed_r
+        );
+        // ---- filters and decoder ----
+        self.fa.rst.next = self.rst.val();
+        self.fa.x.next = self.enc_a.val();
+        self.fb.rst.next = self.rst.val();
+        self.fb.x.next = self.enc_b.val();
+        self.hold.next = self.arm.q.val() != 0;
+        self.quad.rst.next = self.rst.val() | self.hold.val();
+        self.quad.a.next = self.fa.y.val();
+        self.quad.b.next = self.fb.y.val();
+        self.now1.next = self.now_r.q.val() + 1;
+        // ---- outputs ----
+        self.position.next = self.pos_r.q.val();
+        self.now.next = self.now_r.q.val();
+        self.edge_pulse.next = self.edge_pulse_r.q.val();
+        self.edge_time.next = self.edge_time_r.q.val();
+        self.qerr.next = self.qerr_r.q.val();
+        self.overspeed.next = self.overspeed_r.q.val();
+        // ---- registers ----
+        if self.rst.val() {
+            self.arm.d.next = self.arm_init.val();
+            self.pos_r.d.next = 0.into();
+            self.now_r.d.next = 0.into();
+            self.edge_time_r.d.next = 0.into();
+            self.edge_pulse_r.d.next = false;
+            self.qerr_r.d.next = false;
+            self.overspeed_r.d.next = false;
+        } else {
+            self.now_r.d.next = self.now1.val();
+            if self.hold.val() {
+                self.arm.d.next = self.arm.q.val() - 1;
+            }
+            self.edge_pulse_r.d.next = self.quad.up.val() | self.quad.dn.val();
+            self.qerr_r.d.next = self.quad.qerr.val();
+            self.overspeed_r.d.next = self.quad.overspeed.val();
+            if self.quad.up.val() {
+                self.pos_r.d.next = self.pos_r.q.val() + 1;
+                self.edge_time_r.d.next = self.now1.val();
+            }
+            if self.quad.dn.val() {
+                self.pos_r.d.next = self.pos_r.q.val() - 1;
+                self.edge_time_r.d.next = self.now1.val();
+            }
+        }
+    }
+}
+
+impl Clocked for Encoder {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}

@@ -1,1 +1,204 @@
-//! (work in progress)
+//! `FaultUnit` in rust-hdl: watchdog, fault latch, sticky status bits,
+//! saturating QUAD_ERRORS and `drv_enable`.
+//!
+//! Twin of `jcservo_model::fault::FaultUnit`; the exact rules (watchdog
+//! silent periods, CLEAR vs simultaneous events, re-arming) are in the
+//! model's module docs.
+
+use rust_hdl::prelude::*;
+
+use crate::harness::Clocked;
+
+/// Watchdog, fault latch, sticky status and QUAD_ERRORS.
+#[derive(LogicBlock)]
+pub struct FaultUnit {
+    // ---- ports ----
+    /// Clock.
+    pub clock: Signal<In, Clock>,
+    /// Synchronous reset, active high.
+    pub rst: Signal<In, Bit>,
+    /// Sample tick pulse.
+    pub tick: Signal<In, Bit>,
+    /// CONTROL.OUT_EN.
+    pub out_en: Signal<In, Bit>,
+    /// CONTROL.QERR_FAULT.
+    pub qerr_fault: Signal<In, Bit>,
+    /// Illegal-transition pulse.
+    pub qerr: Signal<In, Bit>,
+    /// Overspeed pulse.
+    pub overspeed: Signal<In, Bit>,
+    /// Pulse: DAC_CODE written.
+    pub dac_code_wr: Signal<In, Bit>,
+    /// Pulse: CONTROL written with CLEAR = 1.
+    pub clear: Signal<In, Bit>,
+    /// Pulse: CONTROL written.
+    pub control_wr: Signal<In, Bit>,
+    /// WATCHDOG register.
+    pub watchdog: Signal<In, Bits<32>>,
+    /// STATUS.FAULT.
+    pub fault: Signal<Out, Bit>,
+    /// STATUS.QUAD_ERR.
+    pub quad_err: Signal<Out, Bit>,
+    /// STATUS.WDT_TRIP.
+    pub wdt_trip: Signal<Out, Bit>,
+    /// STATUS.OVERSPEED.
+    pub overspeed_sticky: Signal<Out, Bit>,
+    /// QUAD_ERRORS.
+    pub quad_errors: Signal<Out, Bits<32>>,
+    /// Servo-on: `out_en & armed & !fault`.
+    pub drv_enable: Signal<Out, Bit>,
+    /// Output armed.
+    pub armed: Signal<Out, Bit>,
+    // ---- registers ----
+    fault_r: DFF<Bit>,
+    quad_err_r: DFF<Bit>,
+    wdt_trip_r: DFF<Bit>,
+    overspeed_r: DFF<Bit>,
+    quad_errors_r: DFF<Bits<32>>,
+    armed_r: DFF<Bit>,
+    wd_count_r: DFF<Bits<32>>,
+    wd_seen_r: DFF<Bit>,
+    // ---- locals ----
+    en: Signal<Local, Bit>,
+    trip: Signal<Local, Bit>,
+    fault_next: Signal<Local, Bit>,
+    qe_base: Signal<Local, Bits<32>>,
+}
+
+impl FaultUnit {
+    /// A new fault unit (registers at power-up 0; apply `rst`).
+    pub fn new() -> FaultUnit {
+        FaultUnit {
+            clock: Default::default(),
+            rst: Default::default(),
+            tick: Default::default(),
+            out_en: Default::default(),
+            qerr_fault: Default::default(),
+            qerr: Default::default(),
+            overspeed: Default::default(),
+            dac_code_wr: Default::default(),
+            clear: Default::default(),
+            control_wr: Default::default(),
+            watchdog: Default::default(),
+            fault: Default::default(),
+            quad_err: Default::default(),
+            wdt_trip: Default::default(),
+            overspeed_sticky: Default::default(),
+            quad_errors: Default::default(),
+            drv_enable: Default::default(),
+            armed: Default::default(),
+            fault_r: Default::default(),
+            quad_err_r: Default::default(),
+            wdt_trip_r: Default::default(),
+            overspeed_r: Default::default(),
+            quad_errors_r: Default::default(),
+            armed_r: Default::default(),
+            wd_count_r: Default::default(),
+            wd_seen_r: Default::default(),
+            en: Default::default(),
+            trip: Default::default(),
+            fault_next: Default::default(),
+            qe_base: Default::default(),
+        }
+    }
+
+    /// Test hook: overwrite the QUAD_ERRORS register (the twin of
+    /// `jcservo_model::fault::FaultUnit::preset_quad_errors`). Call between
+    /// harness steps; takes effect for the next cycle.
+    pub fn preset_quad_errors(&mut self, n: u32) {
+        self.quad_errors_r.q.next = (n as u64).into();
+    }
+}
+
+impl Default for FaultUnit {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Clocked for FaultUnit {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}
+
+impl Logic for FaultUnit {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(
+            self,
+            clock,
+            fault_r,
+            quad_err_r,
+            wdt_trip_r,
+            overspeed_r,
+            quad_errors_r,
+            armed_r,
+            wd_count_r,
+            wd_seen_r
+        );
+        // ---- outputs ----
+        self.en.next = self.out_en.val() & self.armed_r.q.val() & !self.fault_r.q.val();
+        self.fault.next = self.fault_r.q.val();
+        self.quad_err.next = self.quad_err_r.q.val();
+        self.wdt_trip.next = self.wdt_trip_r.q.val();
+        self.overspeed_sticky.next = self.overspeed_r.q.val();
+        self.quad_errors.next = self.quad_errors_r.q.val();
+        self.drv_enable.next = self.en.val();
+        self.armed.next = self.armed_r.q.val();
+        // ---- watchdog ----
+        self.trip.next = false;
+        if !self.en.val() | !self.watchdog.val().any() {
+            self.wd_count_r.d.next = 0.into();
+            self.wd_seen_r.d.next = true;
+        } else if self.tick.val() {
+            if self.wd_seen_r.q.val() | self.dac_code_wr.val() {
+                self.wd_count_r.d.next = 0.into();
+            } else if self.wd_count_r.q.val() >= self.watchdog.val() - 1 {
+                self.trip.next = true;
+                self.wd_count_r.d.next = 0.into();
+            } else {
+                self.wd_count_r.d.next = self.wd_count_r.q.val() + 1;
+            }
+            self.wd_seen_r.d.next = false;
+        } else {
+            self.wd_seen_r.d.next = self.wd_seen_r.q.val() | self.dac_code_wr.val();
+        }
+        // ---- clear, then this cycle's events ----
+        self.fault_next.next = (self.fault_r.q.val() & !self.clear.val())
+            | self.trip.val()
+            | (self.qerr.val() & self.qerr_fault.val());
+        self.fault_r.d.next = self.fault_next.val();
+        self.quad_err_r.d.next = (self.quad_err_r.q.val() & !self.clear.val()) | self.qerr.val();
+        self.wdt_trip_r.d.next = (self.wdt_trip_r.q.val() & !self.clear.val()) | self.trip.val();
+        self.overspeed_r.d.next =
+            (self.overspeed_r.q.val() & !self.clear.val()) | self.overspeed.val();
+        if self.clear.val() {
+            self.qe_base.next = 0.into();
+        } else {
+            self.qe_base.next = self.quad_errors_r.q.val();
+        }
+        if self.qerr.val() & !self.qe_base.val().all() {
+            self.quad_errors_r.d.next = self.qe_base.val() + 1;
+        } else {
+            self.quad_errors_r.d.next = self.qe_base.val();
+        }
+        // ---- arming ----
+        if self.fault_next.val() | !self.out_en.val() {
+            self.armed_r.d.next = false;
+        } else if self.control_wr.val() & !self.clear.val() {
+            self.armed_r.d.next = true;
+        }
+        // ---- synchronous reset ----
+        if self.rst.val() {
+            self.fault_r.d.next = false;
+            self.quad_err_r.d.next = false;
+            self.wdt_trip_r.d.next = false;
+            self.overspeed_r.d.next = false;
+            self.quad_errors_r.d.next = 0.into();
+            self.armed_r.d.next = false;
+            self.wd_count_r.d.next = 0.into();
+            self.wd_seen_r.d.next = true;
+        }
+    }
+}

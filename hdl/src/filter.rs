@@ -1,1 +1,107 @@
-//! (work in progress)
+//! `EncFilter` (rust-hdl): per-channel 2-flip-flop synchroniser and glitch
+//! filter, the twin of [`jcservo_model::filter::EncFilter`].
+//!
+//! ```text
+//!   x ──▶[s1]──▶[s2]──┬──────────────────────────┐
+//!                     │                          │ N = 0 (bypass)
+//!                     └─▶ cnt: cycles s2 ≠ yr ──▶[yr]──┴──▶ y
+//! ```
+//!
+//! Rule (N = `filter_len`, 0..=15), on every rising edge: with `rst`, all
+//! of `s1, s2, yr, cnt ← 0`; else `s1 ← x`, `s2 ← s1`, and `cnt ← 0` if
+//! `s2 = yr`, `yr ← s2, cnt ← 0` if `s2 ≠ yr` and `cnt = max(N,1) − 1`,
+//! `cnt ← cnt + 1` otherwise. `y = s2` for N = 0, else `y = yr`.
+//!
+//! Latency: a change of `x` in cycle k that stays ≥ N cycles shows on `y`
+//! in cycle k + N + 2; pulses shorter than N cycles never reach `y`. See the
+//! model's module docs for the timing diagram.
+
+use jcservo_model::config::ConfigError;
+use jcservo_model::filter::FILTER_LEN_MAX;
+use rust_hdl::prelude::*;
+
+use crate::harness::Clocked;
+
+/// Synchroniser + glitch filter for one encoder channel.
+#[derive(LogicBlock)]
+pub struct EncFilter {
+    /// Clock.
+    pub clock: Signal<In, Clock>,
+    /// Synchronous active-high reset.
+    pub rst: Signal<In, Bit>,
+    /// Raw (asynchronous) channel level.
+    pub x: Signal<In, Bit>,
+    /// Filtered level.
+    pub y: Signal<Out, Bit>,
+    // -- parameters --
+    bypass: Constant<Bit>,
+    last: Constant<Bits<4>>,
+    // -- registers --
+    s1: DFF<Bit>,
+    s2: DFF<Bit>,
+    yr: DFF<Bit>,
+    cnt: DFF<Bits<4>>,
+}
+
+impl EncFilter {
+    /// A filter of length `filter_len` (0..=15).
+    pub fn new(filter_len: u8) -> Result<EncFilter, ConfigError> {
+        if filter_len > FILTER_LEN_MAX {
+            return Err(ConfigError::OutOfRange {
+                param: "filter_len",
+                allowed: format!("in 0..={FILTER_LEN_MAX}"),
+                got: filter_len.to_string(),
+            });
+        }
+        let last = u64::from(filter_len.max(1) - 1);
+        Ok(EncFilter {
+            clock: Default::default(),
+            rst: Default::default(),
+            x: Default::default(),
+            y: Default::default(),
+            bypass: Constant::new(filter_len == 0),
+            last: Constant::new(last.into()),
+            s1: Default::default(),
+            s2: Default::default(),
+            yr: Default::default(),
+            cnt: Default::default(),
+        })
+    }
+}
+
+impl Logic for EncFilter {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, s1, s2, yr, cnt);
+        // ---- output ----
+        if self.bypass.val() {
+            self.y.next = self.s2.q.val();
+        } else {
+            self.y.next = self.yr.q.val();
+        }
+        // ---- registers ----
+        if self.rst.val() {
+            self.s1.d.next = false;
+            self.s2.d.next = false;
+            self.yr.d.next = false;
+            self.cnt.d.next = 0.into();
+        } else {
+            self.s1.d.next = self.x.val();
+            self.s2.d.next = self.s1.q.val();
+            if self.s2.q.val() == self.yr.q.val() {
+                self.cnt.d.next = 0.into();
+            } else if self.cnt.q.val() == self.last.val() {
+                self.yr.d.next = self.s2.q.val();
+                self.cnt.d.next = 0.into();
+            } else {
+                self.cnt.d.next = self.cnt.q.val() + 1;
+            }
+        }
+    }
+}
+
+impl Clocked for EncFilter {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}

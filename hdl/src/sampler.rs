@@ -1,1 +1,146 @@
-//! (work in progress)
+//! Sampler (timer + velocity estimator + coherent snapshot + `dsp_irq`), the
+//! rust-hdl twin of [`jcservo_model::sampler`]; timeline and exact rules are
+//! documented there.
+//!
+//! ```text
+//!  SampleTimer ─capture─► VelocityEstimator ─done─► snap_* regs, tick_r, irq_cnt
+//!                         (position, edge_time, now, vel_mode)
+//! ```
+
+use rust_hdl::prelude::*;
+
+use jcservo_model::sampler::{check_params, SamplerParamError};
+
+use crate::harness::Clocked;
+use crate::timer::SampleTimer;
+use crate::velocity::VelocityEstimator;
+
+/// The sampler composite.
+#[derive(LogicBlock)]
+pub struct Sampler {
+    /// Clock.
+    pub clock: Signal<In, Clock>,
+    /// Synchronous reset.
+    pub rst: Signal<In, Bit>,
+    /// Encoder position (bits of the i32 count).
+    pub position: Signal<In, Bits<32>>,
+    /// Timestamp of the last counted edge.
+    pub edge_time: Signal<In, Bits<32>>,
+    /// Free-running cycle timestamp.
+    pub now: Signal<In, Bits<32>>,
+    /// CONTROL.VEL_MODE: 0 M, 1 M/T.
+    pub vel_mode: Signal<In, Bit>,
+    /// POSITION snapshot.
+    pub snap_position: Signal<Out, Bits<32>>,
+    /// VELOCITY snapshot (Q16.16 bits).
+    pub snap_velocity: Signal<Out, Bits<32>>,
+    /// SAMPLE_COUNT snapshot.
+    pub snap_sample_count: Signal<Out, Bits<32>>,
+    /// EDGE_TIME snapshot.
+    pub snap_edge_time: Signal<Out, Bits<32>>,
+    /// TICK_TIME snapshot.
+    pub snap_tick_time: Signal<Out, Bits<32>>,
+    /// One-cycle pulse: first cycle with the new snapshots.
+    pub tick: Signal<Out, Bit>,
+    /// DSP interrupt, `irq_cycles` cycles from `tick`.
+    pub dsp_irq: Signal<Out, Bit>,
+    /// The sample timer.
+    pub timer: SampleTimer,
+    /// The velocity estimator.
+    pub est: VelocityEstimator,
+    irq_cycles: Constant<Bits<24>>,
+    snap_pos: DFF<Bits<32>>,
+    snap_count: DFF<Bits<32>>,
+    snap_edge: DFF<Bits<32>>,
+    snap_tick: DFF<Bits<32>>,
+    tick_r: DFF<Bit>,
+    irq_cnt: DFF<Bits<24>>,
+}
+
+impl Sampler {
+    /// Same parameters and checks as the model's `Sampler::new`.
+    pub fn new(
+        sample_div: u32,
+        irq_cycles: u32,
+        standstill_periods: u32,
+        vel_count_bits: u32,
+    ) -> Result<Sampler, SamplerParamError> {
+        check_params(sample_div, irq_cycles, standstill_periods, vel_count_bits)?;
+        Ok(Sampler {
+            clock: Default::default(),
+            rst: Default::default(),
+            position: Default::default(),
+            edge_time: Default::default(),
+            now: Default::default(),
+            vel_mode: Default::default(),
+            snap_position: Default::default(),
+            snap_velocity: Default::default(),
+            snap_sample_count: Default::default(),
+            snap_edge_time: Default::default(),
+            snap_tick_time: Default::default(),
+            tick: Default::default(),
+            dsp_irq: Default::default(),
+            timer: SampleTimer::new(sample_div)?,
+            est: VelocityEstimator::new(sample_div, standstill_periods, vel_count_bits)?,
+            irq_cycles: Constant::new((irq_cycles as u64).into()),
+            snap_pos: Default::default(),
+            snap_count: Default::default(),
+            snap_edge: Default::default(),
+            snap_tick: Default::default(),
+            tick_r: Default::default(),
+            irq_cnt: Default::default(),
+        })
+    }
+}
+
+impl Logic for Sampler {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, snap_pos, snap_count, snap_edge, snap_tick, tick_r, irq_cnt);
+        // --- sub-blocks ---
+        self.timer.clock.next = self.clock.val();
+        self.timer.rst.next = self.rst.val();
+        self.est.clock.next = self.clock.val();
+        self.est.rst.next = self.rst.val();
+        self.est.capture.next = self.timer.capture.val();
+        self.est.position.next = self.position.val();
+        self.est.edge_time.next = self.edge_time.val();
+        self.est.now.next = self.now.val();
+        self.est.vel_mode.next = self.vel_mode.val();
+        // --- outputs ---
+        self.snap_position.next = self.snap_pos.q.val();
+        self.snap_velocity.next = self.est.velocity.val();
+        self.snap_sample_count.next = self.snap_count.q.val();
+        self.snap_edge_time.next = self.snap_edge.q.val();
+        self.snap_tick_time.next = self.snap_tick.q.val();
+        self.tick.next = self.tick_r.q.val();
+        self.dsp_irq.next = self.irq_cnt.q.val().any();
+        // --- registers ---
+        if self.rst.val() {
+            self.snap_pos.d.next = 0.into();
+            self.snap_count.d.next = 0.into();
+            self.snap_edge.d.next = 0.into();
+            self.snap_tick.d.next = 0.into();
+            self.tick_r.d.next = false;
+            self.irq_cnt.d.next = 0.into();
+        } else if self.est.done.val() {
+            self.snap_pos.d.next = self.est.cap_position.val();
+            self.snap_count.d.next = self.snap_count.q.val() + 1;
+            self.snap_edge.d.next = self.est.cap_edge_time.val();
+            self.snap_tick.d.next = self.est.cap_tick_time.val();
+            self.tick_r.d.next = true;
+            self.irq_cnt.d.next = self.irq_cycles.val();
+        } else {
+            self.tick_r.d.next = false;
+            if self.irq_cnt.q.val().any() {
+                self.irq_cnt.d.next = self.irq_cnt.q.val() - 1;
+            }
+        }
+    }
+}
+
+impl Clocked for Sampler {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}

@@ -1,1 +1,58 @@
-//! (work in progress)
+//! Sample timer, the rust-hdl twin of [`jcservo_model::timer`]: `capture`
+//! is high in the cycle `count == sample_div − 1`; `count` wraps to 0 there
+//! and after reset.
+
+use rust_hdl::prelude::*;
+
+use jcservo_model::sampler::{check_sample_div, SamplerParamError};
+
+use crate::harness::Clocked;
+
+/// Sample timer (24-bit counter: sample_div ≤ 2²⁴).
+#[derive(LogicBlock)]
+pub struct SampleTimer {
+    /// Clock.
+    pub clock: Signal<In, Clock>,
+    /// Synchronous reset.
+    pub rst: Signal<In, Bit>,
+    /// One-cycle pulse closing a sample window.
+    pub capture: Signal<Out, Bit>,
+    count: DFF<Bits<24>>,
+    last: Constant<Bits<24>>,
+    cap: Signal<Local, Bit>,
+}
+
+impl SampleTimer {
+    /// `sample_div`: power of two in 64..=2²⁴.
+    pub fn new(sample_div: u32) -> Result<SampleTimer, SamplerParamError> {
+        check_sample_div(sample_div)?;
+        Ok(SampleTimer {
+            clock: Default::default(),
+            rst: Default::default(),
+            capture: Default::default(),
+            count: Default::default(),
+            last: Constant::new(((sample_div - 1) as u64).into()),
+            cap: Default::default(),
+        })
+    }
+}
+
+impl Logic for SampleTimer {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, count);
+        self.cap.next = self.count.q.val() == self.last.val();
+        self.capture.next = self.cap.val();
+        if self.rst.val() || self.cap.val() {
+            self.count.d.next = 0.into();
+        } else {
+            self.count.d.next = self.count.q.val() + 1;
+        }
+    }
+}
+
+impl Clocked for SampleTimer {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}

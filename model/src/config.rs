@@ -156,7 +156,7 @@ impl CoreConfig {
         if self.filter_len > 15 {
             return Err(out_of_range("filter_len", "in 0..=15", self.filter_len));
         }
-        if self.sclk_div % 2 != 0 || !(2..=254).contains(&self.sclk_div) {
+        if !self.sclk_div.is_multiple_of(2) || !(2..=254).contains(&self.sclk_div) {
             return Err(out_of_range(
                 "sclk_div",
                 "even and in 2..=254",

@@ -1,1 +1,370 @@
-//! (work in progress)
+//! `DacMaster` (SPI frame shifter) and `DacControl` (what to send, when) for
+//! the AD5761R-class 16-bit ±10 V DAC (SPEC §2, "DAC").
+//!
+//! # Frame (`DacMaster`)
+//!
+//! 24 bits, MSB first: 4 zero bits, a 4-bit command, 16 data bits. With
+//! `h = sclk_div / 2` clock cycles per SCLK half period, a frame started by
+//! `start` in cycle `s` is:
+//!
+//! ```text
+//!  cycle      s   s+1 ..    s+h+1 ..  s+2h+1 ..        s+48h  s+48h+1 .. s+50h  s+50h+1
+//!  start    _/‾\_________________________________________________________________
+//!  sync_n   ‾‾‾‾\______________________________ ... ______/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾
+//!  sclk     ‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾\_________/‾‾‾‾‾‾‾ ... \_____/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾
+//!  sdin     ____X==== b23 ===========X=== b22 ... b0 ====X__________________0____
+//!  busy     ____/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾ ... ‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾\____
+//!                           ^ DAC samples b23          (gap: one SCLK period)
+//! ```
+//!
+//! - SCLK idles high; SCLK period = `sclk_div` cycles (high half first).
+//! - `sync_n` falls with SCLK high and SDIN = b23 (setup of h cycles before
+//!   the first falling edge) and stays low for exactly `24 · sclk_div`
+//!   cycles: 24 SCLK periods, 24 falling edges. SDIN changes only together
+//!   with an SCLK rising edge (or with `sync_n` falling/rising); the DAC
+//!   samples it on the falling edges, h cycles after each change.
+//! - `sync_n` rises together with the final SCLK rising edge; then one SCLK
+//!   period of gap (`busy` still high) during which no frame starts: between
+//!   two back-to-back frames `sync_n` is high for `sclk_div + 1` cycles.
+//! - `start` is accepted only while `busy = 0`. All three SPI outputs are
+//!   register outputs (SCLK and SYNC are stored inverted so that the
+//!   all-zero power-up state already idles the bus high).
+//! - Reset mid-frame: `sync_n` rises, SCLK goes high at the next edge: the
+//!   DAC discards a frame with fewer than 24 falling edges.
+//!
+//! # What is sent (`DacControl`)
+//!
+//! - After reset: one control frame (command 0b0100, data = `ctrl_word`),
+//!   then one midscale data frame (command 0b0011, code 0x8000).
+//! - A DAC_CODE write (`dac_code_wr`) requests one data frame with
+//!   [`clamp_code`]`(dac_code, dac_limit)` if `drv_enable` (OUT_EN, armed,
+//!   no fault; see `fault`) else 0x8000. The code is decided when the write
+//!   arrives.
+//! - `drv_enable` falling (entering FAULT, OUT_EN cleared) requests a
+//!   midscale frame.
+//! - One request register (`pend`, `pend_code`): a new request replaces a
+//!   pending one (the latest wins). A request is started in the first cycle
+//!   the master is idle and the reset sequence is done, i.e. at once when the
+//!   bus is idle (`sync_n` falls 2 cycles after the request pulse), and
+//!   right after the frame in flight otherwise: **a frame in flight is never
+//!   aborted** ("at once" = the next frame; at most one frame of
+//!   `25 · sclk_div` cycles, 1.1 µs at the defaults, before the midscale
+//!   frame starts). Requests during the reset sequence wait for its end.
+//! - Invariant: whenever `drv_enable` = 0, the last frame requested is
+//!   midscale.
+//! - `busy` (STATUS.DAC_BUSY) = frame in flight or gap, or a request pending,
+//!   or the reset sequence not finished.
+//!
+//! Both blocks' outputs are register outputs ([`DacMaster::outputs`],
+//! [`DacControl::outputs`] need no inputs).
+
+use std::fmt;
+
+use crate::regs::{self, DAC_MIDSCALE as MIDSCALE};
+
+// ---------------------------------------------------------------------------
+// Parameters and helpers
+// ---------------------------------------------------------------------------
+
+
+/// A rejected DAC generator parameter.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DacParamError {
+    /// `sclk_div` is odd or outside 2..=254.
+    SclkDiv(u32),
+}
+
+impl fmt::Display for DacParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DacParamError::SclkDiv(v) => {
+                write!(f, "sclk_div must be even and in 2..=254, got {v}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for DacParamError {}
+
+/// Checks `sclk_div`: even, 2..=254.
+pub fn check_sclk_div(sclk_div: u32) -> Result<u32, DacParamError> {
+    if sclk_div & 1 == 0 && (2..=254).contains(&sclk_div) {
+        Ok(sclk_div)
+    } else {
+        Err(DacParamError::SclkDiv(sclk_div))
+    }
+}
+
+/// Clamps an offset-binary code to `|code − 0x8000| ≤ limit`.
+pub fn clamp_code(code: u16, limit: u16) -> u16 {
+    let hi = 0x8000u32 + limit as u32;
+    let c = code as u32;
+    if c > hi {
+        hi as u16
+    } else if c + (limit as u32) < 0x8000 {
+        (0x8000 - limit as u32) as u16
+    } else {
+        code
+    }
+}
+
+
+// ---------------------------------------------------------------------------
+// DacMaster
+// ---------------------------------------------------------------------------
+
+/// Inputs of [`DacMaster`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DacMasterIn {
+    /// Synchronous reset, active high.
+    pub rst: bool,
+    /// Start a frame with `word` (ignored while `busy`).
+    pub start: bool,
+    /// Frame, bits 23..0 (upper bits ignored).
+    pub word: u32,
+}
+
+/// Outputs of [`DacMaster`] and of [`DacControl`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DacOut {
+    /// SPI clock (idles high).
+    pub dac_sclk: bool,
+    /// Frame sync, active low.
+    pub dac_sync_n: bool,
+    /// Serial data.
+    pub dac_sdin: bool,
+    /// Busy (see the module docs for each block's definition).
+    pub busy: bool,
+}
+
+/// 24-bit SPI frame shifter.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DacMaster {
+    half_cycles: u8,
+    active: bool,
+    sclk_low: bool,
+    sync: bool,
+    sdin: bool,
+    shreg: u32,
+    hcnt: u8,
+    half: u8,
+}
+
+impl DacMaster {
+    /// Power-up state (registers 0) for `sclk_div` (even, 2..=254).
+    pub fn new(sclk_div: u32) -> Result<DacMaster, DacParamError> {
+        let d = check_sclk_div(sclk_div)?;
+        Ok(DacMaster::idle((d / 2) as u8))
+    }
+
+    /// All registers 0 (power-up and reset state).
+    fn idle(half_cycles: u8) -> DacMaster {
+        DacMaster {
+            half_cycles,
+            active: false,
+            sclk_low: false,
+            sync: false,
+            sdin: false,
+            shreg: 0,
+            hcnt: 0,
+            half: 0,
+        }
+    }
+
+    /// Outputs during the current cycle (registers only).
+    pub fn outputs(&self) -> DacOut {
+        DacOut {
+            dac_sclk: !self.sclk_low,
+            dac_sync_n: !self.sync,
+            dac_sdin: self.sdin,
+            busy: self.active,
+        }
+    }
+
+    /// Returns the outputs during this cycle, then advances one clock edge.
+    pub fn step(&mut self, i: &DacMasterIn) -> DacOut {
+        let out = self.outputs();
+        if i.rst {
+            *self = DacMaster::idle(self.half_cycles);
+            return out;
+        }
+        if !self.active {
+            if i.start {
+                self.active = true;
+                self.sync = true;
+                self.sclk_low = false;
+                self.sdin = i.word >> 23 & 1 == 1;
+                self.shreg = i.word << 1 & 0xff_ffff;
+                self.hcnt = 0;
+                self.half = 0;
+            }
+        } else if self.hcnt + 1 == self.half_cycles {
+            self.hcnt = 0;
+            let half = self.half + 1;
+            if half == 50 {
+                self.active = false;
+                self.half = 0;
+            } else {
+                self.half = half;
+                if half == 48 {
+                    self.sync = false;
+                    self.sclk_low = false;
+                    self.sdin = false;
+                } else if half < 48 && half % 2 == 1 {
+                    self.sclk_low = true;
+                } else if half < 48 {
+                    self.sclk_low = false;
+                    self.sdin = self.shreg >> 23 & 1 == 1;
+                    self.shreg = self.shreg << 1 & 0xff_ffff;
+                }
+            }
+        } else {
+            self.hcnt += 1;
+        }
+        out
+    }
+
+    /// Half-period index within the frame (0..=49; 48, 49 = gap).
+    pub fn half(&self) -> u8 {
+        self.half
+    }
+}
+
+// ---------------------------------------------------------------------------
+// DacControl
+// ---------------------------------------------------------------------------
+
+/// Inputs of [`DacControl`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DacControlIn {
+    /// Synchronous reset, active high.
+    pub rst: bool,
+    /// DAC_CODE register.
+    pub dac_code: u16,
+    /// One-cycle pulse: DAC_CODE written (new value visible now).
+    pub dac_code_wr: bool,
+    /// DAC_LIMIT register.
+    pub dac_limit: u16,
+    /// Output enabled (FaultUnit `drv_enable`: OUT_EN, armed, no fault).
+    pub drv_enable: bool,
+}
+
+/// Reset sequence phase: control frame next.
+const INIT_CTRL: u8 = 0;
+/// Reset sequence phase: midscale frame next.
+const INIT_MID: u8 = 1;
+/// Reset sequence done.
+const INIT_DONE: u8 = 2;
+
+/// Decides which DAC frames to send and drives a [`DacMaster`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DacControl {
+    ctrl_word: u16,
+    master: DacMaster,
+    init: u8,
+    pend: bool,
+    pend_code: u16,
+    en_prev: bool,
+}
+
+impl DacControl {
+    /// Power-up state (registers 0) for `sclk_div` (even, 2..=254) and the
+    /// DAC control-register word sent after reset.
+    pub fn new(sclk_div: u32, ctrl_word: u16) -> Result<DacControl, DacParamError> {
+        Ok(DacControl {
+            ctrl_word,
+            master: DacMaster::new(sclk_div)?,
+            init: 0,
+            pend: false,
+            pend_code: 0,
+            en_prev: false,
+        })
+    }
+
+    /// Outputs during the current cycle (registers only).
+    pub fn outputs(&self) -> DacOut {
+        let m = self.master.outputs();
+        DacOut {
+            busy: m.busy || self.pend || self.init != INIT_DONE,
+            ..m
+        }
+    }
+
+    /// Returns the outputs during this cycle, then advances one clock edge.
+    pub fn step(&mut self, i: &DacControlIn) -> DacOut {
+        let out = self.outputs();
+        if i.rst {
+            self.master.step(&DacMasterIn {
+                rst: true,
+                ..Default::default()
+            });
+            self.init = INIT_CTRL;
+            self.pend = false;
+            self.pend_code = 0;
+            self.en_prev = false;
+            return out;
+        }
+        let mut start = false;
+        let mut word = 0;
+        if !self.master.outputs().busy {
+            match self.init {
+                INIT_CTRL => {
+                    start = true;
+                    word = regs::dac_frame(regs::DAC_CMD_CONTROL, self.ctrl_word);
+                    self.init = INIT_MID;
+                }
+                INIT_MID => {
+                    start = true;
+                    word = regs::dac_frame(regs::DAC_CMD_WRITE_UPDATE, MIDSCALE);
+                    self.init = INIT_DONE;
+                }
+                _ => {
+                    if self.pend {
+                        start = true;
+                        word = regs::dac_frame(regs::DAC_CMD_WRITE_UPDATE, self.pend_code);
+                        self.pend = false;
+                    }
+                }
+            }
+        }
+        if self.en_prev && !i.drv_enable {
+            self.pend = true;
+            self.pend_code = MIDSCALE;
+        }
+        if i.dac_code_wr {
+            self.pend = true;
+            self.pend_code = if i.drv_enable {
+                clamp_code(i.dac_code, i.dac_limit)
+            } else {
+                MIDSCALE
+            };
+        }
+        self.en_prev = i.drv_enable;
+        self.master.step(&DacMasterIn {
+            rst: false,
+            start,
+            word,
+        });
+        out
+    }
+
+    /// The frame shifter.
+    pub fn master(&self) -> &DacMaster {
+        &self.master
+    }
+
+    /// A request is pending.
+    pub fn pending(&self) -> bool {
+        self.pend
+    }
+
+    /// Code of the pending request.
+    pub fn pending_code(&self) -> u16 {
+        self.pend_code
+    }
+
+    /// Reset-sequence phase (0 control frame next, 1 midscale next, 2 done).
+    pub fn init_phase(&self) -> u8 {
+        self.init
+    }
+}

@@ -1,1 +1,148 @@
-//! (work in progress)
+//! Sequential restoring divider: 64-bit dividend / 32-bit divisor → 32-bit
+//! quotient, one quotient bit per clock cycle.
+//!
+//! Used by the M/T velocity estimator ([`crate::velocity`]); it is a block of
+//! its own so that it can be proven against exact integer division.
+//!
+//! # Timeline
+//!
+//! ```text
+//! cycle      c        c+1      c+2   ...   c+32     c+33
+//! start    __|‾‾‾‾‾‾|______________________________________
+//! busy     _________|‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾|__________
+//! iteration           q31      q30   ...   q0
+//! done     ____________________________________|‾‾‾‾‾‾|___   (1 cycle)
+//! quotient                                      valid, held until next start
+//! ```
+//!
+//! `done` is high exactly [`DIV_LATENCY`] = 33 cycles after the `start`
+//! cycle; `quotient` and `overflow` are registers, valid from the `done`
+//! cycle until the next `start`.
+//!
+//! # Exact rule
+//!
+//! With `N = dividend`, `d = divisor` (both latched in the `start` cycle):
+//!
+//! * `overflow = (N >> 32) >= d`, i.e. the true quotient `⌊N/d⌋` does not fit
+//!   32 bits, or `d = 0`. The quotient is then unspecified (but deterministic,
+//!   identical in model and HDL).
+//! * otherwise `quotient = ⌊N/d⌋` (truncation; both operands unsigned).
+//!
+//! Algorithm (restoring, MSB first): the remainder register `rem` (33 bits) is
+//! preloaded with `N >> 32` — which is `< d` whenever there is no overflow —
+//! and each busy cycle does `r = (rem << 1) | next dividend bit`; if `r ≥ d`
+//! then `rem = r − d` and the quotient bit is 1, else `rem = r` and the bit is
+//! 0. Because `rem < d < 2³²` before the shift, `r < 2³³`: 33 bits suffice
+//! (in the overflow case `r` is truncated to 33 bits, identically in the HDL).
+//!
+//! A `start` while busy restarts the division with the new operands.
+//! Synchronous reset clears every register (`busy = done = 0`).
+
+// ---------------------------------------------------------------------------
+// Ports
+// ---------------------------------------------------------------------------
+
+/// Cycles from the `start` cycle to the `done` cycle.
+pub const DIV_LATENCY: u32 = 33;
+
+const MASK33: u64 = (1u64 << 33) - 1;
+
+/// Divider inputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DividerIn {
+    /// Synchronous reset.
+    pub rst: bool,
+    /// Latch `dividend`/`divisor` and begin a division.
+    pub start: bool,
+    /// 64-bit unsigned dividend.
+    pub dividend: u64,
+    /// 32-bit unsigned divisor.
+    pub divisor: u32,
+}
+
+/// Divider outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DividerOut {
+    /// A division is in progress.
+    pub busy: bool,
+    /// One-cycle pulse: `quotient`/`overflow` are valid.
+    pub done: bool,
+    /// `⌊dividend / divisor⌋` (valid from `done` while `overflow` = 0).
+    pub quotient: u32,
+    /// The quotient does not fit 32 bits (or the divisor is 0).
+    pub overflow: bool,
+}
+
+// ---------------------------------------------------------------------------
+// Registers and cycle behaviour
+// ---------------------------------------------------------------------------
+
+/// Cycle model of the sequential divider (registers only).
+#[derive(Clone, Debug, Default)]
+pub struct Divider {
+    rem: u64,
+    lo: u32,
+    dv: u32,
+    quot: u32,
+    count: u8,
+    busy: bool,
+    done: bool,
+    ovf: bool,
+}
+
+impl Divider {
+    /// Power-up state: every register 0.
+    pub fn new() -> Divider {
+        Divider::default()
+    }
+
+    /// Outputs during this cycle, then one rising clock edge.
+    #[inline]
+    pub fn step(&mut self, i: &DividerIn) -> DividerOut {
+        let out = DividerOut {
+            busy: self.busy,
+            done: self.done,
+            quotient: self.quot,
+            overflow: self.ovf,
+        };
+        if i.rst {
+            *self = Divider::default();
+        } else if i.start {
+            let hi = i.dividend >> 32;
+            self.rem = hi;
+            self.lo = i.dividend as u32;
+            self.dv = i.divisor;
+            self.quot = 0;
+            self.count = 0;
+            self.busy = true;
+            self.done = false;
+            self.ovf = hi >= i.divisor as u64;
+        } else if self.busy {
+            let r = ((self.rem << 1) | (self.lo >> 31) as u64) & MASK33;
+            let ge = r >= self.dv as u64;
+            self.rem = if ge { r - self.dv as u64 } else { r };
+            self.quot = (self.quot << 1) | ge as u32;
+            self.lo <<= 1;
+            if self.count == 31 {
+                self.busy = false;
+                self.done = true;
+                self.count = 0;
+            } else {
+                self.count += 1;
+            }
+        } else {
+            self.done = false;
+        }
+        out
+    }
+
+    /// Remainder register (33 bits), for traces.
+    pub fn remainder(&self) -> u64 {
+        self.rem
+    }
+
+    /// Iteration counter (0..=31), for traces.
+    pub fn count(&self) -> u8 {
+        self.count
+    }
+}

@@ -1,1 +1,292 @@
-//! (work in progress)
+//! `EmifRegs`: the C6713 EMIF slave and register bank of `jcservo_core`
+//! (SPEC §2, "Bus" and the register map).
+//!
+//! The DSP's asynchronous-interface strobes are sampled on `clk` (the EMIF
+//! runs from the same 90 MHz clock). This block decodes reads and writes,
+//! holds the read/write registers (CONTROL, DAC_CODE, DAC_LIMIT, WATCHDOG)
+//! and multiplexes the read-only values the rest of the core presents
+//! (STATUS, POSITION, VELOCITY, SAMPLE_COUNT, QUAD_ERRORS, EDGE_TIME,
+//! TICK_TIME, CONFIG).
+//!
+//! # Read
+//!
+//! A read cycle is `emif_ce_n = emif_aoe_n = emif_are_n = 0` ("strobe low").
+//! The strobe is registered once (`s_rd`, with the word address `s_ea`), then
+//! the addressed value is registered onto `emif_ed_out` together with
+//! `emif_ed_oe`. Both outputs are flip-flop outputs (no combinational path
+//! from the bus pins to the bus pins).
+//!
+//! ```text
+//!  strobe cycle     1     2     3     4     5     6
+//!  clk           _/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_
+//!  ce/aoe/are_n  ‾‾\_______________________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾
+//!  s_rd (int.)   ________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾\___________
+//!  emif_ed_oe    ______________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾\_____
+//!  emif_ed_out   ==== 0 =======X== REG[ea] =============X== 0 ==
+//!                              ^ 3rd strobe cycle       ^ 1st cycle after
+//!                                                         the strobe rose
+//! ```
+//!
+//! Exact rules (cycle `k` = the inputs seen during cycle `k`, sampled at the
+//! rising edge that ends it):
+//! - `rd(k) = !ce_n & !aoe_n & !are_n`.
+//! - `emif_ed_oe(k+1) = rd(k-1) & rd(k)`, and
+//!   `emif_ed_out(k+1) = REG[ea(k-1)]` (value of the register during cycle
+//!   `k`) when that holds, else 0. So with the strobe low from cycle 1 on,
+//!   data and `oe` are valid from cycle 3 through the cycle after the last
+//!   strobe cycle; `oe` drops in the 2nd cycle after the strobe rose. The
+//!   DSP must therefore program a read HOLD of at least 1 cycle before the
+//!   next access drives the data bus (the C6713 minimum). A one-cycle strobe
+//!   never drives the bus.
+//! - A value that changes during the strobe is followed with one cycle of
+//!   latency; every register is read whole (one 32-bit word per read), so a
+//!   read never tears.
+//! - Reads have no side effects: nothing but `emif_ed_out`/`emif_ed_oe`
+//!   depends on `emif_aoe_n`/`emif_are_n`.
+//! - Unmapped addresses (0x0D..=0x1F) read 0; CONTROL.CLEAR reads 0.
+//!
+//! # Write
+//!
+//! A write takes effect once, at the edge that ends the first cycle in which
+//! `emif_awe_n` is sampled high after a cycle in which `emif_awe_n = 0` and
+//! `emif_ce_n = 0`; address and data are those of that last low cycle
+//! (`s_ea`, `s_ed`: the bus sampled every cycle).
+//!
+//! ```text
+//!  cycle          1     2     3     4     5
+//!  clk         _/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_
+//!  emif_ce_n   ‾‾\_____________________________/‾‾‾‾‾
+//!  emif_awe_n  ‾‾‾‾‾‾‾‾\___________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾
+//!  ea, ed_in   ==X== A, D ==========X===================   (A, D of cycle 3 used)
+//!  s_wr (int.) ______________/‾‾‾‾‾‾‾‾‾‾\_____________
+//!  REG[A]      ==== old ==================X== D =======   (visible from cycle 5)
+//!  *_wr pulse  ___________________________/‾‾‾‾‾\_____   (cycle 5, with the new value)
+//! ```
+//!
+//! - The register and its 1-cycle pulse (`control_wr`, `clear`,
+//!   `dac_code_wr`) appear together in the cycle after the first high
+//!   sample; consumers see the new value with the pulse.
+//! - If `emif_ce_n` rises while `emif_awe_n` is still low, the write is
+//!   dropped (the C6713 keeps CE low through strobe and hold; this keeps
+//!   AWE activity of other CE spaces, which share the pin, out).
+//! - Writes to read-only or unmapped addresses are ignored.
+//! - CONTROL write: OUT_EN, VEL_MODE, QERR_FAULT take bits 0..2; bit 8
+//!   (CLEAR) produces the one-cycle `clear` pulse and is not stored.
+//!   `control_wr` pulses on every CONTROL write (the fault unit uses it to
+//!   re-arm the output, see `fault`).
+//! - DAC_CODE, DAC_LIMIT take bits 15..0; WATCHDOG takes all 32 bits.
+//! - Reset (synchronous): CONTROL = 0, DAC_CODE = 0x8000 (midscale),
+//!   DAC_LIMIT = 18022, WATCHDOG = 8, bus pipeline cleared (a write whose
+//!   last low cycle or high cycle coincides with `rst` is dropped).
+//!
+//! All outputs are register outputs: [`EmifRegs::outputs`] gives them
+//! without inputs, so a composite can evaluate this block first.
+
+use crate::regs;
+
+// ---------------------------------------------------------------------------
+// Ports
+// ---------------------------------------------------------------------------
+
+/// Inputs of [`EmifRegs`] for one cycle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EmifRegsIn {
+    /// Synchronous reset, active high.
+    pub rst: bool,
+    /// EMIF chip enable of the FPGA's CE space, active low.
+    pub emif_ce_n: bool,
+    /// EMIF output enable, active low.
+    pub emif_aoe_n: bool,
+    /// EMIF read enable, active low.
+    pub emif_are_n: bool,
+    /// EMIF write enable, active low.
+    pub emif_awe_n: bool,
+    /// Word address (5 bits; upper bits ignored).
+    pub emif_ea: u8,
+    /// Write data.
+    pub emif_ed_in: u32,
+    /// STATUS word as assembled by the core.
+    pub status: u32,
+    /// POSITION snapshot.
+    pub position: u32,
+    /// VELOCITY snapshot (Q16.16 bits).
+    pub velocity: u32,
+    /// SAMPLE_COUNT snapshot.
+    pub sample_count: u32,
+    /// QUAD_ERRORS counter.
+    pub quad_errors: u32,
+    /// EDGE_TIME snapshot.
+    pub edge_time: u32,
+    /// TICK_TIME snapshot.
+    pub tick_time: u32,
+    /// CONFIG word (a generator constant).
+    pub config_word: u32,
+}
+
+/// Outputs of [`EmifRegs`] during one cycle (all register outputs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EmifRegsOut {
+    /// Read data (0 while `emif_ed_oe` = 0).
+    pub emif_ed_out: u32,
+    /// Output enable of the data bus.
+    pub emif_ed_oe: bool,
+    /// CONTROL.OUT_EN.
+    pub out_en: bool,
+    /// CONTROL.VEL_MODE.
+    pub vel_mode: bool,
+    /// CONTROL.QERR_FAULT.
+    pub qerr_fault: bool,
+    /// DAC_CODE register.
+    pub dac_code: u16,
+    /// DAC_LIMIT register.
+    pub dac_limit: u16,
+    /// WATCHDOG register.
+    pub watchdog: u32,
+    /// One-cycle pulse: DAC_CODE was written (new value visible now).
+    pub dac_code_wr: bool,
+    /// One-cycle pulse: CONTROL was written with CLEAR = 1.
+    pub clear: bool,
+    /// One-cycle pulse: CONTROL was written (new value visible now).
+    pub control_wr: bool,
+}
+
+// ---------------------------------------------------------------------------
+// Block
+// ---------------------------------------------------------------------------
+
+/// EMIF slave and register bank (see the module docs for the exact timing).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct EmifRegs {
+    s_rd: bool,
+    s_wr: bool,
+    s_ea: u8,
+    s_ed: u32,
+    oe: bool,
+    data: u32,
+    out_en: bool,
+    vel_mode: bool,
+    qerr_fault: bool,
+    dac_code: u16,
+    dac_limit: u16,
+    watchdog: u32,
+    dac_code_wr: bool,
+    clear: bool,
+    control_wr: bool,
+}
+
+impl EmifRegs {
+    /// Power-up state: every register 0 (apply `rst` before use).
+    pub fn new() -> EmifRegs {
+        EmifRegs::default()
+    }
+
+    /// Outputs during the current cycle (registers only).
+    pub fn outputs(&self) -> EmifRegsOut {
+        EmifRegsOut {
+            emif_ed_out: self.data,
+            emif_ed_oe: self.oe,
+            out_en: self.out_en,
+            vel_mode: self.vel_mode,
+            qerr_fault: self.qerr_fault,
+            dac_code: self.dac_code,
+            dac_limit: self.dac_limit,
+            watchdog: self.watchdog,
+            dac_code_wr: self.dac_code_wr,
+            clear: self.clear,
+            control_wr: self.control_wr,
+        }
+    }
+
+    /// Value the register at word address `ea` presents to a read now.
+    fn read_value(&self, ea: u8, i: &EmifRegsIn) -> u32 {
+        match ea & 0x1f {
+            regs::ADDR_ID => regs::ID_VALUE,
+            regs::ADDR_CONFIG => i.config_word,
+            regs::ADDR_CONTROL => {
+                let bit = |on: bool, mask: u32| if on { mask } else { 0 };
+                bit(self.out_en, regs::CONTROL_OUT_EN)
+                    | bit(self.vel_mode, regs::CONTROL_VEL_MODE)
+                    | bit(self.qerr_fault, regs::CONTROL_QERR_FAULT)
+            }
+            regs::ADDR_STATUS => i.status,
+            regs::ADDR_POSITION => i.position,
+            regs::ADDR_VELOCITY => i.velocity,
+            regs::ADDR_SAMPLE_COUNT => i.sample_count,
+            regs::ADDR_QUAD_ERRORS => i.quad_errors,
+            regs::ADDR_DAC_CODE => self.dac_code as u32,
+            regs::ADDR_DAC_LIMIT => self.dac_limit as u32,
+            regs::ADDR_WATCHDOG => self.watchdog,
+            regs::ADDR_EDGE_TIME => i.edge_time,
+            regs::ADDR_TICK_TIME => i.tick_time,
+            _ => 0,
+        }
+    }
+
+    /// Returns the outputs during this cycle, then advances one clock edge.
+    pub fn step(&mut self, i: &EmifRegsIn) -> EmifRegsOut {
+        let out = self.outputs();
+        if i.rst {
+            *self = EmifRegs {
+                dac_code: regs::DAC_MIDSCALE,
+                dac_limit: regs::DAC_LIMIT_RESET,
+                watchdog: regs::WATCHDOG_RESET,
+                ..EmifRegs::default()
+            };
+            return out;
+        }
+        // ---- read path ----
+        let rd = !i.emif_ce_n && !i.emif_aoe_n && !i.emif_are_n;
+        let drive = self.s_rd && rd;
+        let data = if drive { self.read_value(self.s_ea, i) } else { 0 };
+        // ---- write path ----
+        let commit = self.s_wr && i.emif_awe_n;
+        let mut next = self.clone();
+        next.dac_code_wr = false;
+        next.clear = false;
+        next.control_wr = false;
+        if commit {
+            let d = self.s_ed;
+            match self.s_ea & 0x1f {
+                regs::ADDR_CONTROL => {
+                    next.out_en = d & regs::CONTROL_OUT_EN != 0;
+                    next.vel_mode = d & regs::CONTROL_VEL_MODE != 0;
+                    next.qerr_fault = d & regs::CONTROL_QERR_FAULT != 0;
+                    next.clear = d & regs::CONTROL_CLEAR != 0;
+                    next.control_wr = true;
+                }
+                regs::ADDR_DAC_CODE => {
+                    next.dac_code = d as u16;
+                    next.dac_code_wr = true;
+                }
+                regs::ADDR_DAC_LIMIT => next.dac_limit = d as u16,
+                regs::ADDR_WATCHDOG => next.watchdog = d,
+                _ => {}
+            }
+        }
+        next.oe = drive;
+        next.data = data;
+        next.s_rd = rd;
+        next.s_wr = !i.emif_ce_n && !i.emif_awe_n;
+        next.s_ea = i.emif_ea & 0x1f;
+        next.s_ed = i.emif_ed_in;
+        *self = next;
+        out
+    }
+
+    // ---- read-only accessors for traces ----
+
+    /// Registered read strobe (`rd` of the previous cycle).
+    pub fn s_rd(&self) -> bool {
+        self.s_rd
+    }
+
+    /// Registered write-low flag (`!ce_n & !awe_n` of the previous cycle).
+    pub fn s_wr(&self) -> bool {
+        self.s_wr
+    }
+
+    /// Registered word address.
+    pub fn s_ea(&self) -> u8 {
+        self.s_ea
+    }
+}

@@ -1,1 +1,216 @@
-//! (work in progress)
+//! `FaultUnit`: sticky status bits, the saturating QUAD_ERRORS counter, the
+//! DAC watchdog, the fault latch and `drv_enable` (SPEC §2: STATUS,
+//! QUAD_ERRORS, WATCHDOG, CONTROL.CLEAR, `drv_enable`).
+//!
+//! ```text
+//!   qerr ──────┬──────────────► QUAD_ERR (sticky), QUAD_ERRORS += 1 (saturating)
+//!              └─ & qerr_fault ─┐
+//!   overspeed ─────────────────►│─ OVERSPEED (sticky)
+//!   tick, dac_code_wr ─► watchdog ─ trip ─► WDT_TRIP (sticky)
+//!                               ▼
+//!                         FAULT latch ──► drv_enable = out_en & armed & !fault
+//!   clear ─► clears all sticky bits, QUAD_ERRORS and FAULT (then this
+//!            cycle's events are applied on top: nothing is lost)
+//! ```
+//!
+//! # Exact rules (one rising edge, `rst` = 0)
+//!
+//! Let `en = out_en & armed & !fault` (the current registers; this is also
+//! the `drv_enable` output).
+//!
+//! **Watchdog.** A *silent period* is a complete sample period (from one
+//! `tick` to the next) during which the output was enabled throughout and no
+//! DAC_CODE write arrived. A write in the same cycle as a `tick` belongs to
+//! the period that this tick closes. The period in which the output became
+//! enabled is never silent (arming counts like a write). FAULT and WDT_TRIP
+//! latch at the tick that closes the `watchdog`-th consecutive silent
+//! period; `watchdog = 0` disables it. Registers: `wd_count` (silent periods
+//! so far) and `wd_seen` (a write or the arming happened in the running
+//! period):
+//! - `!en` or `watchdog = 0`: `wd_count ← 0`, `wd_seen ← 1`;
+//! - else on `tick`: if `wd_seen | dac_code_wr` then `wd_count ← 0`, else
+//!   if `wd_count >= watchdog - 1` then **trip** (`wd_count ← 0`), else
+//!   `wd_count ← wd_count + 1`; and `wd_seen ← 0`;
+//! - else: `wd_seen ← wd_seen | dac_code_wr`.
+//!
+//! Lowering WATCHDOG below the running count trips at the next silent tick
+//! (`>=`, never a wrap-around).
+//!
+//! **CLEAR vs simultaneous events (race-free).** The `clear` pulse clears
+//! the state *before* this edge; the events of the same cycle are then
+//! applied to the cleared state, so an event coinciding with CLEAR is never
+//! lost:
+//! - `fault ← (fault & !clear) | trip | (qerr & qerr_fault)`
+//! - `quad_err ← (quad_err & !clear) | qerr`,
+//!   `wdt_trip ← (wdt_trip & !clear) | trip`,
+//!   `overspeed_sticky ← (overspeed_sticky & !clear) | overspeed`
+//! - `quad_errors ← sat_inc_if(qerr, clear ? 0 : quad_errors)` (saturates at
+//!   `u32::MAX`).
+//!
+//! **Re-arming.** `armed` gates `drv_enable` and the DAC's non-midscale
+//! codes. It is cleared while a fault is (being) latched or OUT_EN = 0, and
+//! set by a CONTROL write with OUT_EN = 1 and CLEAR = 0 while no fault is
+//! (being) latched:
+//! - `armed ← 0` if `fault_next | !out_en`; else `1` if
+//!   `control_wr & !clear`; else unchanged.
+//!
+//! So after a fault the output stays at midscale and `drv_enable` low until
+//! (1) a CONTROL write with CLEAR = 1 has cleared the fault and then (2) a
+//! later CONTROL write with OUT_EN = 1 and CLEAR = 0 re-arms it. The CLEAR
+//! write itself never re-arms, whatever its OUT_EN bit: a read-modify-write
+//! of CONTROL that sets CLEAR cannot restart the motor by accident. Normal
+//! start-up is the same step (2): the first CONTROL write with OUT_EN = 1.
+//! `drv_enable` rises in the cycle after the arming write is visible and
+//! falls in the same cycle as OUT_EN = 0 becomes visible, one cycle after a
+//! fault event (with FAULT).
+//!
+//! Reset: every register 0 except `wd_seen` = 1. [`FaultUnit::outputs`]
+//! depends on the input `out_en` (combinationally, through `drv_enable`)
+//! and on the registers.
+
+// ---------------------------------------------------------------------------
+// Ports
+// ---------------------------------------------------------------------------
+
+/// Inputs of [`FaultUnit`] for one cycle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FaultUnitIn {
+    /// Synchronous reset, active high.
+    pub rst: bool,
+    /// One-cycle pulse at each sample tick.
+    pub tick: bool,
+    /// CONTROL.OUT_EN.
+    pub out_en: bool,
+    /// CONTROL.QERR_FAULT.
+    pub qerr_fault: bool,
+    /// One-cycle pulse per illegal quadrature transition.
+    pub qerr: bool,
+    /// One-cycle pulse per overspeed event.
+    pub overspeed: bool,
+    /// One-cycle pulse: DAC_CODE written.
+    pub dac_code_wr: bool,
+    /// One-cycle pulse: CONTROL written with CLEAR = 1.
+    pub clear: bool,
+    /// One-cycle pulse: CONTROL written (re-arms, see module docs).
+    pub control_wr: bool,
+    /// WATCHDOG register (silent periods before a trip; 0 disables).
+    pub watchdog: u32,
+}
+
+/// Outputs of [`FaultUnit`] during one cycle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FaultUnitOut {
+    /// STATUS.FAULT (latched).
+    pub fault: bool,
+    /// STATUS.QUAD_ERR (sticky).
+    pub quad_err: bool,
+    /// STATUS.WDT_TRIP (sticky).
+    pub wdt_trip: bool,
+    /// STATUS.OVERSPEED (sticky).
+    pub overspeed_sticky: bool,
+    /// QUAD_ERRORS (saturating).
+    pub quad_errors: u32,
+    /// Servo-on to the driver: `out_en & armed & !fault`.
+    pub drv_enable: bool,
+    /// Output armed (see module docs).
+    pub armed: bool,
+}
+
+// ---------------------------------------------------------------------------
+// Block
+// ---------------------------------------------------------------------------
+
+/// Watchdog, fault latch, sticky status and QUAD_ERRORS.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FaultUnit {
+    fault: bool,
+    quad_err: bool,
+    wdt_trip: bool,
+    overspeed: bool,
+    quad_errors: u32,
+    armed: bool,
+    wd_count: u32,
+    wd_seen: bool,
+}
+
+impl FaultUnit {
+    /// Power-up state: every register 0 (apply `rst` before use).
+    pub fn new() -> FaultUnit {
+        FaultUnit::default()
+    }
+
+    /// Test hook: overwrite the QUAD_ERRORS register (e.g. with
+    /// `u32::MAX - 2` to test saturation in a few cycles). Not a hardware
+    /// feature; the rust-hdl twin has the same hook.
+    pub fn preset_quad_errors(&mut self, n: u32) {
+        self.quad_errors = n;
+    }
+
+    /// Outputs during the current cycle.
+    pub fn outputs(&self, i: &FaultUnitIn) -> FaultUnitOut {
+        FaultUnitOut {
+            fault: self.fault,
+            quad_err: self.quad_err,
+            wdt_trip: self.wdt_trip,
+            overspeed_sticky: self.overspeed,
+            quad_errors: self.quad_errors,
+            drv_enable: i.out_en && self.armed && !self.fault,
+            armed: self.armed,
+        }
+    }
+
+    /// Returns the outputs during this cycle, then advances one clock edge.
+    pub fn step(&mut self, i: &FaultUnitIn) -> FaultUnitOut {
+        let out = self.outputs(i);
+        if i.rst {
+            *self = FaultUnit {
+                wd_seen: true,
+                ..FaultUnit::default()
+            };
+            return out;
+        }
+        // ---- watchdog ----
+        let mut trip = false;
+        if !out.drv_enable || i.watchdog == 0 {
+            self.wd_count = 0;
+            self.wd_seen = true;
+        } else if i.tick {
+            if self.wd_seen || i.dac_code_wr {
+                self.wd_count = 0;
+            } else if self.wd_count >= i.watchdog - 1 {
+                trip = true;
+                self.wd_count = 0;
+            } else {
+                self.wd_count += 1;
+            }
+            self.wd_seen = false;
+        } else {
+            self.wd_seen |= i.dac_code_wr;
+        }
+        // ---- clear, then this cycle's events ----
+        let fault_next = (self.fault && !i.clear) || trip || (i.qerr && i.qerr_fault);
+        self.fault = fault_next;
+        self.quad_err = (self.quad_err && !i.clear) || i.qerr;
+        self.wdt_trip = (self.wdt_trip && !i.clear) || trip;
+        self.overspeed = (self.overspeed && !i.clear) || i.overspeed;
+        let base = if i.clear { 0 } else { self.quad_errors };
+        self.quad_errors = if i.qerr { base.saturating_add(1) } else { base };
+        // ---- arming ----
+        if fault_next || !i.out_en {
+            self.armed = false;
+        } else if i.control_wr && !i.clear {
+            self.armed = true;
+        }
+        out
+    }
+
+    /// Silent sample periods counted so far by the watchdog.
+    pub fn wd_count(&self) -> u32 {
+        self.wd_count
+    }
+
+    /// Watchdog: a write (or the arming) happened in the running period.
+    pub fn wd_seen(&self) -> bool {
+        self.wd_seen
+    }
+}

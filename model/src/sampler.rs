@@ -1,1 +1,284 @@
-//! (work in progress)
+//! Sampler: sample timer + velocity estimator + the coherent snapshot of
+//! POSITION, VELOCITY, SAMPLE_COUNT, EDGE_TIME, TICK_TIME and `dsp_irq`
+//! (SPEC §2, issue 2 block 4).
+//!
+//! ```text
+//!            ┌─────────────┐ capture ┌──────────────────────┐ done
+//!  rst ─────►│ SampleTimer ├────────►│ VelocityEstimator    ├──────┐
+//!            └─────────────┘         │ (latch P,E,T,mode;   │      ▼
+//!  position, edge_time, now, ───────►│  Divider; M, M/T)    │  snapshot regs ──► snap_*, tick
+//!  vel_mode                          └──────────────────────┘  irq counter   ──► dsp_irq
+//! ```
+//!
+//! # Timeline (S = sample_div, C = capture cycle, R = reset cycle)
+//!
+//! ```text
+//! cycle       R    R+1 ...  C=R+S  C+1 ... C+34   C+35  ...  C+35+irq-1  C+35+irq
+//! capture   ______________|‾‾‾‾‾|______________________________________________
+//!                          latch position/edge_time/now/vel_mode
+//! divider   _____________________|‾start‾|‾‾busy 32 cycles‾‾|done|_____________
+//! snap_*    ====== previous ============================|==== new (all five) ==
+//! tick      ____________________________________________|‾‾‾‾|_______________
+//! dsp_irq   ____________________________________________|‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾|_____
+//!                                                        <-- irq_cycles -->
+//! ```
+//!
+//! Exact rules:
+//! * Capture k is the cycle `R + k·S` (k ≥ 1); `snap_tick_time` = `now` in
+//!   that cycle, so successive TICK_TIMEs differ by exactly S.
+//! * The five snapshot registers change together at the edge ending cycle
+//!   C+34 (`done`); `tick` is high in cycle C + 35 only — the first cycle
+//!   showing the new values ([`crate::velocity::PUBLISH_LATENCY`] = 35).
+//! * `snap_position`/`snap_edge_time` are `position`/`edge_time` at capture,
+//!   `snap_velocity` is the rule of [`crate::velocity`], `snap_sample_count`
+//!   counts ticks since reset (1 at the first tick, wrapping u32).
+//! * `dsp_irq` is high for exactly `irq_cycles` cycles starting with the
+//!   `tick` cycle.
+//! * There is no `edge` input (the port list of /tmp/fpga.md had one): the
+//!   velocity rule works on `edge_time` alone, so the DSP can reproduce it
+//!   from the snapshots, and `edge` is a Verilog keyword that rust-hdl
+//!   rejects as a port name.
+//! * Reset (synchronous) zeroes every register: snapshots 0, no pending
+//!   computation, dsp_irq low.
+
+use fixed::types::I16F16;
+use thiserror::Error;
+
+use crate::timer::{SampleTimer, SampleTimerIn};
+use crate::velocity::{VelocityEstimator, VelocityIn};
+
+// ---------------------------------------------------------------------------
+// Parameters
+// ---------------------------------------------------------------------------
+
+/// Smallest allowed `sample_div` (the publish pipeline needs 35 cycles).
+pub const SAMPLE_DIV_MIN: u32 = 64;
+/// Largest allowed `sample_div`.
+pub const SAMPLE_DIV_MAX: u32 = 1 << 24;
+/// Smallest `irq_cycles` (C6713 EXT_INT needs ≥ 4 cycles, SPEC §2).
+pub const IRQ_CYCLES_MIN: u32 = 4;
+
+/// A sampler parameter outside its allowed range.
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+pub enum SamplerParamError {
+    /// `sample_div` not a power of two in range.
+    #[error("sample_div must be a power of two in 64..=16777216, got {0}")]
+    SampleDiv(u32),
+    /// `irq_cycles` out of range.
+    #[error("irq_cycles must be in 4..={max} (sample_div/2), got {got}")]
+    IrqCycles {
+        /// Allowed maximum.
+        max: u32,
+        /// Given value.
+        got: u32,
+    },
+    /// `standstill_periods` out of range.
+    #[error("standstill_periods must be in 1..={max} ((standstill_periods+1)*sample_div <= 2^32), got {got}")]
+    StandstillPeriods {
+        /// Allowed maximum.
+        max: u32,
+        /// Given value.
+        got: u32,
+    },
+    /// `vel_count_bits` out of range.
+    #[error(
+        "vel_count_bits must be in 2..={max} (|dp|*sample_div*2^16 must fit 64 bits), got {got}"
+    )]
+    VelCountBits {
+        /// Allowed maximum.
+        max: u32,
+        /// Given value.
+        got: u32,
+    },
+}
+
+/// Checks `sample_div`: a power of two in 64..=2²⁴.
+pub fn check_sample_div(sample_div: u32) -> Result<(), SamplerParamError> {
+    if sample_div.is_power_of_two() && (SAMPLE_DIV_MIN..=SAMPLE_DIV_MAX).contains(&sample_div) {
+        Ok(())
+    } else {
+        Err(SamplerParamError::SampleDiv(sample_div))
+    }
+}
+
+/// Checks `irq_cycles` in 4..=sample_div/2 (`sample_div` valid).
+pub fn check_irq_cycles(sample_div: u32, irq_cycles: u32) -> Result<(), SamplerParamError> {
+    let max = sample_div / 2;
+    if (IRQ_CYCLES_MIN..=max).contains(&irq_cycles) {
+        Ok(())
+    } else {
+        Err(SamplerParamError::IrqCycles {
+            max,
+            got: irq_cycles,
+        })
+    }
+}
+
+/// Checks `standstill_periods` in 1..=2³²/sample_div − 1, so that an M/T
+/// interval ((standstill_periods + 1)·sample_div cycles at most) never wraps
+/// the 32-bit timestamps.
+pub fn check_standstill_periods(sample_div: u32, periods: u32) -> Result<(), SamplerParamError> {
+    let max = (((1u64 << 32) / sample_div as u64) - 1) as u32;
+    if (1..=max).contains(&periods) {
+        Ok(())
+    } else {
+        Err(SamplerParamError::StandstillPeriods { max, got: periods })
+    }
+}
+
+/// Checks `vel_count_bits` (the signed width of the M/T count change: the
+/// divider takes |Δp| ≤ 2^(vel_count_bits−1) − 1) in
+/// 2..=min(32, 49 − log2 sample_div).
+pub fn check_vel_count_bits(sample_div: u32, bits: u32) -> Result<(), SamplerParamError> {
+    let max = (49 - sample_div.trailing_zeros()).min(32);
+    if (2..=max).contains(&bits) {
+        Ok(())
+    } else {
+        Err(SamplerParamError::VelCountBits { max, got: bits })
+    }
+}
+
+/// Checks every sampler parameter (the order of the error checks is the
+/// order of the arguments).
+pub fn check_params(
+    sample_div: u32,
+    irq_cycles: u32,
+    standstill_periods: u32,
+    vel_count_bits: u32,
+) -> Result<(), SamplerParamError> {
+    check_sample_div(sample_div)?;
+    check_irq_cycles(sample_div, irq_cycles)?;
+    check_standstill_periods(sample_div, standstill_periods)?;
+    check_vel_count_bits(sample_div, vel_count_bits)
+}
+
+// ---------------------------------------------------------------------------
+// Ports
+// ---------------------------------------------------------------------------
+
+/// Sampler inputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SamplerIn {
+    /// Synchronous reset.
+    pub rst: bool,
+    /// Encoder position (u32 bits of the wrapping i32 count).
+    pub position: u32,
+    /// Timestamp of the last counted edge.
+    pub edge_time: u32,
+    /// Free-running cycle timestamp.
+    pub now: u32,
+    /// CONTROL.VEL_MODE: 0 M-method, 1 M/T.
+    pub vel_mode: bool,
+}
+
+/// Sampler outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SamplerOut {
+    /// POSITION snapshot.
+    pub snap_position: u32,
+    /// VELOCITY snapshot, Q16.16 counts per sample period.
+    pub snap_velocity: I16F16,
+    /// SAMPLE_COUNT snapshot.
+    pub snap_sample_count: u32,
+    /// EDGE_TIME snapshot.
+    pub snap_edge_time: u32,
+    /// TICK_TIME snapshot.
+    pub snap_tick_time: u32,
+    /// One-cycle pulse: the first cycle showing new snapshot values.
+    pub tick: bool,
+    /// DSP interrupt, high for `irq_cycles` cycles from `tick`.
+    pub dsp_irq: bool,
+}
+
+// ---------------------------------------------------------------------------
+// Registers and cycle behaviour
+// ---------------------------------------------------------------------------
+
+/// Cycle model of the sampler.
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    irq_cycles: u32,
+    timer: SampleTimer,
+    est: VelocityEstimator,
+    snap_pos: u32,
+    snap_count: u32,
+    snap_edge: u32,
+    snap_tick: u32,
+    tick: bool,
+    irq_cnt: u32,
+}
+
+impl Sampler {
+    /// Validated parameters (see [`check_params`]). Power-up: registers 0.
+    pub fn new(
+        sample_div: u32,
+        irq_cycles: u32,
+        standstill_periods: u32,
+        vel_count_bits: u32,
+    ) -> Result<Sampler, SamplerParamError> {
+        check_params(sample_div, irq_cycles, standstill_periods, vel_count_bits)?;
+        Ok(Sampler {
+            irq_cycles,
+            timer: SampleTimer::new(sample_div)?,
+            est: VelocityEstimator::new(sample_div, standstill_periods, vel_count_bits)?,
+            snap_pos: 0,
+            snap_count: 0,
+            snap_edge: 0,
+            snap_tick: 0,
+            tick: false,
+            irq_cnt: 0,
+        })
+    }
+
+    /// Outputs during this cycle, then one rising clock edge.
+    #[inline]
+    pub fn step(&mut self, i: &SamplerIn) -> SamplerOut {
+        let t = self.timer.step(&SampleTimerIn { rst: i.rst });
+        let e = self.est.step(&VelocityIn {
+            rst: i.rst,
+            capture: t.capture,
+            position: i.position,
+            edge_time: i.edge_time,
+            now: i.now,
+            vel_mode: i.vel_mode,
+        });
+        let out = SamplerOut {
+            snap_position: self.snap_pos,
+            snap_velocity: e.velocity,
+            snap_sample_count: self.snap_count,
+            snap_edge_time: self.snap_edge,
+            snap_tick_time: self.snap_tick,
+            tick: self.tick,
+            dsp_irq: self.irq_cnt != 0,
+        };
+        if i.rst {
+            self.snap_pos = 0;
+            self.snap_count = 0;
+            self.snap_edge = 0;
+            self.snap_tick = 0;
+            self.tick = false;
+            self.irq_cnt = 0;
+        } else if e.done {
+            self.snap_pos = e.cap_position;
+            self.snap_count = self.snap_count.wrapping_add(1);
+            self.snap_edge = e.cap_edge_time;
+            self.snap_tick = e.cap_tick_time;
+            self.tick = true;
+            self.irq_cnt = self.irq_cycles;
+        } else {
+            self.tick = false;
+            self.irq_cnt = self.irq_cnt.saturating_sub(1);
+        }
+        out
+    }
+
+    /// The velocity estimator, for traces.
+    pub fn estimator(&self) -> &VelocityEstimator {
+        &self.est
+    }
+
+    /// The sample timer, for traces.
+    pub fn timer(&self) -> &SampleTimer {
+        &self.timer
+    }
+}

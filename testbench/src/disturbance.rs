@@ -55,7 +55,11 @@ pub fn tri(x: f64) -> f64 {
 impl Disturbance {
     /// The thesis's triangle (Exp 4-x): 10 Hz, amplitude 0.2 V, offset −0.2 V.
     pub fn thesis_triangle() -> Self {
-        Disturbance::Triangle { freq: 10.0, amp: 0.2, offset: -0.2 }
+        Disturbance::Triangle {
+            freq: 10.0,
+            amp: 0.2,
+            offset: -0.2,
+        }
     }
 
     /// d(t), V.
@@ -110,7 +114,9 @@ impl Disturbance {
                 if freq.is_finite() && *freq > 0.0 {
                     Ok(())
                 } else {
-                    Err(format!("disturbance triangle freq must be finite and > 0 Hz, got {freq}"))
+                    Err(format!(
+                        "disturbance triangle freq must be finite and > 0 Hz, got {freq}"
+                    ))
                 }
             }
             Disturbance::Sum(v) => v.iter().try_for_each(|d| d.validate()),
@@ -134,7 +140,14 @@ mod tests {
 
     #[test]
     fn validation_names_the_field() {
-        let d = Disturbance::Triangle { freq: 0.0, amp: 0.2, offset: 0.0 };
-        assert_eq!(d.validate().unwrap_err(), "disturbance triangle freq must be finite and > 0 Hz, got 0");
+        let d = Disturbance::Triangle {
+            freq: 0.0,
+            amp: 0.2,
+            offset: 0.0,
+        };
+        assert_eq!(
+            d.validate().unwrap_err(),
+            "disturbance triangle freq must be finite and > 0 Hz, got 0"
+        );
     }
 }

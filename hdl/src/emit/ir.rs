@@ -1,0 +1,1501 @@
+//! The typed IR: rust-hdl's untyped AST + Probe metadata → modules whose every
+//! expression carries a width and a signedness.
+//!
+//! ```text
+//!   Block::accept ──Probe──▶ RawScope tree (atoms: width, sign, kind; hdl())
+//!        │
+//!        ▼  per scope (children first)
+//!   DFF child?  ── yes ─▶ inlined register  (d, q, power-up value)
+//!        │ no
+//!        ▼
+//!   Module { syms, regs, instances, body: Vec<Stmt> }   identical ones shared
+//! ```
+//!
+//! ## Typing rules (rust-hdl 0.46 semantics, checked against `bits.rs`)
+//! - `Bits<N> op Bits<N>` for `+ - & | ^` is N bits, modulo 2^N; an integer
+//!   literal operand takes the other operand's width (it must fit, rust-hdl
+//!   panics otherwise); `Bits<N> + bool` zero-extends the bool.
+//! - `*` gives the full product (rust-hdl only has 16×16→32).
+//! - `<< >>` keep the left operand's width; the amount is an unsigned value of
+//!   any width or a constant (`literal << Bits<N>` is 64 bits).
+//! - Comparisons are 1 bit, operands unified as for `+`; `&& ||` need 1-bit
+//!   operands; `!` is bitwise; `all/any/xor` reduce to 1 bit.
+//! - `bit_cast::<M,N>` zero-extends or truncates; `get_bits::<M>(i)` is
+//!   `bit_cast::<M>(x >> i)` (zero fill past the top); `get_bit(i)` is bit i;
+//!   `replace_bit` is `(x & !(1<<i)) | (v<<i)`; `signed_cast/unsigned_cast`
+//!   reinterpret.
+//! - Anything else — mismatched widths, signed/unsigned mixes, literal-only
+//!   expressions that need a width, unknown names — is an [`EmitError`].
+//!
+//! Truncation of an expression that is not a name is pushed down to the
+//! operands where the low result bits depend only on the low operand bits
+//! (`+ - * & | ^ ! neg <<`); otherwise the value is first stored in a
+//! temporary (`tmp`, `tmp_2`, …) assigned just before the statement, so that
+//! both backends can part-select a name.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use rust_hdl::core::ast::{
+    Verilog, VerilogBlock, VerilogBlockOrConditional, VerilogExpression as VE, VerilogOp,
+    VerilogOpUnary, VerilogStatement as VS,
+};
+use rust_hdl::core::atom::{Atom, AtomKind};
+use rust_hdl::core::block::Block;
+use rust_hdl::core::probe::Probe;
+use rust_hdl::core::type_descriptor::TypeKind;
+
+use super::names::Namer;
+use super::EmitError;
+
+// ───────────────────────────── collection ─────────────────────────────
+
+/// One atom (signal or constant) as the Probe reports it.
+#[derive(Debug, Clone)]
+pub(crate) struct RawAtom {
+    pub name: String,
+    pub kind: AtomKind,
+    pub width: usize,
+    pub signed: bool,
+    pub is_clock: bool,
+    pub enum_labels: Option<Vec<String>>,
+    pub value: String,
+}
+
+/// One rust-hdl block instance as the Probe reports it.
+#[derive(Debug, Clone)]
+pub(crate) struct RawScope {
+    pub name: String,
+    pub code: Verilog,
+    pub atoms: Vec<RawAtom>,
+    pub children: Vec<RawScope>,
+}
+
+#[derive(Default)]
+struct Collector {
+    stack: Vec<RawScope>,
+    ns: Vec<String>,
+    root: Option<RawScope>,
+}
+
+impl Probe for Collector {
+    fn visit_start_scope(&mut self, name: &str, node: &dyn Block) {
+        self.stack.push(RawScope {
+            name: name.to_string(),
+            code: node.hdl(),
+            atoms: vec![],
+            children: vec![],
+        });
+    }
+    fn visit_start_namespace(&mut self, name: &str, _node: &dyn Block) {
+        self.ns.push(name.to_string());
+    }
+    fn visit_atom(&mut self, name: &str, signal: &dyn Atom) {
+        let desc = signal.descriptor();
+        let mut full = self.ns.join("$");
+        if !full.is_empty() {
+            full.push('$');
+        }
+        full.push_str(name);
+        let atom = RawAtom {
+            name: full,
+            kind: signal.kind(),
+            width: signal.bits(),
+            signed: matches!(desc.kind, TypeKind::Signed(_)),
+            is_clock: desc.name == "clock",
+            enum_labels: match &desc.kind {
+                TypeKind::Enum(v) => Some(v.clone()),
+                _ => None,
+            },
+            value: signal.verilog().to_string(),
+        };
+        if let Some(top) = self.stack.last_mut() {
+            top.atoms.push(atom);
+        }
+    }
+    fn visit_end_namespace(&mut self, _name: &str, _node: &dyn Block) {
+        self.ns.pop();
+    }
+    fn visit_end_scope(&mut self, _name: &str, _node: &dyn Block) {
+        if let Some(s) = self.stack.pop() {
+            match self.stack.last_mut() {
+                Some(parent) => parent.children.push(s),
+                None => self.root = Some(s),
+            }
+        }
+    }
+}
+
+pub(crate) fn collect<B: Block>(top: &B, name: &str) -> Option<RawScope> {
+    let mut c = Collector::default();
+    top.accept(name, &mut c);
+    c.root
+}
+
+// ───────────────────────────── IR types ─────────────────────────────
+
+/// Width and signedness of a value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Ty {
+    /// Bits, ≥ 1.
+    pub width: usize,
+    /// Two's complement (`Signed<N>`) or unsigned (`Bits<N>`, `Bit`).
+    pub signed: bool,
+}
+
+impl Ty {
+    pub(crate) fn u(width: usize) -> Ty {
+        Ty {
+            width,
+            signed: false,
+        }
+    }
+}
+
+/// What a symbol is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SymKind {
+    /// Module input port.
+    In,
+    /// Module output port.
+    Out,
+    /// `Signal<Local, _>`.
+    Local,
+    /// `Constant<_>` field, with its value.
+    Const(u128),
+    /// Register input (`reg$d`), written by the logic.
+    RegD,
+    /// Register output (`reg$q`) with its power-up value.
+    RegQ(u128),
+    /// Input port of a sub-block, written by the logic.
+    StubIn,
+    /// Output port of a sub-block, driven by the instance.
+    StubOut,
+    /// Temporary introduced by the emitter (always written before read).
+    Temp,
+    /// Clock input of a register or sub-block (resolved, not declared).
+    ClockStub,
+}
+
+/// One named object of a module.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Sym {
+    /// Legal, unique HDL name (identical in both languages).
+    pub name: String,
+    /// The rust-hdl name (`encoder$position`).
+    pub rust: String,
+    /// Type.
+    pub ty: Ty,
+    /// Kind.
+    pub kind: SymKind,
+    /// Is of rust-hdl type `Clock`.
+    pub is_clock: bool,
+    /// Name of the VHDL process variable that shadows this signal when the
+    /// body reads it after writing it (`None` otherwise).
+    pub var: Option<String>,
+}
+
+/// Binary operators (both operands have the result type).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BinOp {
+    /// `+` modulo 2^W.
+    Add,
+    /// `-` modulo 2^W.
+    Sub,
+    /// `*` modulo 2^W.
+    Mul,
+    /// Bitwise and.
+    And,
+    /// Bitwise or.
+    Or,
+    /// Bitwise xor.
+    Xor,
+    /// `&&` (1 bit).
+    LAnd,
+    /// `||` (1 bit).
+    LOr,
+}
+
+/// Comparisons (operands of equal type, result 1 bit).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CmpOp {
+    /// `==`
+    Eq,
+    /// `!=`
+    Ne,
+    /// `<`
+    Lt,
+    /// `<=`
+    Le,
+    /// `>`
+    Gt,
+    /// `>=`
+    Ge,
+}
+
+/// Reductions to one bit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RedOp {
+    /// All bits set.
+    And,
+    /// Any bit set.
+    Or,
+    /// Parity.
+    Xor,
+}
+
+/// Shift direction (logical; result keeps the left operand's width).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShiftDir {
+    /// `<<`
+    Left,
+    /// `>>` (logical, unsigned only)
+    Right,
+}
+
+/// A typed expression.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TEx {
+    /// The node.
+    pub ex: Ex,
+    /// Its type.
+    pub ty: Ty,
+}
+
+/// Expression nodes. Invariants: operands of `Bin`/`Cmp`/`Mux` arms have the
+/// node's type; `Resize` only extends; `Select` stays inside its symbol.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Ex {
+    /// A symbol (index into `Module::syms`).
+    Sig(usize),
+    /// `ty.width` bits of a symbol starting at bit `lo`.
+    Select(usize, usize),
+    /// A literal (two's complement bits of `ty.width`).
+    Lit(u128),
+    /// Binary operator.
+    Bin(BinOp, Box<TEx>, Box<TEx>),
+    /// Comparison.
+    Cmp(CmpOp, Box<TEx>, Box<TEx>),
+    /// Bitwise not.
+    Not(Box<TEx>),
+    /// Two's complement negation.
+    Neg(Box<TEx>),
+    /// Reduction.
+    Reduce(RedOp, Box<TEx>),
+    /// Extension to `ty.width` (sign-extends iff the operand is signed).
+    Resize(Box<TEx>),
+    /// Same bits, signedness of `ty`.
+    Reinterpret(Box<TEx>),
+    /// Shift by a constant.
+    ShiftConst(ShiftDir, Box<TEx>, usize),
+    /// Shift by an unsigned value.
+    Shift(ShiftDir, Box<TEx>, Box<TEx>),
+    /// `c ? a : b` (c is 1 bit).
+    Mux(Box<TEx>, Box<TEx>, Box<TEx>),
+}
+
+impl TEx {
+    fn new(ex: Ex, ty: Ty) -> TEx {
+        TEx { ex, ty }
+    }
+    fn lit(v: u128, ty: Ty) -> TEx {
+        TEx::new(Ex::Lit(v & mask(ty.width)), ty)
+    }
+    /// Is this a (part of a) symbol, printable with a part-select?
+    pub fn is_name(&self) -> bool {
+        matches!(self.ex, Ex::Sig(_) | Ex::Select(..))
+    }
+}
+
+/// Statements of the combinational body (sequential semantics: a read sees
+/// the latest write, exactly like rust-hdl's `.next`/`.val()` on locals and
+/// outputs).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Stmt {
+    /// `sym = expr` (types equal).
+    Assign(usize, TEx),
+    /// if / else.
+    If(TEx, Vec<Stmt>, Vec<Stmt>),
+    /// Case on a symbol; `None` label = default.
+    Case(TEx, Vec<(Option<u128>, Vec<Stmt>)>),
+    /// A comment carried over from the Rust source.
+    Comment(String),
+}
+
+/// A register (an inlined rust-hdl `DFF`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Reg {
+    /// The `d` symbol.
+    pub d: usize,
+    /// The `q` symbol.
+    pub q: usize,
+    /// The clock port symbol.
+    pub clock: usize,
+}
+
+/// A sub-block instance.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Instance {
+    /// Instance label.
+    pub label: String,
+    /// Module (entity) name.
+    pub module: String,
+    /// (child port name, parent symbol) in the child's port order.
+    pub conns: Vec<(String, usize)>,
+}
+
+/// One generated module/entity.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Module {
+    /// Module/entity name.
+    pub name: String,
+    /// rust-hdl path of the first instance (`jcservo_core.encoder`).
+    pub path: String,
+    /// Every symbol; ports first, in Probe order.
+    pub syms: Vec<Sym>,
+    /// Registers.
+    pub regs: Vec<Reg>,
+    /// Sub-block instances.
+    pub instances: Vec<Instance>,
+    /// Temporaries (reset to 0 at the top of the body).
+    pub temps: Vec<usize>,
+    /// The combinational body.
+    pub body: Vec<Stmt>,
+}
+
+impl Module {
+    /// Indices of the ports, in order.
+    pub fn ports(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.syms.len()).filter(|&i| matches!(self.syms[i].kind, SymKind::In | SymKind::Out))
+    }
+}
+
+pub(crate) fn mask(w: usize) -> u128 {
+    if w >= 128 {
+        u128::MAX
+    } else {
+        (1u128 << w) - 1
+    }
+}
+
+// ───────────────────────────── usage analysis ─────────────────────────────
+
+/// Which symbols / bits the body reads and which it writes.
+#[derive(Debug, Default)]
+pub struct Usage {
+    /// Symbols written by the body.
+    pub written: BTreeSet<usize>,
+    /// Per symbol, read bit mask (bit i set = bit i read).
+    pub read: BTreeMap<usize, u128>,
+}
+
+impl Usage {
+    /// Analyse a module body.
+    pub fn of(m: &Module) -> Usage {
+        let mut u = Usage::default();
+        for s in &m.body {
+            u.stmt(m, s);
+        }
+        u
+    }
+    fn stmt(&mut self, m: &Module, s: &Stmt) {
+        match s {
+            Stmt::Assign(t, e) => {
+                self.written.insert(*t);
+                self.ex(m, e);
+            }
+            Stmt::If(c, a, b) => {
+                self.ex(m, c);
+                a.iter().chain(b.iter()).for_each(|s| self.stmt(m, s));
+            }
+            Stmt::Case(c, arms) => {
+                self.ex(m, c);
+                for (_, b) in arms {
+                    b.iter().for_each(|s| self.stmt(m, s));
+                }
+            }
+            Stmt::Comment(_) => {}
+        }
+    }
+    fn ex(&mut self, m: &Module, e: &TEx) {
+        match &e.ex {
+            Ex::Sig(s) => *self.read.entry(*s).or_default() |= mask(m.syms[*s].ty.width),
+            Ex::Select(s, lo) => *self.read.entry(*s).or_default() |= mask(e.ty.width) << lo,
+            Ex::Lit(_) => {}
+            Ex::Bin(_, a, b) | Ex::Cmp(_, a, b) | Ex::Shift(_, a, b) => {
+                self.ex(m, a);
+                self.ex(m, b);
+            }
+            Ex::Not(a)
+            | Ex::Neg(a)
+            | Ex::Reduce(_, a)
+            | Ex::Resize(a)
+            | Ex::Reinterpret(a)
+            | Ex::ShiftConst(_, a, _) => self.ex(m, a),
+            Ex::Mux(c, a, b) => {
+                self.ex(m, c);
+                self.ex(m, a);
+                self.ex(m, b);
+            }
+        }
+    }
+    /// Is `s` read anywhere in the body?
+    pub fn is_read(&self, s: usize) -> bool {
+        self.read.get(&s).copied().unwrap_or(0) != 0
+    }
+}
+
+// ───────────────────────────── building ─────────────────────────────
+
+pub(crate) struct Design {
+    /// Modules in compile order (leaves first, top last).
+    pub modules: Vec<Module>,
+    keys: BTreeMap<String, String>,
+    namer: Namer,
+}
+
+pub(crate) fn build_design(root: &RawScope, top_name: &str) -> Result<Design, EmitError> {
+    let mut d = Design {
+        modules: vec![],
+        keys: BTreeMap::new(),
+        namer: Namer::new(),
+    };
+    if is_dff(root) {
+        return Err(EmitError::Unsupported {
+            block: top_name.to_string(),
+            what: "the top block is a bare DFF".into(),
+        });
+    }
+    build_module(&mut d, root, top_name, top_name)?;
+    Ok(d)
+}
+
+fn is_dff(s: &RawScope) -> bool {
+    if let Verilog::Custom(code) = &s.code {
+        let names: Vec<_> = s.atoms.iter().map(|a| a.name.as_str()).collect();
+        s.children.is_empty()
+            && names == ["d", "q", "clock"]
+            && code.contains("always @(posedge clock)")
+            && code.contains("q <= d;")
+    } else {
+        false
+    }
+}
+
+/// Parses a rust-hdl `VerilogLiteral` display (`8'h1f`, `3'b101`, `8'h-5`)
+/// into (bits, two's complement value).
+fn parse_vlit(s: &str) -> Option<(usize, u128)> {
+    let (w, rest) = s.split_once('\'')?;
+    let w: usize = w.trim().parse().ok()?;
+    let (radix, digits) = match rest.chars().next()? {
+        'h' => (16, &rest[1..]),
+        'b' => (2, &rest[1..]),
+        'd' => (10, &rest[1..]),
+        _ => return None,
+    };
+    let (neg, digits) = match digits.strip_prefix('-') {
+        Some(d) => (true, d),
+        None => (false, digits),
+    };
+    let v = u128::from_str_radix(digits, radix).ok()?;
+    let v = if neg { v.wrapping_neg() } else { v };
+    Some((w, v & mask(w)))
+}
+
+fn dff_init(s: &RawScope) -> u128 {
+    // DFF's custom text is "initial begin\n   q = <literal>;\nend ..."
+    if let Verilog::Custom(code) = &s.code {
+        if let Some(pos) = code.find("q = ") {
+            let rest = &code[pos + 4..];
+            if let Some(end) = rest.find(';') {
+                if let Some((_, v)) = parse_vlit(rest[..end].trim()) {
+                    return v;
+                }
+            }
+        }
+    }
+    0
+}
+
+fn build_module(
+    d: &mut Design,
+    scope: &RawScope,
+    hint: &str,
+    path: &str,
+) -> Result<String, EmitError> {
+    let unsup = |what: String| EmitError::Unsupported {
+        block: path.to_string(),
+        what,
+    };
+    let code = match &scope.code {
+        Verilog::Combinatorial(b) => b.clone(),
+        Verilog::Empty if scope.children.is_empty() => vec![],
+        Verilog::Empty => return Err(unsup("a composite block without #[hdl_gen] update".into())),
+        Verilog::Custom(_) => return Err(unsup("custom Verilog (Verilog::Custom) other than rust-hdl's DFF".into())),
+        Verilog::Blackbox(b) => return Err(unsup(format!("black box `{}`", b.name))),
+        Verilog::Wrapper(_) => return Err(unsup("wrapped Verilog (Verilog::Wrapper)".into())),
+    };
+    let mut namer = Namer::new();
+    let mut syms: Vec<Sym> = vec![];
+    let mut by_rust: BTreeMap<String, usize> = BTreeMap::new();
+    let mut enums: BTreeMap<String, (u128, usize)> = BTreeMap::new();
+    let mut add_enum = |a: &RawAtom| {
+        if let Some(labels) = &a.enum_labels {
+            for (i, l) in labels.iter().enumerate() {
+                enums.insert(l.replace("::", "$"), (i as u128, a.width));
+            }
+        }
+    };
+    let check_width = |a: &RawAtom| -> Result<(), EmitError> {
+        if a.width == 0 || a.width > 128 {
+            Err(unsup(format!(
+                "signal `{}` has width {} (supported 1..=128)",
+                a.name, a.width
+            )))
+        } else {
+            Ok(())
+        }
+    };
+    let mut push = |syms: &mut Vec<Sym>, namer: &mut Namer, rust: String, a: &RawAtom, kind: SymKind| {
+        let name = if kind == SymKind::ClockStub {
+            String::new()
+        } else {
+            namer.claim(&rust)
+        };
+        by_rust.insert(rust.clone(), syms.len());
+        syms.push(Sym {
+            name,
+            rust,
+            ty: Ty {
+                width: a.width,
+                signed: a.signed,
+            },
+            kind,
+            is_clock: a.is_clock,
+            var: None,
+        });
+        syms.len() - 1
+    };
+    // Ports first (their names are the contract), then constants, locals.
+    for pass in 0..3 {
+        for a in &scope.atoms {
+            let kind = match (pass, a.kind) {
+                (0, AtomKind::InputParameter) => SymKind::In,
+                (0, AtomKind::OutputParameter) => SymKind::Out,
+                (0, AtomKind::InOutParameter) | (0, AtomKind::OutputPassthrough) => {
+                    return Err(unsup(format!("port `{}`: inout ports are not supported", a.name)))
+                }
+                (1, AtomKind::Constant) => {
+                    let v = parse_vlit(&a.value)
+                        .ok_or_else(|| unsup(format!("constant `{}` value `{}`", a.name, a.value)))?;
+                    SymKind::Const(v.1)
+                }
+                (2, AtomKind::LocalSignal) => SymKind::Local,
+                _ => continue,
+            };
+            check_width(a)?;
+            add_enum(a);
+            push(&mut syms, &mut namer, a.name.clone(), a, kind);
+        }
+    }
+    // Children: registers inlined, other blocks instantiated.
+    let mut regs_raw = vec![];
+    let mut insts_raw = vec![];
+    for c in &scope.children {
+        for a in &c.atoms {
+            add_enum(a);
+        }
+        if is_dff(c) {
+            let da = &c.atoms[0];
+            check_width(da)?;
+            let dd = push(&mut syms, &mut namer, format!("{}$d", c.name), da, SymKind::RegD);
+            let qa = &c.atoms[1];
+            let q = push(&mut syms, &mut namer, format!("{}$q", c.name), qa, SymKind::RegQ(dff_init(c)));
+            let ck = push(&mut syms, &mut namer, format!("{}$clock", c.name), &c.atoms[2], SymKind::ClockStub);
+            regs_raw.push((c.name.clone(), dd, q, ck));
+        } else {
+            let child_hint = format!("{hint}_{}", c.name);
+            let child_path = format!("{path}.{}", c.name);
+            let module = build_module(d, c, &child_hint, &child_path)?;
+            let label = namer.claim(&c.name);
+            let mut conns = vec![];
+            for a in &c.atoms {
+                let kind = match a.kind {
+                    AtomKind::InputParameter if a.is_clock => SymKind::ClockStub,
+                    AtomKind::InputParameter => SymKind::StubIn,
+                    AtomKind::OutputParameter => SymKind::StubOut,
+                    _ => continue,
+                };
+                check_width(a)?;
+                let s = push(&mut syms, &mut namer, format!("{}${}", c.name, a.name), a, kind);
+                let child_port = d
+                    .modules
+                    .iter()
+                    .find(|m| m.name == module)
+                    .and_then(|m| m.ports().find(|&p| m.syms[p].rust == a.name).map(|p| m.syms[p].name.clone()))
+                    .unwrap_or_else(|| a.name.clone());
+                conns.push((child_port, s));
+            }
+            insts_raw.push((label, module, conns));
+        }
+    }
+    // Lower the body.
+    let mut lw = Lower {
+        path,
+        syms: &mut syms,
+        by_rust: &by_rust,
+        enums: &enums,
+        namer: &mut namer,
+        pending: vec![],
+        temps: vec![],
+        loops: vec![],
+        clock_src: BTreeMap::new(),
+    };
+    let mut body = lw.block(&code, true)?;
+    let temps = std::mem::take(&mut lw.temps);
+    let clock_src = std::mem::take(&mut lw.clock_src);
+    // Reset temporaries at the top so no path leaves them "held" (no latch).
+    let mut pre: Vec<Stmt> = temps
+        .iter()
+        .map(|&t| Stmt::Assign(t, TEx::lit(0, syms[t].ty)))
+        .collect();
+    pre.append(&mut body);
+    let body = pre;
+    // Resolve clocks.
+    let clock_of = |ck: usize, what: &str| -> Result<usize, EmitError> {
+        clock_src.get(&ck).copied().ok_or_else(|| {
+            unsup(format!(
+                "{what} `{}` has no clock: expected an unconditional `{}.next = <clock input>.val()` (dff_setup!)",
+                syms[ck].rust.trim_end_matches("$clock"),
+                syms[ck].rust.replace('$', ".")
+            ))
+        })
+    };
+    let mut regs = vec![];
+    for (_, dd, q, ck) in &regs_raw {
+        regs.push(Reg {
+            d: *dd,
+            q: *q,
+            clock: clock_of(*ck, "register")?,
+        });
+    }
+    let mut instances = vec![];
+    for (label, module, conns) in insts_raw {
+        let mut cs = vec![];
+        for (p, s) in conns {
+            let s = if syms[s].kind == SymKind::ClockStub {
+                clock_of(s, "sub-block clock")?
+            } else {
+                s
+            };
+            cs.push((p, s));
+        }
+        instances.push(Instance {
+            label,
+            module,
+            conns: cs,
+        });
+    }
+    let mut m = Module {
+        name: String::new(),
+        path: path.to_string(),
+        syms,
+        regs,
+        instances,
+        temps,
+        body,
+    };
+    // VHDL process variables for symbols read after being written.
+    let usage = Usage::of(&m);
+    for i in 0..m.syms.len() {
+        if m.syms[i].kind != SymKind::Temp && usage.written.contains(&i) && usage.is_read(i) {
+            let v = namer.claim(&format!("{}_v", m.syms[i].name));
+            m.syms[i].var = Some(v);
+        }
+    }
+    // Share identical modules.
+    let mut keyed = m.clone();
+    keyed.path.clear();
+    let key = format!("{keyed:?}");
+    if let Some(name) = d.keys.get(&key) {
+        return Ok(name.clone());
+    }
+    let name = d.namer.claim(hint);
+    m.name = name.clone();
+    d.keys.insert(key, name.clone());
+    d.modules.push(m);
+    Ok(name)
+}
+
+// ───────────────────────────── lowering ─────────────────────────────
+
+/// A lowered expression before it meets a context: either typed, or an
+/// integer literal that takes its width from the other operand.
+#[derive(Debug, Clone)]
+enum Val {
+    S(TEx),
+    Int(i128),
+}
+
+struct Lower<'a> {
+    path: &'a str,
+    syms: &'a mut Vec<Sym>,
+    by_rust: &'a BTreeMap<String, usize>,
+    enums: &'a BTreeMap<String, (u128, usize)>,
+    namer: &'a mut Namer,
+    pending: Vec<Stmt>,
+    temps: Vec<usize>,
+    loops: Vec<(String, i128)>,
+    clock_src: BTreeMap<usize, usize>,
+}
+
+/// Rust-like rendering of a rust-hdl expression, fully parenthesised, for
+/// error messages.
+pub(crate) fn show(e: &VE) -> String {
+    match e {
+        VE::Signal(s) => s.replace('$', "."),
+        VE::Literal(l) => l.to_string(),
+        VE::Cast(x, b) => format!("bit_cast::<{b}>({})", show(x)),
+        VE::Signed(x) => format!("signed_cast({})", show(x)),
+        VE::Unsigned(x) => format!("unsigned_cast({})", show(x)),
+        VE::Paren(x) => format!("({})", show(x)),
+        VE::Binary(a, op, b) => format!("({} {} {})", show(a), op_str(op), show(b)),
+        VE::Unary(op, x) => match op {
+            VerilogOpUnary::Not => format!("!{}", show(x)),
+            VerilogOpUnary::Neg => format!("-{}", show(x)),
+            VerilogOpUnary::All => format!("{}.all()", show(x)),
+            VerilogOpUnary::Any => format!("{}.any()", show(x)),
+            VerilogOpUnary::Xor => format!("{}.xor()", show(x)),
+        },
+        VE::Index(x, i) => format!("{}.get_bit({})", show(x), show(i)),
+        VE::Slice(x, w, o) => format!("{}.get_bits::<{w}>({})", show(x), show(o)),
+        VE::IndexReplace(x, i, v) => format!("{}.replace_bit({}, {})", show(x), show(i), show(v)),
+    }
+}
+
+fn op_str(op: &VerilogOp) -> &'static str {
+    match op {
+        VerilogOp::Add => "+",
+        VerilogOp::Sub => "-",
+        VerilogOp::Mul => "*",
+        VerilogOp::LogicalAnd => "&&",
+        VerilogOp::LogicalOr => "||",
+        VerilogOp::BitXor => "^",
+        VerilogOp::BitAnd => "&",
+        VerilogOp::BitOr => "|",
+        VerilogOp::Shl => "<<",
+        VerilogOp::Shr => ">>",
+        VerilogOp::Eq => "==",
+        VerilogOp::Lt => "<",
+        VerilogOp::Le => "<=",
+        VerilogOp::Ne => "!=",
+        VerilogOp::Ge => ">=",
+        VerilogOp::Gt => ">",
+    }
+}
+
+fn ty_str(t: Ty) -> String {
+    if t.signed {
+        format!("Signed<{}>", t.width)
+    } else {
+        format!("Bits<{}>", t.width)
+    }
+}
+
+impl<'a> Lower<'a> {
+    fn err(&self, e: &VE, reason: impl Into<String>) -> EmitError {
+        EmitError::Untypable {
+            block: self.path.to_string(),
+            expr: show(e),
+            reason: reason.into(),
+        }
+    }
+
+    fn temp(&mut self, e: TEx) -> TEx {
+        let name = self.namer.claim("tmp");
+        let id = self.syms.len();
+        self.syms.push(Sym {
+            name: name.clone(),
+            rust: name.clone(),
+            ty: e.ty,
+            kind: SymKind::Temp,
+            is_clock: false,
+            var: Some(name),
+        });
+        self.temps.push(id);
+        let ty = e.ty;
+        self.pending.push(Stmt::Assign(id, e));
+        TEx::new(Ex::Sig(id), ty)
+    }
+
+    // ── statements ──
+
+    fn block(&mut self, b: &VerilogBlock, top: bool) -> Result<Vec<Stmt>, EmitError> {
+        let mut out = vec![];
+        for s in b {
+            out.extend(self.stmt(s, top)?);
+        }
+        Ok(out)
+    }
+
+    fn target(&self, name: &str, whole: &VE) -> Result<usize, EmitError> {
+        let n = name.strip_suffix("$next").unwrap_or(name);
+        let s = *self
+            .by_rust
+            .get(n)
+            .ok_or_else(|| self.err(whole, format!("assignment to unknown signal `{}`", n.replace('$', "."))))?;
+        match self.syms[s].kind {
+            SymKind::Out | SymKind::Local | SymKind::RegD | SymKind::StubIn | SymKind::ClockStub => Ok(s),
+            _ => Err(self.err(
+                whole,
+                format!("`{}` cannot be assigned (it is an input, a constant or a register/sub-block output)", n.replace('$', ".")),
+            )),
+        }
+    }
+
+    fn stmt(&mut self, s: &VS, top: bool) -> Result<Vec<Stmt>, EmitError> {
+        let saved = std::mem::take(&mut self.pending);
+        let r = self.stmt_inner(s, top);
+        let mut pre = std::mem::replace(&mut self.pending, saved);
+        let st = r?;
+        pre.extend(st);
+        Ok(pre)
+    }
+
+    fn stmt_inner(&mut self, s: &VS, top: bool) -> Result<Vec<Stmt>, EmitError> {
+        match s {
+            VS::Assignment(lhs, rhs) => {
+                let VE::Signal(name) = lhs else {
+                    return Err(self.err(lhs, "assignment target is not a signal"));
+                };
+                let t = self.target(name, lhs)?;
+                if self.syms[t].is_clock {
+                    let src = match rhs {
+                        VE::Signal(r) => self.by_rust.get(r.as_str()).copied(),
+                        _ => None,
+                    };
+                    match src {
+                        Some(src)
+                            if top
+                                && self.syms[src].kind == SymKind::In
+                                && self.syms[src].is_clock
+                                && self.syms[t].kind == SymKind::ClockStub =>
+                        {
+                            self.clock_src.insert(t, src);
+                            return Ok(vec![]);
+                        }
+                        _ => {
+                            return Err(self.err(
+                                rhs,
+                                format!(
+                                    "clock `{}` must be assigned unconditionally from a clock input (gated or derived clocks are not supported)",
+                                    name.replace('$', ".")
+                                ),
+                            ))
+                        }
+                    }
+                }
+                let ty = self.syms[t].ty;
+                let v = self.expr(rhs)?;
+                let e = self.fit_assign(v, ty, rhs)?;
+                Ok(vec![Stmt::Assign(t, e)])
+            }
+            VS::SliceAssignment {
+                base,
+                width,
+                offset,
+                replacement,
+            } => {
+                let VE::Signal(name) = base else {
+                    return Err(self.err(base, "slice assignment target is not a signal"));
+                };
+                let t = self.target(name, base)?;
+                let ty = self.syms[t].ty;
+                let cur = TEx::new(Ex::Sig(t), ty);
+                let repl = self.expr(replacement)?;
+                let repl = match repl {
+                    Val::Int(v) => self.fit_int(v, Ty::u(*width), replacement)?,
+                    Val::S(x) => x,
+                };
+                if repl.ty.width != *width {
+                    return Err(self.err(replacement, format!("replacement is {} bits, slice is {width}", repl.ty.width)));
+                }
+                let repl = self.resize_to(repl, ty.width, ty.signed);
+                let m = self.resize_to(TEx::lit(mask(*width), Ty::u(*width)), ty.width, ty.signed);
+                let off = self.expr(offset)?;
+                let (m, r) = match off {
+                    Val::Int(o) => {
+                        let o = usize::try_from(o).map_err(|_| self.err(offset, "negative offset"))?;
+                        (
+                            TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(m), o), ty),
+                            TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(repl), o), ty),
+                        )
+                    }
+                    Val::S(o) => (
+                        TEx::new(Ex::Shift(ShiftDir::Left, Box::new(m), Box::new(o.clone())), ty),
+                        TEx::new(Ex::Shift(ShiftDir::Left, Box::new(repl), Box::new(o)), ty),
+                    ),
+                };
+                let keep = TEx::new(
+                    Ex::Bin(BinOp::And, Box::new(cur), Box::new(TEx::new(Ex::Not(Box::new(m)), ty))),
+                    ty,
+                );
+                Ok(vec![Stmt::Assign(t, TEx::new(Ex::Bin(BinOp::Or, Box::new(keep), Box::new(r)), ty))])
+            }
+            VS::If(c) => {
+                let cond = self.cond(&c.test)?;
+                let then = self.block(&c.then, false)?;
+                let els = match &c.otherwise {
+                    VerilogBlockOrConditional::Block(b) => self.block(b, false)?,
+                    VerilogBlockOrConditional::Conditional(s) => self.stmt(s, false)?,
+                    VerilogBlockOrConditional::None => vec![],
+                };
+                Ok(vec![Stmt::If(cond, then, els)])
+            }
+            VS::Match(m) => {
+                let v = self.expr(&m.test)?;
+                let Val::S(mut test) = v else {
+                    return Err(self.err(&m.test, "match on an untyped literal"));
+                };
+                if !matches!(test.ex, Ex::Sig(_)) {
+                    test = self.temp(test);
+                }
+                let mut arms = vec![];
+                for c in &m.cases {
+                    let label = self.case_label(&c.condition, test.ty, &m.test)?;
+                    let b = self.block(&c.block, false)?;
+                    arms.push((label, b));
+                }
+                Ok(vec![Stmt::Case(test, arms)])
+            }
+            VS::Loop(l) => {
+                let from = l.from.as_usize() as i128;
+                let to = l.to.as_usize() as i128;
+                let mut out = vec![];
+                for i in from..to {
+                    self.loops.push((l.index.clone(), i));
+                    let r = self.block(&l.block, top);
+                    self.loops.pop();
+                    out.extend(r?);
+                }
+                Ok(out)
+            }
+            VS::Comment(c) => Ok(vec![Stmt::Comment(c.clone())]),
+            VS::Macro(b) => self.block(b, top),
+            VS::Link(_) => Err(EmitError::Unsupported {
+                block: self.path.to_string(),
+                what: "`join`/`link` connections (assign sub-block ports in update instead)".into(),
+            }),
+        }
+    }
+
+    fn case_label(&self, cond: &str, ty: Ty, test: &VE) -> Result<Option<u128>, EmitError> {
+        if cond == "default" {
+            return Ok(None);
+        }
+        let c = cond.replace('_', "");
+        let c = c.trim();
+        if let Some(&(v, w)) = self.enums.get(cond) {
+            if w != ty.width {
+                return Err(self.err(test, format!("enum label `{cond}` is {w} bits, the matched value {}", ty.width)));
+            }
+            return Ok(Some(v));
+        }
+        let digits_end = c
+            .find(|ch: char| ch == 'u' || ch == 'i')
+            .filter(|_| !c.starts_with("0x"))
+            .unwrap_or(c.len());
+        let (body, _) = c.split_at(digits_end);
+        let parsed = if let Some(h) = body.strip_prefix("0x") {
+            let h = h.trim_end_matches(|ch: char| !ch.is_ascii_hexdigit());
+            u128::from_str_radix(h, 16).ok()
+        } else if let Some(b) = body.strip_prefix("0b") {
+            u128::from_str_radix(b, 2).ok()
+        } else if let Some(o) = body.strip_prefix("0o") {
+            u128::from_str_radix(o, 8).ok()
+        } else {
+            body.parse::<u128>().ok()
+        };
+        match parsed {
+            Some(v) if v <= mask(ty.width) => Ok(Some(v)),
+            Some(v) => Err(self.err(test, format!("match label {v} does not fit {}", ty_str(ty)))),
+            None => Err(self.err(test, format!("match label `{cond}` is not a literal or an enum variant"))),
+        }
+    }
+
+    fn cond(&mut self, e: &VE) -> Result<TEx, EmitError> {
+        match self.expr(e)? {
+            Val::S(x) if x.ty.width == 1 => Ok(x),
+            Val::S(x) => Err(self.err(e, format!("condition is {}, not a bit", ty_str(x.ty)))),
+            Val::Int(_) => Err(self.err(e, "condition is an untyped literal")),
+        }
+    }
+
+    // ── typing helpers ──
+
+    fn fit_int(&self, v: i128, ty: Ty, e: &VE) -> Result<TEx, EmitError> {
+        let ok = if ty.signed {
+            let lo = -(1i128 << (ty.width.min(127) - 1));
+            let hi = (1i128 << (ty.width.min(127) - 1)) - 1;
+            v >= lo && v <= hi
+        } else {
+            v >= 0 && (ty.width >= 127 || v < (1i128 << ty.width))
+        };
+        if !ok {
+            return Err(self.err(e, format!("literal {v} does not fit {}", ty_str(ty))));
+        }
+        Ok(TEx::lit(v as u128, ty))
+    }
+
+    fn fit_assign(&self, v: Val, ty: Ty, e: &VE) -> Result<TEx, EmitError> {
+        match v {
+            Val::Int(i) => self.fit_int(i, ty, e),
+            Val::S(x) if x.ty == ty => Ok(x),
+            Val::S(x) if x.ty.width == ty.width => Ok(TEx::new(Ex::Reinterpret(Box::new(x)), ty)),
+            Val::S(x) => Err(self.err(
+                e,
+                format!("value is {}, assigned to a {} (use bit_cast)", ty_str(x.ty), ty_str(ty)),
+            )),
+        }
+    }
+
+    /// Unify two operands of an arithmetic/bitwise/compare operator.
+    fn unify(&self, a: Val, b: Val, op: &VerilogOp, e: &VE) -> Result<(TEx, TEx), EmitError> {
+        match (a, b) {
+            (Val::S(x), Val::S(y)) => {
+                if x.ty == y.ty {
+                    Ok((x, y))
+                } else if matches!(op, VerilogOp::Add) && !x.ty.signed && !y.ty.signed && (x.ty.width == 1 || y.ty.width == 1) {
+                    // Bits<N> + bool
+                    let w = x.ty.width.max(y.ty.width);
+                    Ok((self.resize_to_ext(x, w), self.resize_to_ext(y, w)))
+                } else if x.ty.width == y.ty.width {
+                    Err(self.err(e, format!("operands mix signed and unsigned ({} vs {})", ty_str(x.ty), ty_str(y.ty))))
+                } else {
+                    Err(self.err(e, format!("operand widths differ ({} vs {})", ty_str(x.ty), ty_str(y.ty))))
+                }
+            }
+            (Val::S(x), Val::Int(i)) => {
+                let y = self.fit_int(i, x.ty, e)?;
+                Ok((x, y))
+            }
+            (Val::Int(i), Val::S(y)) => {
+                let x = self.fit_int(i, y.ty, e)?;
+                Ok((x, y))
+            }
+            (Val::Int(_), Val::Int(_)) => Err(self.err(e, "both operands are untyped literals")),
+        }
+    }
+
+    fn resize_to_ext(&self, x: TEx, w: usize) -> TEx {
+        if x.ty.width == w {
+            x
+        } else {
+            let ty = Ty { width: w, signed: x.ty.signed };
+            TEx::new(Ex::Resize(Box::new(x)), ty)
+        }
+    }
+
+    /// Resize to `w` bits (truncate or extend by the operand's sign), then
+    /// give the result signedness `signed`.
+    fn resize_to(&mut self, x: TEx, w: usize, signed: bool) -> TEx {
+        let r = if x.ty.width < w {
+            let x = if x.ty.signed && !x.is_name() { self.temp(x) } else { x };
+            self.resize_to_ext(x, w)
+        } else if x.ty.width > w {
+            self.narrow(x, w)
+        } else {
+            x
+        };
+        if r.ty.signed != signed {
+            TEx::new(Ex::Reinterpret(Box::new(r.clone())), Ty { width: w, signed })
+        } else {
+            r
+        }
+    }
+
+    /// The low `w` bits of `x` (w < width), signedness kept.
+    fn narrow(&mut self, x: TEx, w: usize) -> TEx {
+        let ty = Ty { width: w, signed: x.ty.signed };
+        match x.ex {
+            Ex::Sig(s) => self.select_name(s, 0, w, x.ty.signed),
+            Ex::Select(s, lo) => self.select_name(s, lo, w, x.ty.signed),
+            Ex::Lit(v) => TEx::lit(v, ty),
+            Ex::Bin(op @ (BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::And | BinOp::Or | BinOp::Xor), a, b) => {
+                let a = self.narrow(*a, w);
+                let b = self.narrow(*b, w);
+                TEx::new(Ex::Bin(op, Box::new(a), Box::new(b)), ty)
+            }
+            Ex::Not(a) => {
+                let a = self.narrow(*a, w);
+                TEx::new(Ex::Not(Box::new(a)), ty)
+            }
+            Ex::Neg(a) => {
+                let a = self.narrow(*a, w);
+                TEx::new(Ex::Neg(Box::new(a)), ty)
+            }
+            Ex::ShiftConst(ShiftDir::Left, a, k) => {
+                let a = self.narrow(*a, w);
+                TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(a), k), ty)
+            }
+            Ex::Shift(ShiftDir::Left, a, k) => {
+                let a = self.narrow(*a, w);
+                TEx::new(Ex::Shift(ShiftDir::Left, Box::new(a), k), ty)
+            }
+            Ex::Resize(a) => {
+                if w <= a.ty.width {
+                    let aw = a.ty.width;
+                    let a = if w < aw { self.narrow(*a, w) } else { *a };
+                    if a.ty.signed != ty.signed {
+                        TEx::new(Ex::Reinterpret(Box::new(a)), ty)
+                    } else {
+                        a
+                    }
+                } else {
+                    TEx::new(Ex::Resize(a), ty)
+                }
+            }
+            Ex::Reinterpret(a) => {
+                let a = self.narrow(*a, w);
+                TEx::new(Ex::Reinterpret(Box::new(a)), ty)
+            }
+            Ex::Mux(c, a, b) => {
+                let a = self.narrow(*a, w);
+                let b = self.narrow(*b, w);
+                TEx::new(Ex::Mux(c, Box::new(a), Box::new(b)), ty)
+            }
+            ex => {
+                let t = self.temp(TEx::new(ex, x.ty));
+                self.narrow(t, w)
+            }
+        }
+    }
+
+    /// `w` bits of symbol `s` from bit `lo` (absolute), zero fill past the top.
+    fn select_name(&mut self, s: usize, lo: usize, w: usize, signed: bool) -> TEx {
+        let sw = self.syms[s].ty.width;
+        let ty = Ty { width: w, signed };
+        if lo >= sw {
+            return TEx::lit(0, ty);
+        }
+        let k = w.min(sw - lo);
+        let base = if lo == 0 && k == sw {
+            TEx::new(Ex::Sig(s), Ty { width: sw, signed: self.syms[s].ty.signed })
+        } else {
+            TEx::new(Ex::Select(s, lo), Ty { width: k, signed: false })
+        };
+        let base = if k < w {
+            let b = if base.ty.signed {
+                TEx::new(Ex::Reinterpret(Box::new(base)), Ty::u(k))
+            } else {
+                base
+            };
+            TEx::new(Ex::Resize(Box::new(b)), Ty::u(w))
+        } else {
+            base
+        };
+        if base.ty.signed != signed {
+            TEx::new(Ex::Reinterpret(Box::new(base)), ty)
+        } else {
+            base
+        }
+    }
+
+    /// `w` bits of `x` from bit `lo` (get_bits semantics).
+    fn select(&mut self, x: TEx, lo: usize, w: usize) -> TEx {
+        match x.ex {
+            Ex::Sig(s) => self.select_name(s, lo, w, false),
+            Ex::Select(s, l0) => {
+                let avail = x.ty.width;
+                if lo >= avail {
+                    TEx::lit(0, Ty::u(w))
+                } else if lo + w <= avail {
+                    self.select_name(s, l0 + lo, w, false)
+                } else {
+                    let part = self.select_name(s, l0 + lo, avail - lo, false);
+                    self.resize_to_ext(part, w)
+                }
+            }
+            _ if lo == 0 => self.resize_to(x, w, false),
+            _ => {
+                let t = self.temp(x);
+                self.select(t, lo, w)
+            }
+        }
+    }
+
+    fn shr(&mut self, x: TEx, amt: Val, e: &VE) -> Result<TEx, EmitError> {
+        if x.ty.signed {
+            return Err(self.err(e, "right shift of a signed value"));
+        }
+        let ty = x.ty;
+        Ok(match amt {
+            Val::Int(k) => {
+                let k = usize::try_from(k).map_err(|_| self.err(e, "negative shift"))?;
+                TEx::new(Ex::ShiftConst(ShiftDir::Right, Box::new(x), k), ty)
+            }
+            Val::S(a) => TEx::new(Ex::Shift(ShiftDir::Right, Box::new(x), Box::new(self.unsigned(a))), ty),
+        })
+    }
+
+    fn unsigned(&self, a: TEx) -> TEx {
+        if a.ty.signed {
+            let ty = Ty::u(a.ty.width);
+            TEx::new(Ex::Reinterpret(Box::new(a)), ty)
+        } else {
+            a
+        }
+    }
+
+    // ── expressions ──
+
+    fn expr(&mut self, e: &VE) -> Result<Val, EmitError> {
+        match e {
+            VE::Signal(name) => {
+                if let Some((_, v)) = self.loops.iter().rev().find(|(n, _)| n == name) {
+                    return Ok(Val::Int(*v));
+                }
+                if let Some(&s) = self.by_rust.get(name.as_str()) {
+                    let sym = &self.syms[s];
+                    if sym.is_clock {
+                        return Err(self.err(e, "a clock used as data"));
+                    }
+                    if sym.kind == SymKind::ClockStub {
+                        return Err(self.err(e, "a sub-block clock read as data"));
+                    }
+                    return Ok(Val::S(TEx::new(Ex::Sig(s), sym.ty)));
+                }
+                if let Some(&(v, w)) = self.enums.get(name.as_str()) {
+                    return Ok(Val::S(TEx::lit(v, Ty::u(w))));
+                }
+                if name.ends_with("$next") {
+                    return Err(self.err(e, "reads `.next`"));
+                }
+                Err(self.err(e, format!("unknown signal `{}`", name.replace('$', "."))))
+            }
+            VE::Literal(l) => {
+                let txt = l.to_string();
+                let (bits, v) = parse_vlit(&txt).ok_or_else(|| self.err(e, format!("literal `{txt}`")))?;
+                if bits == 1 {
+                    Ok(Val::S(TEx::lit(v, Ty::u(1))))
+                } else if txt.contains('-') {
+                    Ok(Val::Int(-((v.wrapping_neg() & mask(bits)) as i128)))
+                } else {
+                    Ok(Val::Int(v as i128))
+                }
+            }
+            VE::Cast(x, bits) => {
+                if *bits == 0 || *bits > 128 {
+                    return Err(self.err(e, format!("cast to {bits} bits (supported 1..=128)")));
+                }
+                match self.expr(x)? {
+                    Val::Int(v) => Ok(Val::S(self.fit_int(v, Ty::u(*bits), e)?)),
+                    Val::S(t) => {
+                        let t = self.unsigned(t);
+                        Ok(Val::S(self.resize_to(t, *bits, false)))
+                    }
+                }
+            }
+            VE::Signed(x) | VE::Unsigned(x) => {
+                let signed = matches!(e, VE::Signed(_));
+                match self.expr(x)? {
+                    Val::Int(_) => Err(self.err(e, "signedness cast of an untyped literal")),
+                    Val::S(t) => {
+                        let ty = Ty { width: t.ty.width, signed };
+                        Ok(Val::S(if t.ty.signed == signed { t } else { TEx::new(Ex::Reinterpret(Box::new(t)), ty) }))
+                    }
+                }
+            }
+            VE::Paren(x) => self.expr(x),
+            VE::Binary(a, op, b) => self.binary(a, op, b, e),
+            VE::Unary(op, x) => {
+                let v = self.expr(x)?;
+                match (op, v) {
+                    (VerilogOpUnary::Neg, Val::Int(i)) => Ok(Val::Int(-i)),
+                    (_, Val::Int(_)) => Err(self.err(e, "operator applied to an untyped literal")),
+                    (VerilogOpUnary::Not, Val::S(t)) => {
+                        let ty = t.ty;
+                        Ok(Val::S(TEx::new(Ex::Not(Box::new(t)), ty)))
+                    }
+                    (VerilogOpUnary::Neg, Val::S(t)) => {
+                        let ty = t.ty;
+                        Ok(Val::S(TEx::new(Ex::Neg(Box::new(t)), ty)))
+                    }
+                    (r, Val::S(t)) => {
+                        let op = match r {
+                            VerilogOpUnary::All => RedOp::And,
+                            VerilogOpUnary::Any => RedOp::Or,
+                            _ => RedOp::Xor,
+                        };
+                        Ok(Val::S(TEx::new(Ex::Reduce(op, Box::new(t)), Ty::u(1))))
+                    }
+                }
+            }
+            VE::Index(x, i) => {
+                let Val::S(t) = self.expr(x)? else {
+                    return Err(self.err(e, "bit of an untyped literal"));
+                };
+                match self.expr(i)? {
+                    Val::Int(k) => {
+                        let k = usize::try_from(k).map_err(|_| self.err(e, "negative bit index"))?;
+                        if k >= t.ty.width {
+                            return Err(self.err(e, format!("bit {k} of a {}", ty_str(t.ty))));
+                        }
+                        Ok(Val::S(self.select(t, k, 1)))
+                    }
+                    Val::S(k) => {
+                        let t = self.unsigned(t);
+                        let sh = self.shr(t, Val::S(k), e)?;
+                        Ok(Val::S(self.select(sh, 0, 1)))
+                    }
+                }
+            }
+            VE::Slice(x, w, o) => {
+                let Val::S(t) = self.expr(x)? else {
+                    return Err(self.err(e, "bits of an untyped literal"));
+                };
+                if *w == 0 || *w > 128 {
+                    return Err(self.err(e, format!("slice of {w} bits (supported 1..=128)")));
+                }
+                let t = self.unsigned(t);
+                match self.expr(o)? {
+                    Val::Int(k) => {
+                        let k = usize::try_from(k).map_err(|_| self.err(e, "negative offset"))?;
+                        if k > t.ty.width {
+                            return Err(self.err(e, format!("offset {k} past a {}", ty_str(t.ty))));
+                        }
+                        Ok(Val::S(self.select(t, k, *w)))
+                    }
+                    Val::S(k) => {
+                        let sh = self.shr(t, Val::S(k), e)?;
+                        Ok(Val::S(self.select(sh, 0, *w)))
+                    }
+                }
+            }
+            VE::IndexReplace(x, i, v) => {
+                let Val::S(t) = self.expr(x)? else {
+                    return Err(self.err(e, "replace_bit on an untyped literal"));
+                };
+                let ty = t.ty;
+                let bit = match self.expr(v)? {
+                    Val::S(b) if b.ty.width == 1 => b,
+                    _ => return Err(self.err(e, "replace_bit value is not a bit")),
+                };
+                let bit = self.resize_to(bit, ty.width, ty.signed);
+                let one = TEx::lit(1, ty);
+                let (m, b) = match self.expr(i)? {
+                    Val::Int(k) => {
+                        let k = usize::try_from(k).map_err(|_| self.err(e, "negative bit index"))?;
+                        if k >= ty.width {
+                            return Err(self.err(e, format!("bit {k} of a {}", ty_str(ty))));
+                        }
+                        (
+                            TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(one), k), ty),
+                            TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(bit), k), ty),
+                        )
+                    }
+                    Val::S(k) => {
+                        let k = self.unsigned(k);
+                        (
+                            TEx::new(Ex::Shift(ShiftDir::Left, Box::new(one), Box::new(k.clone())), ty),
+                            TEx::new(Ex::Shift(ShiftDir::Left, Box::new(bit), Box::new(k)), ty),
+                        )
+                    }
+                };
+                let keep = TEx::new(Ex::Bin(BinOp::And, Box::new(t), Box::new(TEx::new(Ex::Not(Box::new(m)), ty))), ty);
+                Ok(Val::S(TEx::new(Ex::Bin(BinOp::Or, Box::new(keep), Box::new(b)), ty)))
+            }
+        }
+    }
+
+    fn binary(&mut self, a: &VE, op: &VerilogOp, b: &VE, e: &VE) -> Result<Val, EmitError> {
+        let va = self.expr(a)?;
+        let vb = self.expr(b)?;
+        if let (Val::Int(x), Val::Int(y)) = (&va, &vb) {
+            let (x, y) = (*x, *y);
+            let r = match op {
+                VerilogOp::Add => x.checked_add(y),
+                VerilogOp::Sub => x.checked_sub(y),
+                VerilogOp::Mul => x.checked_mul(y),
+                VerilogOp::BitAnd => Some(x & y),
+                VerilogOp::BitOr => Some(x | y),
+                VerilogOp::BitXor => Some(x ^ y),
+                VerilogOp::Shl if (0..64).contains(&y) => x.checked_shl(y as u32),
+                VerilogOp::Shr if (0..127).contains(&y) => Some(x >> y),
+                _ => None,
+            };
+            return r.map(Val::Int).ok_or_else(|| self.err(e, "operator on two untyped literals"));
+        }
+        match op {
+            VerilogOp::Shl | VerilogOp::Shr => {
+                let x = match va {
+                    Val::S(x) => x,
+                    Val::Int(i) => self.fit_int(i, Ty::u(64), e)?,
+                };
+                if matches!(op, VerilogOp::Shr) {
+                    return Ok(Val::S(self.shr(x, vb, e)?));
+                }
+                let ty = x.ty;
+                Ok(Val::S(match vb {
+                    Val::Int(k) => {
+                        let k = usize::try_from(k).map_err(|_| self.err(e, "negative shift"))?;
+                        TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(x), k), ty)
+                    }
+                    Val::S(s) => TEx::new(Ex::Shift(ShiftDir::Left, Box::new(x), Box::new(self.unsigned(s))), ty),
+                }))
+            }
+            VerilogOp::LogicalAnd | VerilogOp::LogicalOr => {
+                let (x, y) = match (va, vb) {
+                    (Val::S(x), Val::S(y)) if x.ty.width == 1 && y.ty.width == 1 => (self.unsigned(x), self.unsigned(y)),
+                    _ => return Err(self.err(e, "`&&`/`||` need two bits")),
+                };
+                let bop = if matches!(op, VerilogOp::LogicalAnd) { BinOp::LAnd } else { BinOp::LOr };
+                Ok(Val::S(TEx::new(Ex::Bin(bop, Box::new(x), Box::new(y)), Ty::u(1))))
+            }
+            VerilogOp::Mul => {
+                let (x, y) = match (va, vb) {
+                    (Val::S(x), Val::S(y)) => (x, y),
+                    (Val::S(x), Val::Int(i)) => {
+                        let y = self.fit_int(i, x.ty, e)?;
+                        (x, y)
+                    }
+                    (Val::Int(i), Val::S(y)) => {
+                        let x = self.fit_int(i, y.ty, e)?;
+                        (x, y)
+                    }
+                    _ => unreachable!(),
+                };
+                if x.ty.signed != y.ty.signed {
+                    return Err(self.err(e, "operands mix signed and unsigned"));
+                }
+                let w = x.ty.width + y.ty.width;
+                if w > 128 {
+                    return Err(self.err(e, "product wider than 128 bits"));
+                }
+                let s = x.ty.signed;
+                let x = self.resize_to(x, w, s);
+                let y = self.resize_to(y, w, s);
+                Ok(Val::S(TEx::new(Ex::Bin(BinOp::Mul, Box::new(x), Box::new(y)), Ty { width: w, signed: s })))
+            }
+            _ => {
+                let (x, y) = self.unify(va, vb, op, e)?;
+                let ty = x.ty;
+                let cmp = |c| Ok(Val::S(TEx::new(Ex::Cmp(c, Box::new(x.clone()), Box::new(y.clone())), Ty::u(1))));
+                let bin = |o| Ok(Val::S(TEx::new(Ex::Bin(o, Box::new(x.clone()), Box::new(y.clone())), ty)));
+                match op {
+                    VerilogOp::Add => bin(BinOp::Add),
+                    VerilogOp::Sub => bin(BinOp::Sub),
+                    VerilogOp::BitAnd => bin(BinOp::And),
+                    VerilogOp::BitOr => bin(BinOp::Or),
+                    VerilogOp::BitXor => bin(BinOp::Xor),
+                    VerilogOp::Eq => cmp(CmpOp::Eq),
+                    VerilogOp::Ne => cmp(CmpOp::Ne),
+                    VerilogOp::Lt => cmp(CmpOp::Lt),
+                    VerilogOp::Le => cmp(CmpOp::Le),
+                    VerilogOp::Gt => cmp(CmpOp::Gt),
+                    VerilogOp::Ge => cmp(CmpOp::Ge),
+                    _ => unreachable!(),
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,141 @@
+//! Formal equivalence of the VHDL and the Verilog of one design.
+//!
+//! ```text
+//!   VHDL files ──ghdl -a --std=08──ghdl --synth --std=08 --out=verilog TOP──► gate.v
+//!   Verilog files ─────────────────────────────────────────────────────────► gold
+//!        yosys: read, hierarchy -top, proc, memory, flatten (each separately)
+//!        equiv_make gold gate equiv      (match outputs and same-named nets/registers)
+//!        equiv_simple -seq 8 ; equiv_induct -seq 8 ; equiv_status -assert
+//!        └─ if any $equiv cell is unproven:
+//!           miter -equiv -flatten -make_assert gold gate miter
+//!           sat -verify -tempinduct -prove-asserts -set-init-zero -maxsteps 16 miter
+//! ```
+//!
+//! Rules and assumptions:
+//! - Sequential equivalence from power-up: in both languages every register
+//!   powers up to 0 (the model convention; the emitters print initial
+//!   values, and `-set-init-zero` makes the base case of the fallback proof
+//!   start from all-zero state). No reset assumption is needed: `rst` is an
+//!   ordinary, unconstrained input, so the proof covers resets at any cycle.
+//! - `equiv_induct` is an induction over *all* states in which the matched
+//!   nets agree, which is stronger than reachability from 0; the fallback
+//!   `sat -tempinduct` proves the miter's asserts by temporal induction from
+//!   the all-zero state.
+//! - A failure is [`FlowError::NotEquivalent`] with the log; a proof is an
+//!   [`EquivReport`] naming the method that succeeded.
+//! - GHDL lower-cases VHDL names: the VHDL entity `TOP` is the module
+//!   `top.to_lowercase()` in `gate.v`.
+
+use super::{abs_paths, check_ident, run_tool, tail_lines, FlowError, WorkDir};
+use std::fmt;
+use std::path::PathBuf;
+
+/// A successful equivalence proof.
+#[derive(Clone, Debug)]
+pub struct EquivReport {
+    /// Top module/entity.
+    pub top: String,
+    /// Which method proved it.
+    pub method: &'static str,
+    /// Number of `$equiv` cells (matched points) in the `equiv_make` circuit.
+    pub equiv_cells: usize,
+    /// Seconds spent (ghdl synthesis + yosys).
+    pub seconds: f64,
+}
+
+impl fmt::Display for EquivReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}: VHDL ≡ Verilog proven by {} ({} matched points, {:.1} s)",
+            self.top, self.method, self.equiv_cells, self.seconds
+        )
+    }
+}
+
+/// Synthesises the VHDL with GHDL and proves it equivalent to the Verilog.
+pub fn prove_equivalent(verilog: &[PathBuf], vhdl: &[PathBuf], top: &str) -> Result<EquivReport, FlowError> {
+    check_ident("top", top)?;
+    let wd = WorkDir::new(&format!("formal-{top}"))?;
+    let mut seconds = 0.0;
+    // ── VHDL → Verilog netlist with GHDL's synthesiser
+    let mut a: Vec<String> = vec!["-a".into(), "--std=08".into()];
+    a.extend(abs_paths(vhdl)?);
+    let run = run_tool(wd.path(), "ghdl-analyse.log", "ghdl", &a)?;
+    seconds += run.seconds;
+    if let Err(e) = run.check() {
+        wd.keep();
+        return Err(e);
+    }
+    let run = run_tool(
+        wd.path(),
+        "ghdl-synth.log",
+        "ghdl",
+        &["--synth".into(), "--std=08".into(), "--out=verilog".into(), top.into()],
+    )?;
+    seconds += run.seconds;
+    let run = match run.check() {
+        Ok(r) => r,
+        Err(e) => {
+            wd.keep();
+            return Err(e);
+        }
+    };
+    let gate = wd.write("gate.v", &run.stdout)?;
+    let gold = abs_paths(verilog)?.join(" ");
+    let gate_top = top.to_ascii_lowercase();
+    let prep = |files: &str, t: &str, name: &str| {
+        format!(
+            "read_verilog -noautowire {files}\nhierarchy -check -top {t}\nproc\nmemory\nflatten\nopt_clean\nrename {t} {name}\ndesign -stash {name}\n"
+        )
+    };
+    let load = format!(
+        "{}{}design -copy-from gold -as gold gold\ndesign -copy-from gate -as gate gate\n",
+        prep(&gold, top, "gold"),
+        prep(&gate.to_string_lossy(), &gate_top, "gate")
+    );
+    // ── strategy 1: equiv_make / equiv_simple / equiv_induct
+    let s1 = format!(
+        "{load}equiv_make gold gate equiv\nhierarchy -top equiv\nselect -count t:$equiv\nequiv_simple -seq 8\nequiv_induct -seq 8\nequiv_status -assert\n"
+    );
+    let ys = wd.write("equiv.ys", &s1)?;
+    let run = run_tool(wd.path(), "equiv.log", "yosys", &["-s".into(), ys.to_string_lossy().into_owned()])?;
+    seconds += run.seconds;
+    // `select -count` prints "<n> objects."
+    let equiv_cells = run
+        .output
+        .lines()
+        .find_map(|l| l.trim().strip_suffix(" objects.").and_then(|n| n.trim().parse().ok()))
+        .unwrap_or(0);
+    if run.success {
+        return Ok(EquivReport { top: top.to_string(), method: "equiv_make/equiv_simple/equiv_induct", equiv_cells, seconds });
+    }
+    let unproven = run
+        .output
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("Found ").and_then(|r| r.strip_suffix(" unproven $equiv cells in 'equiv_status -assert'.")))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or(usize::MAX);
+    // ── strategy 2: miter + temporal induction from the all-zero state
+    let s2 = format!(
+        "{load}miter -equiv -flatten -make_assert gold gate miter\nhierarchy -top miter\n\
+         sat -verify -tempinduct -prove-asserts -set-init-zero -maxsteps 16 miter\n"
+    );
+    let ys = wd.write("miter.ys", &s2)?;
+    let run2 = run_tool(wd.path(), "miter.log", "yosys", &["-s".into(), ys.to_string_lossy().into_owned()])?;
+    seconds += run2.seconds;
+    if run2.success {
+        return Ok(EquivReport { top: top.to_string(), method: "miter + sat -tempinduct", equiv_cells, seconds });
+    }
+    let log = wd.keep();
+    Err(FlowError::NotEquivalent {
+        top: top.to_string(),
+        unproven,
+        log: log.join("miter.log"),
+        tail: format!(
+            "--- equiv.log ---\n{}\n--- miter.log ---\n{}",
+            tail_lines(&run.output, 20),
+            tail_lines(&run2.output, 30)
+        ),
+    })
+}

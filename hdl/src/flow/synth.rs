@@ -1,0 +1,223 @@
+//! Synthesis figures: iCE40 HX8K (Yosys + nextpnr) and Xilinx 7-series (Yosys).
+//!
+//! ```text
+//!   Verilog ─ yosys synth_ice40 -top TOP -json ice40.json ─ stat ─► SB_LUT4, SB_DFF*, SB_CARRY, SB_RAM40_4K
+//!                 └─ nextpnr-ice40 --hx8k --package ct256 --freq 90 ─► Fmax (last "Max frequency" report = post-route)
+//!   Verilog ─ yosys synth_xilinx -top TOP (family xc7) ─ stat ──────► LUT1..6, FD*, CARRY4, RAMB*, DSP48E1
+//! ```
+//!
+//! Counting rules (from Yosys `stat` after synthesis, flattened top):
+//! - iCE40 flip-flops = every cell whose type starts with `SB_DFF`; LUTs =
+//!   `SB_LUT4`; carry = `SB_CARRY`; RAM = `SB_RAM40_4K*`.
+//! - Xilinx LUTs = `LUT1`..`LUT6` (+ `LUT6_2`); flip-flops = `FDRE FDSE FDCE
+//!   FDPE`; carry = `CARRY4`; block RAM = `RAMB18E1 RAMB36E1`; DSP = `DSP48E1`.
+//! - Fmax = the smallest clock frequency in nextpnr's last timing report
+//!   (after routing). The I/O pins are left unconstrained (nextpnr places them).
+//!
+//! These are printed figures (`jcservo synth`), not timed tests.
+
+use super::{abs_paths, check_ident, run_tool, FlowError, WorkDir};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::PathBuf;
+
+/// Resource and timing figures of one design.
+#[derive(Clone, Debug, Default)]
+pub struct SynthReport {
+    /// Top module.
+    pub top: String,
+    /// iCE40 4-input LUTs (`SB_LUT4`).
+    pub ice40_luts: u64,
+    /// iCE40 flip-flops (`SB_DFF*`).
+    pub ice40_ffs: u64,
+    /// iCE40 carry cells (`SB_CARRY`).
+    pub ice40_carry: u64,
+    /// iCE40 RAM blocks (`SB_RAM40_4K*`).
+    pub ice40_ram: u64,
+    /// Logic cells used after place and route, and the device's total.
+    pub ice40_lcs: Option<(u64, u64)>,
+    /// Achieved Fmax in MHz after routing (smallest over clocks).
+    pub fmax_mhz: f64,
+    /// Target frequency in MHz.
+    pub target_mhz: f64,
+    /// Xilinx LUTs.
+    pub xilinx_luts: u64,
+    /// Xilinx flip-flops.
+    pub xilinx_ffs: u64,
+    /// Xilinx `CARRY4` cells.
+    pub xilinx_carry4: u64,
+    /// Xilinx block RAMs.
+    pub xilinx_bram: u64,
+    /// Xilinx DSP slices.
+    pub xilinx_dsp: u64,
+    /// Wall-clock seconds of the whole flow.
+    pub seconds: f64,
+}
+
+impl SynthReport {
+    /// Whether the achieved Fmax reaches the target.
+    pub fn meets_timing(&self) -> bool {
+        self.fmax_mhz >= self.target_mhz
+    }
+}
+
+impl fmt::Display for SynthReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "synthesis of `{}`", self.top)?;
+        writeln!(f, "  iCE40 HX8K (ct256), yosys synth_ice40 + nextpnr-ice40:")?;
+        writeln!(f, "    LUTs (SB_LUT4)          {:>7}", self.ice40_luts)?;
+        writeln!(f, "    flip-flops (SB_DFF*)    {:>7}", self.ice40_ffs)?;
+        writeln!(f, "    carry cells (SB_CARRY)  {:>7}", self.ice40_carry)?;
+        writeln!(f, "    RAM blocks (SB_RAM40)   {:>7}", self.ice40_ram)?;
+        if let Some((u, t)) = self.ice40_lcs {
+            writeln!(f, "    logic cells (placed)    {u:>7} / {t}")?;
+        }
+        writeln!(
+            f,
+            "    Fmax                    {:>7.2} MHz ({} at {:.0} MHz)",
+            self.fmax_mhz,
+            if self.meets_timing() { "PASS" } else { "FAIL" },
+            self.target_mhz
+        )?;
+        writeln!(f, "  Xilinx 7-series, yosys synth_xilinx:")?;
+        writeln!(f, "    LUTs                    {:>7}", self.xilinx_luts)?;
+        writeln!(f, "    flip-flops              {:>7}", self.xilinx_ffs)?;
+        writeln!(f, "    CARRY4                  {:>7}", self.xilinx_carry4)?;
+        writeln!(f, "    block RAM               {:>7}", self.xilinx_bram)?;
+        writeln!(f, "    DSP48E1                 {:>7}", self.xilinx_dsp)?;
+        write!(f, "  ({:.1} s)", self.seconds)
+    }
+}
+
+/// Cell-type counts from the last module section of a Yosys `stat` text.
+pub fn parse_stat(text: &str) -> BTreeMap<String, u64> {
+    let mut cells = BTreeMap::new();
+    for line in text.lines() {
+        let t = line.trim();
+        if t.starts_with("===") {
+            cells.clear();
+            continue;
+        }
+        let mut it = t.split_whitespace();
+        if let (Some(name), Some(n), None) = (it.next(), it.next(), it.next()) {
+            if name.chars().next().is_some_and(|c| c.is_ascii_uppercase() || c == '$') {
+                if let Ok(n) = n.parse::<u64>() {
+                    cells.insert(name.to_string(), n);
+                }
+            }
+        }
+    }
+    cells
+}
+
+fn sum(cells: &BTreeMap<String, u64>, pred: impl Fn(&str) -> bool) -> u64 {
+    cells.iter().filter(|(k, _)| pred(k)).map(|(_, v)| v).sum()
+}
+
+/// Smallest "Max frequency for clock" in the last timing report of a nextpnr log.
+pub fn parse_fmax(log: &str) -> Option<f64> {
+    // Reports are runs of consecutive "Max frequency" lines; keep the last run.
+    let mut last: Vec<f64> = Vec::new();
+    let mut prev_line = usize::MAX - 1;
+    for (i, line) in log.lines().enumerate() {
+        let Some(p) = line.find("Max frequency for clock") else { continue };
+        if i != prev_line + 1 {
+            last.clear();
+        }
+        prev_line = i;
+        let mhz: Option<f64> = line[p..].split("': ").nth(1).and_then(|r| r.split_whitespace().next()).and_then(|v| v.parse().ok());
+        last.extend(mhz);
+    }
+    last.into_iter().reduce(f64::min)
+}
+
+/// Runs the iCE40 and Xilinx flows on the Verilog `files` with top `top`.
+pub fn synth_report(files: &[PathBuf], top: &str) -> Result<SynthReport, FlowError> {
+    check_ident("top", top)?;
+    let t0 = std::time::Instant::now();
+    let wd = WorkDir::new(&format!("synth-{top}"))?;
+    let src = abs_paths(files)?.join(" ");
+    let keep_err = |wd: WorkDir, e: FlowError| {
+        wd.keep();
+        e
+    };
+    // ── iCE40
+    let ys = wd.write(
+        "ice40.ys",
+        &format!("read_verilog -noautowire {src}\nsynth_ice40 -top {top} -json ice40.json\ntee -o stat_ice40.txt stat\n"),
+    )?;
+    let run = run_tool(wd.path(), "ice40.log", "yosys", &["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()])?;
+    if let Err(e) = run.check() {
+        return Err(keep_err(wd, e));
+    }
+    let stat_path = wd.path().join("stat_ice40.txt");
+    let stat = std::fs::read_to_string(&stat_path).map_err(super::io_err(&stat_path))?;
+    let c = parse_stat(&stat);
+    let mut r = SynthReport {
+        top: top.to_string(),
+        ice40_luts: sum(&c, |k| k == "SB_LUT4"),
+        ice40_ffs: sum(&c, |k| k.starts_with("SB_DFF")),
+        ice40_carry: sum(&c, |k| k == "SB_CARRY"),
+        ice40_ram: sum(&c, |k| k.starts_with("SB_RAM40_4K")),
+        target_mhz: 90.0,
+        ..SynthReport::default()
+    };
+    let pnr = run_tool(
+        wd.path(),
+        "nextpnr.log",
+        "nextpnr-ice40",
+        &[
+            "--hx8k".into(),
+            "--package".into(),
+            "ct256".into(),
+            "--freq".into(),
+            "90".into(),
+            "--json".into(),
+            "ice40.json".into(),
+            "--asc".into(),
+            "ice40.asc".into(),
+            "--seed".into(),
+            "1".into(),
+        ],
+    )?;
+    // nextpnr exits non-zero when timing fails only with --timing-allow-fail
+    // absent *and* it cannot route; a missed frequency is reported, not fatal.
+    let pnr = match pnr.check() {
+        Ok(p) => p,
+        Err(e) => return Err(keep_err(wd, e)),
+    };
+    r.fmax_mhz = match parse_fmax(&pnr.output) {
+        Some(f) => f,
+        None => {
+            let log = pnr.log.clone();
+            wd.keep();
+            return Err(FlowError::Parse { what: "Fmax (\"Max frequency for clock\")".into(), log });
+        }
+    };
+    r.ice40_lcs = pnr.output.lines().find_map(|l| {
+        let t = l.split("ICESTORM_LC:").nth(1)?;
+        let mut it = t.split('/');
+        let used = it.next()?.trim().parse().ok()?;
+        let total = it.next()?.split_whitespace().next()?.parse().ok()?;
+        Some((used, total))
+    });
+    // ── Xilinx 7-series
+    let ys = wd.write(
+        "xilinx.ys",
+        &format!("read_verilog -noautowire {src}\nsynth_xilinx -top {top} -flatten\ntee -o stat_xilinx.txt stat\n"),
+    )?;
+    let run = run_tool(wd.path(), "xilinx.log", "yosys", &["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()])?;
+    if let Err(e) = run.check() {
+        return Err(keep_err(wd, e));
+    }
+    let stat_path = wd.path().join("stat_xilinx.txt");
+    let stat = std::fs::read_to_string(&stat_path).map_err(super::io_err(&stat_path))?;
+    let c = parse_stat(&stat);
+    r.xilinx_luts = sum(&c, |k| k.starts_with("LUT") && k.len() >= 4);
+    r.xilinx_ffs = sum(&c, |k| matches!(k, "FDRE" | "FDSE" | "FDCE" | "FDPE"));
+    r.xilinx_carry4 = sum(&c, |k| k == "CARRY4");
+    r.xilinx_bram = sum(&c, |k| k.starts_with("RAMB"));
+    r.xilinx_dsp = sum(&c, |k| k.starts_with("DSP48"));
+    r.seconds = t0.elapsed().as_secs_f64();
+    Ok(r)
+}

@@ -1,0 +1,173 @@
+//! Model ≡ rust-hdl for `EmifRegs`: the same random EMIF traffic (reads and
+//! writes at random times, back-to-back, minimal and long strobes, foreign
+//! CE activity, CE rising before AWE, resets in the middle of accesses,
+//! read-only values changing every cycle) drives both; every output is
+//! compared on every cycle.
+
+use jcservo_hdl::emif::EmifRegs as HdlEmif;
+use jcservo_hdl::harness::Harness;
+use jcservo_model::emif::{EmifRegs, EmifRegsIn, EmifRegsOut};
+use proptest::prelude::*;
+
+fn set(b: &mut HdlEmif, i: &EmifRegsIn) {
+    b.rst.next = i.rst;
+    b.emif_ce_n.next = i.emif_ce_n;
+    b.emif_aoe_n.next = i.emif_aoe_n;
+    b.emif_are_n.next = i.emif_are_n;
+    b.emif_awe_n.next = i.emif_awe_n;
+    b.emif_ea.next = (i.emif_ea as u64 & 0x1f).into();
+    b.emif_ed_in.next = (i.emif_ed_in as u64).into();
+    b.status.next = (i.status as u64).into();
+    b.position.next = (i.position as u64).into();
+    b.velocity.next = (i.velocity as u64).into();
+    b.sample_count.next = (i.sample_count as u64).into();
+    b.quad_errors.next = (i.quad_errors as u64).into();
+    b.edge_time.next = (i.edge_time as u64).into();
+    b.tick_time.next = (i.tick_time as u64).into();
+    b.config_word.next = (i.config_word as u64).into();
+}
+
+fn get(b: &HdlEmif) -> EmifRegsOut {
+    EmifRegsOut {
+        emif_ed_out: b.emif_ed_out.val().to_u32(),
+        emif_ed_oe: b.emif_ed_oe.val(),
+        out_en: b.out_en.val(),
+        vel_mode: b.vel_mode.val(),
+        qerr_fault: b.qerr_fault.val(),
+        dac_code: b.dac_code.val().to_u16(),
+        dac_limit: b.dac_limit.val().to_u16(),
+        watchdog: b.watchdog.val().to_u32(),
+        dac_code_wr: b.dac_code_wr.val(),
+        clear: b.clear.val(),
+        control_wr: b.control_wr.val(),
+    }
+}
+
+/// Field-by-field comparison naming the first differing port.
+fn diff(m: &EmifRegsOut, h: &EmifRegsOut) -> Option<String> {
+    macro_rules! cmp {
+        ($($f:ident),*) => {$(
+            if m.$f != h.$f {
+                return Some(format!("port {}: model {:?}, hdl {:?}", stringify!($f), m.$f, h.$f));
+            }
+        )*};
+    }
+    cmp!(emif_ed_out, emif_ed_oe, out_en, vel_mode, qerr_fault, dac_code, dac_limit, watchdog,
+        dac_code_wr, clear, control_wr);
+    None
+}
+
+/// (kind, address, data, strobe length, gap) → pin cycles.
+fn expand(ops: &[(u8, u8, u32, u8, u8)], seed: u32) -> Vec<EmifRegsIn> {
+    let idle = EmifRegsIn {
+        emif_ce_n: true,
+        emif_aoe_n: true,
+        emif_are_n: true,
+        emif_awe_n: true,
+        ..Default::default()
+    };
+    let mut v = vec![EmifRegsIn { rst: true, ..idle }; 2];
+    for &(kind, ea, ed, len, gap) in ops {
+        let ce = EmifRegsIn {
+            emif_ce_n: false,
+            emif_ea: ea,
+            emif_ed_in: ed,
+            ..idle
+        };
+        match kind {
+            0..=3 => {
+                // read, strobe `len` cycles
+                for _ in 0..len {
+                    v.push(EmifRegsIn {
+                        emif_aoe_n: false,
+                        emif_are_n: false,
+                        ..ce
+                    });
+                }
+            }
+            4..=7 => {
+                // write, data changing during the strobe
+                for k in 0..len {
+                    v.push(EmifRegsIn {
+                        emif_awe_n: false,
+                        emif_ed_in: ed.rotate_left(k as u32),
+                        ..ce
+                    });
+                }
+                v.push(ce);
+            }
+            8 => {
+                // CE rises before AWE
+                v.push(EmifRegsIn { emif_awe_n: false, ..ce });
+                v.push(EmifRegsIn { emif_awe_n: false, ..idle });
+            }
+            9 => {
+                // foreign CE space
+                for _ in 0..len {
+                    v.push(EmifRegsIn {
+                        emif_awe_n: false,
+                        emif_are_n: false,
+                        emif_ea: ea,
+                        emif_ed_in: ed,
+                        ..idle
+                    });
+                }
+            }
+            _ => {
+                // reset inside an access
+                v.push(EmifRegsIn { emif_awe_n: false, emif_are_n: false, emif_aoe_n: false, ..ce });
+                v.push(EmifRegsIn { rst: true, emif_awe_n: false, ..ce });
+            }
+        }
+        for _ in 0..gap {
+            v.push(if gap % 2 == 0 { idle } else { ce });
+        }
+    }
+    // read-only values: change every cycle
+    let mut x = seed | 1;
+    for i in v.iter_mut() {
+        let mut r = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x
+        };
+        i.status = r();
+        i.position = r();
+        i.velocity = r();
+        i.sample_count = r();
+        i.quad_errors = r();
+        i.edge_time = r();
+        i.tick_time = r();
+        i.config_word = seed;
+    }
+    v
+}
+
+fn op() -> impl Strategy<Value = (u8, u8, u32, u8, u8)> {
+    (
+        0u8..11,
+        prop_oneof![3 => 0x02u8..=0x0A, 1 => 0u8..0x20],
+        any::<u32>(),
+        1u8..7,
+        0u8..3,
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn emif_model_equals_hdl(ops in prop::collection::vec(op(), 400..800), seed in any::<u32>()) {
+        let stim = expand(&ops, seed);
+        let mut model = EmifRegs::new();
+        let mut h = Harness::new(HdlEmif::new());
+        for (c, i) in stim.iter().enumerate() {
+            let m = model.step(i);
+            let o = h.step(|b| set(b, i), get);
+            if let Some(d) = diff(&m, &o) {
+                prop_assert!(false, "cycle {}: {}", c, d);
+            }
+        }
+    }
+}

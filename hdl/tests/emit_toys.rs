@@ -1,0 +1,401 @@
+//! Emitter proof on toy blocks: both languages lint/elaborate clean, and the
+//! generated HDL simulates cycle-exactly like rust-hdl (Icarus and GHDL)
+//! under pseudo-random stimulus. Expected values come from rust-hdl itself
+//! (the reference semantics), never from the emitter.
+
+use std::path::PathBuf;
+
+use jcservo_hdl::emit::{self, check, tb::Vectors, Emitted, Header, Lang};
+use jcservo_hdl::harness::{Clocked, Harness};
+use rust_hdl::prelude::*;
+
+// ───────────────────────────── toy blocks ─────────────────────────────
+
+/// 8-bit counter with enable and synchronous reset.
+#[derive(LogicBlock, Default)]
+pub struct Counter {
+    pub clock: Signal<In, Clock>,
+    pub rst: Signal<In, Bit>,
+    pub en: Signal<In, Bit>,
+    pub count: Signal<Out, Bits<8>>,
+    cnt: DFF<Bits<8>>,
+}
+
+impl Logic for Counter {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, cnt);
+        if self.rst.val() {
+            self.cnt.d.next = 0.into();
+        } else if self.en.val() {
+            self.cnt.d.next = self.cnt.q.val() + 1;
+        }
+        self.count.next = self.cnt.q.val();
+    }
+}
+
+impl Clocked for Counter {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}
+
+/// Expression stress: precedence traps, mixed widths via bit_cast, slices,
+/// dynamic shifts, reductions, nested if/match, read-after-write local.
+#[derive(LogicBlock)]
+pub struct Stress {
+    pub clock: Signal<In, Clock>,
+    pub rst: Signal<In, Bit>,
+    pub a: Signal<In, Bits<8>>,
+    pub b: Signal<In, Bits<8>>,
+    pub c: Signal<In, Bits<8>>,
+    pub d: Signal<In, Bits<4>>,
+    pub sel: Signal<In, Bits<2>>,
+    pub y1: Signal<Out, Bit>,
+    pub y2: Signal<Out, Bits<8>>,
+    pub y3: Signal<Out, Bit>,
+    pub y4: Signal<Out, Bits<4>>,
+    pub y5: Signal<Out, Bits<12>>,
+    pub y6: Signal<Out, Bits<8>>,
+    pub y7: Signal<Out, Bits<4>>,
+    pub y8: Signal<Out, Bit>,
+    pub y9: Signal<Out, Bits<8>>,
+    pub y10: Signal<Out, Bits<32>>,
+    t: Signal<Local, Bits<8>>,
+    k: Constant<Bits<8>>,
+    acc: DFF<Bits<8>>,
+}
+
+impl Default for Stress {
+    fn default() -> Self {
+        Self {
+            clock: Default::default(),
+            rst: Default::default(),
+            a: Default::default(),
+            b: Default::default(),
+            c: Default::default(),
+            d: Default::default(),
+            sel: Default::default(),
+            y1: Default::default(),
+            y2: Default::default(),
+            y3: Default::default(),
+            y4: Default::default(),
+            y5: Default::default(),
+            y6: Default::default(),
+            y7: Default::default(),
+            y8: Default::default(),
+            y9: Default::default(),
+            y10: Default::default(),
+            t: Default::default(),
+            k: Constant::new(0xA5.into()),
+            acc: Default::default(),
+        }
+    }
+}
+
+impl Logic for Stress {
+    #[allow(clippy::precedence)]
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, acc);
+        // Rust: (a & b) == c ; Verilog without parentheses: a & (b == c)
+        self.y1.next = self.a.val() & self.b.val() == self.c.val();
+        // (a + b) << 2, modulo 2^8
+        self.y2.next = self.a.val() + self.b.val() << 2;
+        // comparison of different widths through bit_cast; literal sized by context
+        self.y3.next = bit_cast::<12, 8>(self.a.val()) + 300 > bit_cast::<12, 4>(self.d.val()) << 6;
+        self.y4.next = self.a.val().get_bits::<4>(3) ^ self.d.val();
+        // get_bits past the top zero-fills; subtraction wraps before the cast
+        self.y5.next = bit_cast::<12, 8>(self.a.val() - self.b.val()) | bit_cast::<12, 4>(self.c.val().get_bits::<4>(6));
+        // read-after-write local
+        self.t.next = self.a.val() ^ self.k.val();
+        if self.t.val().get_bit(7) {
+            self.t.next = self.t.val() + self.c.val();
+        }
+        match self.sel.val().index() {
+            0 => self.y6.next = self.t.val(),
+            1 => self.y6.next = self.acc.q.val(),
+            2 => {
+                if self.a.val() > self.b.val() {
+                    self.y6.next = self.a.val();
+                } else if self.a.val() == self.b.val() {
+                    self.y6.next = 0x55.into();
+                } else {
+                    self.y6.next = self.b.val();
+                }
+            }
+            _ => self.y6.next = !self.t.val(),
+        }
+        // truncation of a sum (pushed down) and of a dynamic right shift (temporary)
+        self.y7.next = bit_cast::<4, 8>(self.a.val() + self.b.val()) ^ bit_cast::<4, 8>(self.c.val() >> self.d.val());
+        self.y8.next = self.a.val().any() && !self.b.val().all() || self.c.val().xor() && self.a.val().get_bit(self.d.val().get_bits::<3>(0).index());
+        self.y9.next = self.b.val() << self.d.val();
+        self.y10.next = bit_cast::<16, 8>(self.a.val()) * bit_cast::<16, 8>(self.c.val());
+        if self.rst.val() {
+            self.acc.d.next = 0.into();
+        } else {
+            self.acc.d.next = self.acc.q.val() + self.t.val() + self.b.val().get_bit(0);
+        }
+    }
+}
+
+impl Clocked for Stress {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}
+
+/// Two identical counters (one shared module) and arithmetic on their outputs.
+#[derive(LogicBlock, Default)]
+pub struct Pair {
+    pub clock: Signal<In, Clock>,
+    pub rst: Signal<In, Bit>,
+    pub en: Signal<In, Bit>,
+    pub sum: Signal<Out, Bits<8>>,
+    pub both: Signal<Out, Bit>,
+    c1: Counter,
+    c2: Counter,
+}
+
+impl Logic for Pair {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.c1.clock.next = self.clock.val();
+        self.c2.clock.next = self.clock.val();
+        self.c1.rst.next = self.rst.val();
+        self.c2.rst.next = self.rst.val();
+        self.c1.en.next = self.en.val();
+        self.c2.en.next = !self.en.val();
+        self.sum.next = self.c1.count.val() + self.c2.count.val();
+        self.both.next = self.c1.count.val().get_bit(0) & self.c2.count.val().get_bit(0);
+    }
+}
+
+impl Clocked for Pair {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}
+
+// ───────────────────────────── helpers ─────────────────────────────
+
+fn dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("emit").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn header() -> Header {
+    Header {
+        generator: "jcservo-hdl emit tests".into(),
+        lines: vec!["toy = true".into()],
+    }
+}
+
+/// Deterministic xorshift stimulus.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+fn lint_both(name: &str, v: &Emitted, h: &Emitted) {
+    check::verilator_lint(&dir(&format!("{name}_verilator")), v).unwrap_or_else(|e| panic!("{e}"));
+    check::yosys_check(&dir(&format!("{name}_yosys")), v).unwrap_or_else(|e| panic!("{e}"));
+    check::ghdl_check(&dir(&format!("{name}_ghdl")), h).unwrap_or_else(|e| panic!("{e}"));
+    check::ghdl_synth(&dir(&format!("{name}_ghdl_synth")), h).unwrap_or_else(|e| panic!("{e}"));
+}
+
+fn simulate_both(name: &str, v: &Emitted, h: &Emitted, vec: &Vectors) {
+    let dv = dir(&format!("{name}_iverilog"));
+    check::write(&dv, v).unwrap();
+    std::fs::write(dv.join("vectors.hex"), vec.hex()).unwrap();
+    std::fs::write(dv.join("tb.v"), emit::tb::verilog(v, vec).unwrap()).unwrap();
+    check::iverilog_run(&dv, v, "tb.v").unwrap_or_else(|e| panic!("{e}"));
+    let dh = dir(&format!("{name}_ghdl_sim"));
+    check::write(&dh, h).unwrap();
+    std::fs::write(dh.join("vectors.hex"), vec.hex()).unwrap();
+    std::fs::write(dh.join("tb.vhd"), emit::tb::vhdl(h, vec).unwrap()).unwrap();
+    check::ghdl_run(&dh, h, "tb.vhd").unwrap_or_else(|e| panic!("{e}"));
+}
+
+fn emit2<B: Block>(b: &B, name: &str) -> (Emitted, Emitted) {
+    let v = emit::emit(b, name, Lang::Verilog, &header()).unwrap_or_else(|e| panic!("{e}"));
+    let h = emit::emit(b, name, Lang::Vhdl, &header()).unwrap_or_else(|e| panic!("{e}"));
+    (v, h)
+}
+
+// ───────────────────────────── tests ─────────────────────────────
+
+#[test]
+fn counter_lints_and_matches_rust_hdl() {
+    let (v, h) = emit2(&Counter::default(), "toy_counter");
+    lint_both("counter", &v, &h);
+    let mut hs = Harness::new(Counter::default());
+    let mut rng = Rng(0x1234_5678);
+    let mut vec = Vectors {
+        inputs: vec!["rst".into(), "en".into()],
+        outputs: vec!["count".into()],
+        rows: vec![],
+    };
+    for cyc in 0..400 {
+        let r = rng.next();
+        let rst = cyc == 0 || cyc == 350;
+        let en = r >> 8 & 3 != 0;
+        let out = hs.step(
+            |b| {
+                b.rst.next = rst;
+                b.en.next = en;
+            },
+            |b| vec![b.count.val().to_u64()],
+        );
+        vec.rows.push((vec![rst as u64, en as u64], out));
+    }
+    // The stimulus must exercise wrap-around: the counter passes 255.
+    assert!(vec.rows.iter().any(|r| r.1[0] == 255));
+    simulate_both("counter", &v, &h, &vec);
+}
+
+#[test]
+fn stress_lints_and_matches_rust_hdl() {
+    let (v, h) = emit2(&Stress::default(), "toy_stress");
+    // every binary expression is parenthesised: the precedence trap prints safely
+    let top = &v.files.last().unwrap().contents;
+    assert!(top.contains("y1 = ((a & b) == c);"), "{top}");
+    lint_both("stress", &v, &h);
+    let mut hs = Harness::new(Stress::default());
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let ins = ["rst", "a", "b", "c", "d", "sel"];
+    let outs = ["y1", "y2", "y3", "y4", "y5", "y6", "y7", "y8", "y9", "y10"];
+    let mut vec = Vectors {
+        inputs: ins.iter().map(|s| s.to_string()).collect(),
+        outputs: outs.iter().map(|s| s.to_string()).collect(),
+        rows: vec![],
+    };
+    for cyc in 0..600 {
+        let r = rng.next();
+        let mut i = vec![
+            (cyc == 0 || r % 61 == 0) as u64,
+            r >> 8 & 0xFF,
+            r >> 16 & 0xFF,
+            r >> 24 & 0xFF,
+            r >> 32 & 0xF,
+            r >> 36 & 3,
+        ];
+        if r >> 40 & 7 == 0 {
+            i[2] = i[1]; // a == b sometimes
+        }
+        if r >> 43 & 7 == 0 {
+            i[3] = i[1] & i[2]; // (a & b) == c sometimes
+        }
+        let ic = i.clone();
+        let out = hs.step(
+            |b| {
+                b.rst.next = ic[0] != 0;
+                b.a.next = ic[1].into();
+                b.b.next = ic[2].into();
+                b.c.next = ic[3].into();
+                b.d.next = ic[4].into();
+                b.sel.next = ic[5].into();
+            },
+            |b| {
+                vec![
+                    b.y1.val() as u64,
+                    b.y2.val().to_u64(),
+                    b.y3.val() as u64,
+                    b.y4.val().to_u64(),
+                    b.y5.val().to_u64(),
+                    b.y6.val().to_u64(),
+                    b.y7.val().to_u64(),
+                    b.y8.val() as u64,
+                    b.y9.val().to_u64(),
+                    b.y10.val().to_u64(),
+                ]
+            },
+        );
+        vec.rows.push((i, out));
+    }
+    // y1 must be 1 at least once (the trap is only visible then).
+    assert!(vec.rows.iter().any(|r| r.1[0] == 1));
+    simulate_both("stress", &v, &h, &vec);
+}
+
+#[test]
+fn pair_shares_module_and_matches_rust_hdl() {
+    let (v, h) = emit2(&Pair::default(), "toy_pair");
+    let mods: Vec<&str> = v.files.iter().map(|f| f.module.as_str()).collect();
+    assert_eq!(mods, ["toy_pair_c1", "toy_pair"], "identical counters share one module, top last");
+    assert_eq!(h.files[0].module, "jcservo_pkg");
+    lint_both("pair", &v, &h);
+    let mut hs = Harness::new(Pair::default());
+    let mut rng = Rng(77);
+    let mut vec = Vectors {
+        inputs: vec!["rst".into(), "en".into()],
+        outputs: vec!["sum".into(), "both".into()],
+        rows: vec![],
+    };
+    for cyc in 0..300 {
+        let r = rng.next();
+        let rst = cyc == 0 || r % 101 == 0;
+        let en = r >> 9 & 1 != 0;
+        let out = hs.step(
+            |b| {
+                b.rst.next = rst;
+                b.en.next = en;
+            },
+            |b| vec![b.sum.val().to_u64(), b.both.val() as u64],
+        );
+        vec.rows.push((vec![rst as u64, en as u64], out));
+    }
+    simulate_both("pair", &v, &h, &vec);
+}
+
+#[test]
+fn mutated_design_is_caught_by_the_vectors() {
+    // Drop the parentheses of y1 as rust-hdl's printer does: the vectors
+    // recorded from rust-hdl must expose it.
+    let (mut v, _) = emit2(&Stress::default(), "toy_stress");
+    let top = v.files.last_mut().unwrap();
+    assert!(top.contents.contains("y1 = ((a & b) == c);"));
+    top.contents = top.contents.replace("y1 = ((a & b) == c);", "y1 = a & b == c;");
+    let mut hs = Harness::new(Stress::default());
+    let mut vec = Vectors {
+        inputs: vec!["rst".into(), "a".into(), "b".into(), "c".into(), "d".into(), "sel".into()],
+        outputs: vec!["y1".into()],
+        rows: vec![],
+    };
+    for (a, b, c) in [(0xF0u64, 0x3C, 0x30), (1, 2, 3), (0xFF, 0xFF, 0xFF)] {
+        let out = hs.step(
+            |u| {
+                u.rst.next = true;
+                u.a.next = a.into();
+                u.b.next = b.into();
+                u.c.next = c.into();
+            },
+            |u| vec![u.y1.val() as u64],
+        );
+        vec.rows.push((vec![1, a, b, c, 0, 0], out));
+    }
+    let d = dir("mutant_iverilog");
+    check::write(&d, &v).unwrap();
+    std::fs::write(d.join("vectors.hex"), vec.hex()).unwrap();
+    std::fs::write(d.join("tb.v"), emit::tb::verilog(&v, &vec).unwrap()).unwrap();
+    let err = check::iverilog_run(&d, &v, "tb.v").expect_err("the mutant must fail");
+    assert!(err.msg.contains("MISMATCH cycle 0 port y1"), "{err}");
+}
+
+#[test]
+fn emission_is_deterministic() {
+    for lang in [Lang::Verilog, Lang::Vhdl] {
+        let a = emit::emit(&Stress::default(), "toy_stress", lang, &header()).unwrap();
+        let b = emit::emit(&Stress::default(), "toy_stress", lang, &header()).unwrap();
+        assert_eq!(a, b);
+        let p1 = emit::emit(&Pair::default(), "toy_pair", lang, &header()).unwrap();
+        let p2 = emit::emit(&Pair::default(), "toy_pair", lang, &header()).unwrap();
+        assert_eq!(p1, p2);
+    }
+}

@@ -1,0 +1,118 @@
+//! Model ≡ rust-hdl for `FaultUnit`: random tick, qerr, overspeed, CLEAR,
+//! CONTROL-write and DAC_CODE-write pulses, OUT_EN/QERR_FAULT changes,
+//! random WATCHDOG values and resets drive both; every output is compared
+//! on every cycle. One run per case also starts QUAD_ERRORS near u32::MAX
+//! through the twin test hooks to cover saturation.
+
+use jcservo_hdl::fault::FaultUnit as HdlFault;
+use jcservo_hdl::harness::Harness;
+use jcservo_model::fault::{FaultUnit, FaultUnitIn, FaultUnitOut};
+use proptest::prelude::*;
+
+fn set(b: &mut HdlFault, i: &FaultUnitIn) {
+    b.rst.next = i.rst;
+    b.tick.next = i.tick;
+    b.out_en.next = i.out_en;
+    b.qerr_fault.next = i.qerr_fault;
+    b.qerr.next = i.qerr;
+    b.overspeed.next = i.overspeed;
+    b.dac_code_wr.next = i.dac_code_wr;
+    b.clear.next = i.clear;
+    b.control_wr.next = i.control_wr;
+    b.watchdog.next = (i.watchdog as u64).into();
+}
+
+fn get(b: &HdlFault) -> FaultUnitOut {
+    FaultUnitOut {
+        fault: b.fault.val(),
+        quad_err: b.quad_err.val(),
+        wdt_trip: b.wdt_trip.val(),
+        overspeed_sticky: b.overspeed_sticky.val(),
+        quad_errors: b.quad_errors.val().to_u32(),
+        drv_enable: b.drv_enable.val(),
+        armed: b.armed.val(),
+    }
+}
+
+fn diff(m: &FaultUnitOut, h: &FaultUnitOut) -> Option<String> {
+    macro_rules! cmp {
+        ($($f:ident),*) => {$(
+            if m.$f != h.$f {
+                return Some(format!("port {}: model {:?}, hdl {:?}", stringify!($f), m.$f, h.$f));
+            }
+        )*};
+    }
+    cmp!(fault, quad_err, wdt_trip, overspeed_sticky, quad_errors, drv_enable, armed);
+    None
+}
+
+/// Per-cycle random stimulus from a seed: pulse densities chosen per case.
+fn stimulus(seed: u64, n: usize, dens: [u32; 6], period: usize) -> Vec<FaultUnitIn> {
+    let mut x = seed | 1;
+    let mut r = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 16) as u32
+    };
+    let mut v = Vec::with_capacity(n);
+    let (mut out_en, mut qf, mut wd) = (false, false, 3u32);
+    for c in 0..n {
+        let p = |r: &mut dyn FnMut() -> u32, d: u32| r() % 1000 < d;
+        let rst = c < 2 || p(&mut r, dens[5]);
+        let control_wr = p(&mut r, dens[0]);
+        if control_wr {
+            out_en = r() % 4 != 0;
+            qf = r() % 2 == 0;
+        }
+        let clear = control_wr && r() % 3 == 0;
+        if p(&mut r, 3) {
+            wd = r() % 6;
+        }
+        v.push(FaultUnitIn {
+            rst,
+            tick: c % period == period - 1,
+            out_en,
+            qerr_fault: qf,
+            qerr: p(&mut r, dens[1]),
+            overspeed: p(&mut r, dens[2]),
+            dac_code_wr: p(&mut r, dens[3]),
+            clear: clear || p(&mut r, dens[4]),
+            control_wr,
+            watchdog: wd,
+        });
+        if rst {
+            out_en = false;
+            qf = false;
+            wd = 8;
+        }
+    }
+    v
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn fault_model_equals_hdl(
+        seed in any::<u64>(),
+        dens in [5u32..60, 0u32..80, 0u32..50, 0u32..30, 0u32..20, 0u32..3],
+        period in 4usize..40,
+        preset in prop::option::of(0u32..8),
+    ) {
+        let stim = stimulus(seed, 20_000, dens, period);
+        let mut model = FaultUnit::new();
+        let mut h = Harness::new(HdlFault::new());
+        for (c, i) in stim.iter().enumerate() {
+            if let (2, Some(k)) = (c, preset) {
+                model.preset_quad_errors(u32::MAX - k);
+                h.uut.preset_quad_errors(u32::MAX - k);
+            }
+            let m = model.step(i);
+            let o = h.step(|b| set(b, i), get);
+            if let Some(d) = diff(&m, &o) {
+                prop_assert!(false, "cycle {}: {}", c, d);
+            }
+        }
+    }
+}

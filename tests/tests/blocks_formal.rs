@@ -1,0 +1,50 @@
+//! Formal equivalence, per block: every real jcservo block is emitted in
+//! Verilog and VHDL, the VHDL is synthesised by `ghdl --synth`, and Yosys
+//! proves it equivalent to the Verilog (`jcservo_hdl::flow::formal`). Every
+//! sub-module of a composite block is proven on its own too. Our lint flows
+//! (no waivers) must also be clean on each block.
+
+use jcservo_hdl::emit::{self, Emitted, Header, Lang};
+use jcservo_hdl::flow::{self, emitted, FlowError, WorkDir};
+use jcservo_hdl::*;
+
+fn header() -> Header {
+    Header { generator: "jcservo-tests blocks_formal".into(), lines: vec![] }
+}
+
+/// Lints and proves every module of one emitted design; returns the findings.
+fn check(v: &Emitted, x: &Emitted) -> Result<Vec<String>, FlowError> {
+    let wd = WorkDir::new(&format!("blocks-{}", v.top))?;
+    let vf = emitted::write_files(v, &wd.path().join("verilog"))?;
+    let xf = emitted::write_files(x, &wd.path().join("vhdl"))?;
+    flow::lint_verilator(&vf, &v.top)?;
+    flow::lint_yosys(&vf, &v.top)?;
+    flow::lint_ghdl(&xf, &x.top)?;
+    let mut proven = Vec::new();
+    for f in &v.files {
+        let r = flow::prove_equivalent(&vf, &xf, &f.module)?;
+        proven.push(r.to_string());
+    }
+    Ok(proven)
+}
+
+macro_rules! block_test {
+    ($name:ident, $top:literal, $block:expr) => {
+        #[test]
+        fn $name() {
+            let b = $block;
+            let v = emit::emit(&b, $top, Lang::Verilog, &header()).unwrap_or_else(|e| panic!("{e}"));
+            let x = emit::emit(&b, $top, Lang::Vhdl, &header()).unwrap_or_else(|e| panic!("{e}"));
+            match check(&v, &x) {
+                Ok(p) => p.iter().for_each(|l| println!("{l}")),
+                Err(e) => panic!("{}: {e}", $top),
+            }
+        }
+    };
+}
+
+block_test!(encoder_vhdl_equals_verilog, "jcservo_encoder", encoder::Encoder::new(3).unwrap());
+block_test!(sampler_vhdl_equals_verilog, "jcservo_sampler", sampler::Sampler::new(8192, 16, 64, 16).unwrap());
+block_test!(emif_vhdl_equals_verilog, "jcservo_emif", emif::EmifRegs::new());
+block_test!(fault_vhdl_equals_verilog, "jcservo_fault", fault::FaultUnit::new());
+block_test!(dac_vhdl_equals_verilog, "jcservo_dac", dac::DacControl::new(4, 0x0248).unwrap());
