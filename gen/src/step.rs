@@ -31,10 +31,10 @@
 
 use std::fmt::Write as _;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use jcservo_dsp::dob::{parse_number, DobSpec};
+use jcservo_dsp::dob::DobSpec;
 use jcservo_testbench::closed_loop::{
     self, LawConfig, LoopConfig, LoopError, SensorConfig, Summary, Trace, RAD_PER_COUNT, TS,
 };
@@ -189,8 +189,20 @@ pub struct DisturbanceArg {
     pub viscous: f64,
 }
 
+/// An f64 with an optional `pi` suffix (`20pi` = 20π, `pi` = π).
+pub fn parse_f64_pi(text: &str) -> Option<f64> {
+    let t = text.trim();
+    let lower = t.to_ascii_lowercase();
+    let v = match lower.strip_suffix("pi") {
+        Some("") => std::f64::consts::PI,
+        Some(m) => m.parse::<f64>().ok()? * std::f64::consts::PI,
+        None => t.parse::<f64>().ok()?,
+    };
+    Some(v)
+}
+
 fn num(what: &'static str, text: &str) -> Result<f64, StepError> {
-    let v = parse_number(what, text).map_err(|_| {
+    let v = parse_f64_pi(text).ok_or_else(|| {
         arg(format!(
             "--disturbance {what} = `{text}` is not a number (examples: 0.2, -0.2, 2e-3, 20pi)"
         ))
@@ -200,7 +212,7 @@ fn num(what: &'static str, text: &str) -> Result<f64, StepError> {
             "--disturbance {what} must be finite, got `{text}`"
         )));
     }
-    Ok(v as f64)
+    Ok(v)
 }
 
 /// Parses the `--disturbance` syntax (see the command's help).
@@ -698,18 +710,38 @@ fn panel(
 
 type Panel<'a> = (&'a str, &'a str, Vec<(&'a str, Vec<(f64, f64)>)>);
 
-fn figure(path: &Path, panels: &[Panel<'_>]) -> Result<(), String> {
-    let h = 260 * panels.len() as u32 + 20;
-    let root = BitMapBackend::new(path, (1100, h)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let areas = root.split_evenly((panels.len(), 1));
-    for (a, (title, ylabel, series)) in areas.iter().zip(panels) {
-        panel(a, title, ylabel, series)?;
-    }
-    root.present().map_err(|e| e.to_string())
+/// Encodes an RGB buffer as PNG.
+fn png(buf: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    image::ImageEncoder::write_image(
+        image::codecs::png::PngEncoder::new(&mut out),
+        buf,
+        w,
+        h,
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(out)
 }
 
-fn plots(dir: &Path, tr: &Trace, kind: ControllerKind) -> Result<(), String> {
+fn figure(panels: &[Panel<'_>]) -> Result<Vec<u8>, String> {
+    let (w, h) = (1100u32, 260 * panels.len() as u32 + 20);
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((panels.len(), 1));
+        for (a, (title, ylabel, series)) in areas.iter().zip(panels) {
+            panel(a, title, ylabel, series)?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    png(&buf, w, h)
+}
+
+/// Renders the PNG plots: (file name, PNG bytes).
+fn plots(tr: &Trace, kind: ControllerKind) -> Result<Vec<(&'static str, Vec<u8>)>, String> {
+    let mut files = Vec::new();
     register_font();
     const B: usize = 1500;
     let t = &tr.t;
@@ -717,9 +749,9 @@ fn plots(dir: &Path, tr: &Trace, kind: ControllerKind) -> Result<(), String> {
     // error
     let half = tr.len() / 2;
     let counts: Vec<f64> = tr.e1.iter().map(|e| e / RAD_PER_COUNT).collect();
-    figure(
-        &dir.join("error.png"),
-        &[
+    files.push((
+        "error.png",
+        figure(&[
             (
                 "position error e1 = r - theta",
                 "e1 (rad)",
@@ -730,12 +762,12 @@ fn plots(dir: &Path, tr: &Trace, kind: ControllerKind) -> Result<(), String> {
                 "e1 (counts)",
                 vec![("e1", decimate(&t[half..], &counts[half..], B))],
             ),
-        ],
-    )?;
+        ])?,
+    ));
     // effort
-    figure(
-        &dir.join("effort.png"),
-        &[
+    files.push((
+        "effort.png",
+        figure(&[
             (
                 "control effort",
                 "V",
@@ -746,14 +778,14 @@ fn plots(dir: &Path, tr: &Trace, kind: ControllerKind) -> Result<(), String> {
                 "V",
                 vec![("d (mean per sample)", d(&tr.d)), ("d-hat", d(&tr.d_hat))],
             ),
-        ],
-    )?;
+        ])?,
+    ));
     // switching variables
     let diff = |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x - y).collect() };
     match kind {
-        ControllerKind::Jctoc => figure(
-            &dir.join("switching.png"),
-            &[
+        ControllerKind::Jctoc => files.push((
+            "switching.png",
+            figure(&[
                 ("rho (sample average)", "rho", vec![("rho", d(&tr.rho))]),
                 ("commanded jerk nu", "rad/s^3", vec![("nu", d(&tr.nu))]),
                 (
@@ -771,19 +803,19 @@ fn plots(dir: &Path, tr: &Trace, kind: ControllerKind) -> Result<(), String> {
                     "rad/s^2",
                     vec![("S", d(&tr.s))],
                 ),
-            ],
-        )?,
-        ControllerKind::Toc2 => figure(
-            &dir.join("switching.png"),
-            &[
+            ])?,
+        )),
+        ControllerKind::Toc2 => files.push((
+            "switching.png",
+            figure(&[
                 ("TOC output U", "rad/s^2", vec![("U", d(&tr.nu))]),
                 (
                     "e1 - E*(e2)",
                     "rad",
                     vec![("e1 - E*", d(&diff(&tr.e1, &tr.big_e1)))],
                 ),
-            ],
-        )?,
+            ])?,
+        )),
         ControllerKind::Pd => {}
     }
     // spectrum
@@ -797,32 +829,37 @@ fn plots(dir: &Path, tr: &Trace, kind: ControllerKind) -> Result<(), String> {
             .filter(|(f, _)| **f <= 100.0)
             .map(|(f, a)| (*f, a / RAD_PER_COUNT))
             .collect();
-        let root = BitMapBackend::new(&dir.join("spectrum.png"), (1100, 360)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let ymax = pts.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-6) * 1.05;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "spectrum of e1 for t >= 1.2 s (Gaussian window)",
-                ("sans-serif", 16),
-            )
-            .margin(8)
-            .x_label_area_size(32)
-            .y_label_area_size(78)
-            .build_cartesian_2d(0.0..100.0, 0.0..ymax)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("f (Hz)")
-            .y_desc("amplitude (counts)")
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(pts, PALETTE[0].stroke_width(1)))
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+        let (w, h) = (1100u32, 360u32);
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| e.to_string())?;
+            let ymax = pts.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-6) * 1.05;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(
+                    "spectrum of e1 for t >= 1.2 s (Gaussian window)",
+                    ("sans-serif", 16),
+                )
+                .margin(8)
+                .x_label_area_size(32)
+                .y_label_area_size(78)
+                .build_cartesian_2d(0.0..100.0, 0.0..ymax)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc("f (Hz)")
+                .y_desc("amplitude (counts)")
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(LineSeries::new(pts, PALETTE[0].stroke_width(1)))
+                .map_err(|e| e.to_string())?;
+            root.present().map_err(|e| e.to_string())?;
+        }
+        files.push(("spectrum.png", png(&buf, w, h)?));
     }
-    Ok(())
+    Ok(files)
 }
 
 // ---------------------------------------------------------------------------
@@ -900,7 +937,9 @@ pub fn run_step(args: &StepArgs) -> Result<(), StepError> {
     stage
         .write("summary.json", json + "\n")
         .map_err(|e| io(&e))?;
-    plots(stage.path(), &tr, args.controller).map_err(|e| io(&format!("plotting: {e}")))?;
+    for (name, bytes) in plots(&tr, args.controller).map_err(|e| io(&format!("plotting: {e}")))? {
+        stage.write(name, bytes).map_err(|e| io(&e))?;
+    }
     stage.commit().map_err(|e| io(&e))?;
     Ok(())
 }

@@ -1,1 +1,212 @@
-//! (work in progress)
+//! `jcservo_core` (rust-hdl): the whole FPGA core, wired from its blocks.
+//! Twin of [`jcservo_model::core::JcservoCore`], whose module docs hold the
+//! block diagram and the evaluation order.
+//!
+//! Ports are the SPEC §2 contract: `clk` is this block's `clock`, every
+//! other name is exactly the SPEC's.
+//!
+//! ```text
+//!  enc_a, enc_b ─► encoder ─► sampler ─► snapshots ─► regs (read mux) ─► emif_ed_out/oe
+//!                     └─ qerr/overspeed ─► fault ─► status ─┘
+//!  emif_* ─► regs ─► out_en, dac_code, dac_limit, pulses ─► fault, dac ─► dac_sclk/sync_n/sdin
+//! ```
+
+use jcservo_model::config::{ConfigError, CoreConfig};
+use jcservo_model::regs;
+use rust_hdl::prelude::*;
+
+use crate::dac::DacControl;
+use crate::emif::EmifRegs;
+use crate::encoder::Encoder;
+use crate::fault::FaultUnit;
+use crate::harness::Clocked;
+use crate::sampler::Sampler;
+
+/// The FPGA core `jcservo_core`.
+#[derive(LogicBlock)]
+pub struct JcservoCore {
+    // ---- ports (SPEC §2) ----
+    /// 90 MHz clock (`clk`).
+    pub clock: Signal<In, Clock>,
+    /// Synchronous reset, active high.
+    pub rst: Signal<In, Bit>,
+    /// Encoder channel A.
+    pub enc_a: Signal<In, Bit>,
+    /// Encoder channel B.
+    pub enc_b: Signal<In, Bit>,
+    /// EMIF chip enable, active low.
+    pub emif_ce_n: Signal<In, Bit>,
+    /// EMIF output enable, active low.
+    pub emif_aoe_n: Signal<In, Bit>,
+    /// EMIF read strobe, active low.
+    pub emif_are_n: Signal<In, Bit>,
+    /// EMIF write strobe, active low.
+    pub emif_awe_n: Signal<In, Bit>,
+    /// EMIF word address.
+    pub emif_ea: Signal<In, Bits<5>>,
+    /// EMIF write data.
+    pub emif_ed_in: Signal<In, Bits<32>>,
+    /// EMIF read data.
+    pub emif_ed_out: Signal<Out, Bits<32>>,
+    /// EMIF read-data output enable.
+    pub emif_ed_oe: Signal<Out, Bit>,
+    /// DAC SPI clock.
+    pub dac_sclk: Signal<Out, Bit>,
+    /// DAC SPI frame sync, active low.
+    pub dac_sync_n: Signal<Out, Bit>,
+    /// DAC SPI data.
+    pub dac_sdin: Signal<Out, Bit>,
+    /// Sample-tick interrupt.
+    pub dsp_irq: Signal<Out, Bit>,
+    /// Servo-on to the driver.
+    pub drv_enable: Signal<Out, Bit>,
+    // ---- parameters ----
+    config_word: Constant<Bits<32>>,
+    st_quad_err: Constant<Bits<32>>,
+    st_wdt_trip: Constant<Bits<32>>,
+    st_dac_busy: Constant<Bits<32>>,
+    st_overspeed: Constant<Bits<32>>,
+    st_fault: Constant<Bits<32>>,
+    // ---- blocks ----
+    /// Encoder front end.
+    pub encoder: Encoder,
+    /// Sample timer, velocity and snapshots.
+    pub sampler: Sampler,
+    /// EMIF register bank.
+    pub regs: EmifRegs,
+    /// Sticky status, watchdog and fault latch.
+    pub fault: FaultUnit,
+    /// DAC frame sequencer and SPI master.
+    pub dac: DacControl,
+    // ---- combinational ----
+    status: Signal<Local, Bits<32>>,
+}
+
+/// See `jcservo_model::core`: a validated config satisfies every block.
+const VALIDATED: &str = "CoreConfig::validate admits only parameters every block accepts";
+
+impl JcservoCore {
+    /// The core for `cfg` (validated again here).
+    pub fn new(cfg: &CoreConfig) -> Result<JcservoCore, ConfigError> {
+        cfg.validate()?;
+        let c = |v: u32| Constant::new(u64::from(v).into());
+        Ok(JcservoCore {
+            clock: Default::default(),
+            rst: Default::default(),
+            enc_a: Default::default(),
+            enc_b: Default::default(),
+            emif_ce_n: Default::default(),
+            emif_aoe_n: Default::default(),
+            emif_are_n: Default::default(),
+            emif_awe_n: Default::default(),
+            emif_ea: Default::default(),
+            emif_ed_in: Default::default(),
+            emif_ed_out: Default::default(),
+            emif_ed_oe: Default::default(),
+            dac_sclk: Default::default(),
+            dac_sync_n: Default::default(),
+            dac_sdin: Default::default(),
+            dsp_irq: Default::default(),
+            drv_enable: Default::default(),
+            config_word: c(cfg.config_word()),
+            st_quad_err: c(regs::STATUS_QUAD_ERR),
+            st_wdt_trip: c(regs::STATUS_WDT_TRIP),
+            st_dac_busy: c(regs::STATUS_DAC_BUSY),
+            st_overspeed: c(regs::STATUS_OVERSPEED),
+            st_fault: c(regs::STATUS_FAULT),
+            encoder: Encoder::new(cfg.filter_len).expect(VALIDATED),
+            sampler: Sampler::new(
+                cfg.sample_div,
+                cfg.irq_cycles,
+                cfg.standstill_periods,
+                u32::from(cfg.vel_count_bits),
+            )
+            .expect(VALIDATED),
+            regs: EmifRegs::new(),
+            fault: FaultUnit::new(),
+            dac: DacControl::new(cfg.sclk_div, cfg.dac_ctrl_word).expect(VALIDATED),
+            status: Default::default(),
+        })
+    }
+}
+
+impl Logic for JcservoCore {
+    #[hdl_gen]
+    fn update(&mut self) {
+        clock!(self, clock, encoder, sampler, regs, fault, dac);
+        // ---- encoder ----
+        self.encoder.rst.next = self.rst.val();
+        self.encoder.enc_a.next = self.enc_a.val();
+        self.encoder.enc_b.next = self.enc_b.val();
+        // ---- sampler ----
+        self.sampler.rst.next = self.rst.val();
+        self.sampler.position.next = self.encoder.position.val();
+        self.sampler.edge_time.next = self.encoder.edge_time.val();
+        self.sampler.now.next = self.encoder.now.val();
+        self.sampler.vel_mode.next = self.regs.vel_mode.val();
+        // ---- fault unit ----
+        self.fault.rst.next = self.rst.val();
+        self.fault.tick.next = self.sampler.tick.val();
+        self.fault.out_en.next = self.regs.out_en.val();
+        self.fault.qerr_fault.next = self.regs.qerr_fault.val();
+        self.fault.qerr.next = self.encoder.qerr.val();
+        self.fault.overspeed.next = self.encoder.overspeed.val();
+        self.fault.dac_code_wr.next = self.regs.dac_code_wr.val();
+        self.fault.clear.next = self.regs.clear.val();
+        self.fault.control_wr.next = self.regs.control_wr.val();
+        self.fault.watchdog.next = self.regs.watchdog.val();
+        // ---- DAC ----
+        self.dac.rst.next = self.rst.val();
+        self.dac.dac_code.next = self.regs.dac_code.val();
+        self.dac.dac_code_wr.next = self.regs.dac_code_wr.val();
+        self.dac.dac_limit.next = self.regs.dac_limit.val();
+        self.dac.drv_enable.next = self.fault.drv_enable.val();
+        // ---- STATUS ----
+        self.status.next = 0.into();
+        if self.fault.quad_err.val() {
+            self.status.next = self.status.val() | self.st_quad_err.val();
+        }
+        if self.fault.wdt_trip.val() {
+            self.status.next = self.status.val() | self.st_wdt_trip.val();
+        }
+        if self.dac.busy.val() {
+            self.status.next = self.status.val() | self.st_dac_busy.val();
+        }
+        if self.fault.overspeed_sticky.val() {
+            self.status.next = self.status.val() | self.st_overspeed.val();
+        }
+        if self.fault.fault.val() {
+            self.status.next = self.status.val() | self.st_fault.val();
+        }
+        // ---- register bank ----
+        self.regs.rst.next = self.rst.val();
+        self.regs.emif_ce_n.next = self.emif_ce_n.val();
+        self.regs.emif_aoe_n.next = self.emif_aoe_n.val();
+        self.regs.emif_are_n.next = self.emif_are_n.val();
+        self.regs.emif_awe_n.next = self.emif_awe_n.val();
+        self.regs.emif_ea.next = self.emif_ea.val();
+        self.regs.emif_ed_in.next = self.emif_ed_in.val();
+        self.regs.status.next = self.status.val();
+        self.regs.position.next = self.sampler.snap_position.val();
+        self.regs.velocity.next = self.sampler.snap_velocity.val();
+        self.regs.sample_count.next = self.sampler.snap_sample_count.val();
+        self.regs.quad_errors.next = self.fault.quad_errors.val();
+        self.regs.edge_time.next = self.sampler.snap_edge_time.val();
+        self.regs.tick_time.next = self.sampler.snap_tick_time.val();
+        self.regs.config_word.next = self.config_word.val();
+        // ---- outputs ----
+        self.emif_ed_out.next = self.regs.emif_ed_out.val();
+        self.emif_ed_oe.next = self.regs.emif_ed_oe.val();
+        self.dac_sclk.next = self.dac.dac_sclk.val();
+        self.dac_sync_n.next = self.dac.dac_sync_n.val();
+        self.dac_sdin.next = self.dac.dac_sdin.val();
+        self.dsp_irq.next = self.sampler.dsp_irq.val();
+        self.drv_enable.next = self.fault.drv_enable.val();
+    }
+}
+
+impl Clocked for JcservoCore {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}

@@ -178,6 +178,7 @@ pub struct DacControl {
     code17: Signal<Local, Bits<17>>,
     limit17: Signal<Local, Bits<17>>,
     hi17: Signal<Local, Bits<17>>,
+    lo17: Signal<Local, Bits<17>>,
     clamped: Signal<Local, Bits<16>>,
     // ---- parameters ----
     ctrl_frame: Constant<Bits<24>>,
@@ -213,6 +214,7 @@ impl DacControl {
             code17: Default::default(),
             limit17: Default::default(),
             hi17: Default::default(),
+            lo17: Default::default(),
             clamped: Default::default(),
             ctrl_frame: frame(regs::DAC_CMD_CONTROL, ctrl_word),
             mid_frame: frame(regs::DAC_CMD_WRITE_UPDATE, regs::DAC_MIDSCALE),
@@ -238,16 +240,16 @@ impl Logic for DacControl {
         self.dac_sclk.next = self.master.dac_sclk.val();
         self.dac_sync_n.next = self.master.dac_sync_n.val();
         self.dac_sdin.next = self.master.dac_sdin.val();
-        self.busy.next =
-            self.master.busy.val() | self.pend.q.val() | (self.init.q.val() != 2);
+        self.busy.next = self.master.busy.val() | self.pend.q.val() | (self.init.q.val() != 2);
         // ---- clamp: |code - 0x8000| <= limit ----
         self.code17.next = bit_cast::<17, 16>(self.dac_code.val());
         self.limit17.next = bit_cast::<17, 16>(self.dac_limit.val());
         self.hi17.next = self.midscale17.val() + self.limit17.val();
+        self.lo17.next = self.midscale17.val() - self.limit17.val();
         if self.code17.val() > self.hi17.val() {
             self.clamped.next = self.hi17.val().get_bits::<16>(0);
         } else if self.code17.val() + self.limit17.val() < self.midscale17.val() {
-            self.clamped.next = (self.midscale17.val() - self.limit17.val()).get_bits::<16>(0);
+            self.clamped.next = self.lo17.val().get_bits::<16>(0);
         } else {
             self.clamped.next = self.dac_code.val();
         }

@@ -93,6 +93,21 @@ impl Sampler {
     }
 }
 
+impl Sampler {
+    /// The sampler of a core configuration, as the model's
+    /// `Sampler::from_config`.
+    pub fn from_config(
+        cfg: &jcservo_model::config::CoreConfig,
+    ) -> Result<Sampler, SamplerParamError> {
+        Sampler::new(
+            cfg.sample_div,
+            cfg.irq_cycles,
+            cfg.standstill_periods,
+            u32::from(cfg.vel_count_bits),
+        )
+    }
+}
+
 impl Logic for Sampler {
     #[hdl_gen]
     fn update(&mut self) {

@@ -228,7 +228,8 @@ fn expand(ops: &[(u8, u32, u8)], tick_period: usize) -> Vec<Ext> {
             0..=2 => write(&mut v, regs::ADDR_DAC_CODE, d),
             3 => {
                 // mostly OUT_EN on, sometimes QERR_FAULT, CLEAR
-                let mut w = d & (regs::CONTROL_QERR_FAULT | regs::CONTROL_CLEAR | regs::CONTROL_VEL_MODE);
+                let mut w =
+                    d & (regs::CONTROL_QERR_FAULT | regs::CONTROL_CLEAR | regs::CONTROL_VEL_MODE);
                 if d % 4 != 0 {
                     w |= regs::CONTROL_OUT_EN;
                 }

@@ -52,8 +52,19 @@ fn diff(m: &EmifRegsOut, h: &EmifRegsOut) -> Option<String> {
             }
         )*};
     }
-    cmp!(emif_ed_out, emif_ed_oe, out_en, vel_mode, qerr_fault, dac_code, dac_limit, watchdog,
-        dac_code_wr, clear, control_wr);
+    cmp!(
+        emif_ed_out,
+        emif_ed_oe,
+        out_en,
+        vel_mode,
+        qerr_fault,
+        dac_code,
+        dac_limit,
+        watchdog,
+        dac_code_wr,
+        clear,
+        control_wr
+    );
     None
 }
 
@@ -98,8 +109,14 @@ fn expand(ops: &[(u8, u8, u32, u8, u8)], seed: u32) -> Vec<EmifRegsIn> {
             }
             8 => {
                 // CE rises before AWE
-                v.push(EmifRegsIn { emif_awe_n: false, ..ce });
-                v.push(EmifRegsIn { emif_awe_n: false, ..idle });
+                v.push(EmifRegsIn {
+                    emif_awe_n: false,
+                    ..ce
+                });
+                v.push(EmifRegsIn {
+                    emif_awe_n: false,
+                    ..idle
+                });
             }
             9 => {
                 // foreign CE space
@@ -115,8 +132,17 @@ fn expand(ops: &[(u8, u8, u32, u8, u8)], seed: u32) -> Vec<EmifRegsIn> {
             }
             _ => {
                 // reset inside an access
-                v.push(EmifRegsIn { emif_awe_n: false, emif_are_n: false, emif_aoe_n: false, ..ce });
-                v.push(EmifRegsIn { rst: true, emif_awe_n: false, ..ce });
+                v.push(EmifRegsIn {
+                    emif_awe_n: false,
+                    emif_are_n: false,
+                    emif_aoe_n: false,
+                    ..ce
+                });
+                v.push(EmifRegsIn {
+                    rst: true,
+                    emif_awe_n: false,
+                    ..ce
+                });
             }
         }
         for _ in 0..gap {
@@ -170,4 +196,35 @@ proptest! {
             }
         }
     }
+}
+
+/// rust-hdl's structural checks (every input driven, no combinational
+/// loop, no input written) pass, and the generated Verilog compiles with
+/// Icarus Verilog when it is installed (CI installs it).
+#[test]
+fn emif_hdl_passes_checks_and_emits_verilog() {
+    use rust_hdl::prelude::{check_all, generate_verilog, Block};
+    let mut uut = HdlEmif::new();
+    uut.connect_all();
+    check_all(&uut).unwrap();
+    let v = generate_verilog(&uut);
+    assert!(v.contains("module top"), "no top module in the Verilog");
+    let dir = std::env::temp_dir().join(format!("jcservo_emif_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = dir.join("top.v");
+    std::fs::write(&src, &v).unwrap();
+    match std::process::Command::new("iverilog")
+        .arg("-o")
+        .arg(dir.join("top.vvp"))
+        .arg(&src)
+        .output()
+    {
+        Ok(out) => assert!(
+            out.status.success(),
+            "iverilog rejected the Verilog:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        ),
+        Err(e) => eprintln!("iverilog not available ({e}); Verilog syntax not checked"),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

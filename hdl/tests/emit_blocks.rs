@@ -8,7 +8,9 @@ use jcservo_hdl::emit::{self, check, Header, Lang};
 use rust_hdl::prelude::Block;
 
 fn dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("emit_blocks").join(name);
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("emit_blocks")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -35,17 +37,66 @@ fn all_blocks_lint_clean_in_both_languages() {
             failures.push(format!("== {name} ==\n{e}"));
         }
     };
-    run("jcservo_filter", lint(&filter::EncFilter::new(3).unwrap(), "jcservo_filter"));
-    run("jcservo_filter0", lint(&filter::EncFilter::new(0).unwrap(), "jcservo_filter0"));
-    run("jcservo_quad", lint(&quad::QuadDecoder::new(5).unwrap(), "jcservo_quad"));
-    run("jcservo_encoder", lint(&encoder::Encoder::new(3).unwrap(), "jcservo_encoder"));
-    run("jcservo_timer", lint(&timer::SampleTimer::new(8192).unwrap(), "jcservo_timer"));
-    run("jcservo_divider", lint(&divider::Divider::new(), "jcservo_divider"));
-    run("jcservo_velocity", lint(&velocity::VelocityEstimator::new(8192, 64, 16).unwrap(), "jcservo_velocity"));
-    run("jcservo_sampler", lint(&sampler::Sampler::new(8192, 16, 64, 16).unwrap(), "jcservo_sampler"));
+    run(
+        "jcservo_filter",
+        lint(&filter::EncFilter::new(3).unwrap(), "jcservo_filter"),
+    );
+    run(
+        "jcservo_filter0",
+        lint(&filter::EncFilter::new(0).unwrap(), "jcservo_filter0"),
+    );
+    run(
+        "jcservo_quad",
+        lint(&quad::QuadDecoder::new(5).unwrap(), "jcservo_quad"),
+    );
+    run(
+        "jcservo_encoder",
+        lint(&encoder::Encoder::new(3).unwrap(), "jcservo_encoder"),
+    );
+    run(
+        "jcservo_timer",
+        lint(&timer::SampleTimer::new(8192).unwrap(), "jcservo_timer"),
+    );
+    run(
+        "jcservo_divider",
+        lint(&divider::Divider::new(), "jcservo_divider"),
+    );
+    run(
+        "jcservo_velocity",
+        lint(
+            &velocity::VelocityEstimator::new(8192, 64, 16).unwrap(),
+            "jcservo_velocity",
+        ),
+    );
+    run(
+        "jcservo_sampler",
+        lint(
+            &sampler::Sampler::new(8192, 16, 64, 16).unwrap(),
+            "jcservo_sampler",
+        ),
+    );
     run("jcservo_emif", lint(&emif::EmifRegs::new(), "jcservo_emif"));
-    run("jcservo_fault", lint(&fault::FaultUnit::new(), "jcservo_fault"));
-    run("jcservo_dac_master", lint(&dac::DacMaster::new(4).unwrap(), "jcservo_dac_master"));
-    run("jcservo_dac", lint(&dac::DacControl::new(4, 0x0248).unwrap(), "jcservo_dac"));
-    assert!(failures.is_empty(), "{} block(s) failed:\n{}", failures.len(), failures.join("\n"));
+    run(
+        "jcservo_fault",
+        lint(&fault::FaultUnit::new(), "jcservo_fault"),
+    );
+    run(
+        "jcservo_dac_master",
+        lint(&dac::DacMaster::new(4).unwrap(), "jcservo_dac_master"),
+    );
+    run(
+        "jcservo_dac",
+        lint(&dac::DacControl::new(4, 0x0248).unwrap(), "jcservo_dac"),
+    );
+    let cfg = jcservo_model::config::CoreConfig::default();
+    run(
+        "jcservo_core",
+        lint(&core::JcservoCore::new(&cfg).unwrap(), "jcservo_core"),
+    );
+    assert!(
+        failures.is_empty(),
+        "{} block(s) failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }

@@ -80,7 +80,10 @@ fn awkward_names_are_legal_unique_and_identical() {
     let pv: Vec<&str> = v.top_ports.iter().map(|p| p.name.as_str()).collect();
     let ph: Vec<&str> = h.top_ports.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(pv, ph, "identical names in both languages");
-    assert_eq!(pv, ["clock", "signal_k", "entity_k", "logic_k", "Count", "count_2", "x", "p_q"]);
+    assert_eq!(
+        pv,
+        ["clock", "signal_k", "entity_k", "logic_k", "Count", "count_2", "x", "p_q"]
+    );
     // case-insensitive uniqueness of every port
     let mut lower: Vec<String> = pv.iter().map(|s| s.to_lowercase()).collect();
     lower.sort();
@@ -89,7 +92,10 @@ fn awkward_names_are_legal_unique_and_identical() {
     let top = &v.files.last().unwrap().contents;
     assert!(!top.contains('$'), "{top}");
     // the local `a_c` keeps its name, the flattened `a$c` gets another
-    assert!(top.contains("reg a_c;") && top.contains("wire a_c_2;"), "{top}");
+    assert!(
+        top.contains("reg a_c;") && top.contains("wire a_c_2;"),
+        "{top}"
+    );
     assert!(top.contains("process_q"), "{top}");
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("emit_names");
     let _ = std::fs::remove_dir_all(&d);
@@ -150,18 +156,30 @@ impl Logic for Outer {
 fn untypable_constructs_are_errors_naming_block_and_expression() {
     let e = emit::emit(&TooBig::default(), "too_big", Lang::Verilog, &header()).unwrap_err();
     match &e {
-        EmitError::Untypable { block, expr, reason } => {
+        EmitError::Untypable {
+            block,
+            expr,
+            reason,
+        } => {
             assert_eq!(block, "too_big");
             assert!(expr.contains("a + 32'h12c"), "{expr}");
-            assert!(reason.contains("300") && reason.contains("Bits<8>"), "{reason}");
+            assert!(
+                reason.contains("300") && reason.contains("Bits<8>"),
+                "{reason}"
+            );
         }
         other => panic!("unexpected {other:?}"),
     }
-    assert!(e.to_string().starts_with("block `too_big`: cannot type expression"));
+    assert!(e
+        .to_string()
+        .starts_with("block `too_big`: cannot type expression"));
     let e = emit::emit(&Outer::default(), "outer", Lang::Vhdl, &header()).unwrap_err();
     assert!(e.to_string().contains("block `outer.inner`"), "{e}");
     let e = emit::emit(&Untyped::default(), "no_width", Lang::Verilog, &header()).unwrap_err();
-    assert!(e.to_string().contains("(32'h3 == 32'h4)") && e.to_string().contains("untyped literals"), "{e}");
+    assert!(
+        e.to_string().contains("(32'h3 == 32'h4)") && e.to_string().contains("untyped literals"),
+        "{e}"
+    );
 }
 
 #[test]

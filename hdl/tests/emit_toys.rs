@@ -106,7 +106,8 @@ impl Logic for Stress {
         self.y3.next = bit_cast::<12, 8>(self.a.val()) + 300 > bit_cast::<12, 4>(self.d.val()) << 6;
         self.y4.next = self.a.val().get_bits::<4>(3) ^ self.d.val();
         // get_bits past the top zero-fills; subtraction wraps before the cast
-        self.y5.next = bit_cast::<12, 8>(self.a.val() - self.b.val()) | bit_cast::<12, 4>(self.c.val().get_bits::<4>(6));
+        self.y5.next = bit_cast::<12, 8>(self.a.val() - self.b.val())
+            | bit_cast::<12, 4>(self.c.val().get_bits::<4>(6));
         // read-after-write local
         self.t.next = self.a.val() ^ self.k.val();
         if self.t.val().get_bit(7) {
@@ -127,8 +128,10 @@ impl Logic for Stress {
             _ => self.y6.next = !self.t.val(),
         }
         // truncation of a sum (pushed down) and of a dynamic right shift (temporary)
-        self.y7.next = bit_cast::<4, 8>(self.a.val() + self.b.val()) ^ bit_cast::<4, 8>(self.c.val() >> self.d.val());
-        self.y8.next = self.a.val().any() && !self.b.val().all() || self.c.val().xor() && self.a.val().get_bit(self.d.val().get_bits::<3>(0).index());
+        self.y7.next = bit_cast::<4, 8>(self.a.val() + self.b.val())
+            ^ bit_cast::<4, 8>(self.c.val() >> self.d.val());
+        self.y8.next = self.a.val().any() && !self.b.val().all()
+            || self.c.val().xor() && self.a.val().get_bit(self.d.val().get_bits::<3>(0).index());
         self.y9.next = self.b.val() << self.d.val();
         self.y10.next = bit_cast::<16, 8>(self.a.val()) * bit_cast::<16, 8>(self.c.val());
         if self.rst.val() {
@@ -180,7 +183,9 @@ impl Clocked for Pair {
 // ───────────────────────────── helpers ─────────────────────────────
 
 fn dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("emit").join(name);
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("emit")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -258,6 +263,17 @@ fn counter_lints_and_matches_rust_hdl() {
     // The stimulus must exercise wrap-around: the counter passes 255.
     assert!(vec.rows.iter().any(|r| r.1[0] == 255));
     simulate_both("counter", &v, &h, &vec);
+    // An off-by-one width (7-bit next-state register) must be caught.
+    let mut m = v.clone();
+    let top = m.files.last_mut().unwrap();
+    assert!(top.contents.contains("reg [7:0] cnt_d;"), "{}", top.contents);
+    top.contents = top.contents.replace("reg [7:0] cnt_d;", "reg [6:0] cnt_d;");
+    let d = dir("counter_mutant");
+    check::write(&d, &m).unwrap();
+    std::fs::write(d.join("vectors.hex"), vec.hex()).unwrap();
+    std::fs::write(d.join("tb.v"), emit::tb::verilog(&m, &vec).unwrap()).unwrap();
+    let err = check::iverilog_run(&d, &m, "tb.v").expect_err("the mutant must fail");
+    assert!(err.msg.contains("MISMATCH cycle") && err.msg.contains("port count"), "{err}");
 }
 
 #[test]
@@ -279,7 +295,7 @@ fn stress_lints_and_matches_rust_hdl() {
     for cyc in 0..600 {
         let r = rng.next();
         let mut i = vec![
-            (cyc == 0 || r % 61 == 0) as u64,
+            (cyc == 0 || r.is_multiple_of(61)) as u64,
             r >> 8 & 0xFF,
             r >> 16 & 0xFF,
             r >> 24 & 0xFF,
@@ -328,7 +344,11 @@ fn stress_lints_and_matches_rust_hdl() {
 fn pair_shares_module_and_matches_rust_hdl() {
     let (v, h) = emit2(&Pair::default(), "toy_pair");
     let mods: Vec<&str> = v.files.iter().map(|f| f.module.as_str()).collect();
-    assert_eq!(mods, ["toy_pair_c1", "toy_pair"], "identical counters share one module, top last");
+    assert_eq!(
+        mods,
+        ["toy_pair_c1", "toy_pair"],
+        "identical counters share one module, top last"
+    );
     assert_eq!(h.files[0].module, "jcservo_pkg");
     lint_both("pair", &v, &h);
     let mut hs = Harness::new(Pair::default());
@@ -340,7 +360,7 @@ fn pair_shares_module_and_matches_rust_hdl() {
     };
     for cyc in 0..300 {
         let r = rng.next();
-        let rst = cyc == 0 || r % 101 == 0;
+        let rst = cyc == 0 || r.is_multiple_of(101);
         let en = r >> 9 & 1 != 0;
         let out = hs.step(
             |b| {
@@ -361,10 +381,19 @@ fn mutated_design_is_caught_by_the_vectors() {
     let (mut v, _) = emit2(&Stress::default(), "toy_stress");
     let top = v.files.last_mut().unwrap();
     assert!(top.contents.contains("y1 = ((a & b) == c);"));
-    top.contents = top.contents.replace("y1 = ((a & b) == c);", "y1 = a & b == c;");
+    top.contents = top
+        .contents
+        .replace("y1 = ((a & b) == c);", "y1 = a & b == c;");
     let mut hs = Harness::new(Stress::default());
     let mut vec = Vectors {
-        inputs: vec!["rst".into(), "a".into(), "b".into(), "c".into(), "d".into(), "sel".into()],
+        inputs: vec![
+            "rst".into(),
+            "a".into(),
+            "b".into(),
+            "c".into(),
+            "d".into(),
+            "sel".into(),
+        ],
         outputs: vec!["y1".into()],
         rows: vec![],
     };
@@ -398,4 +427,79 @@ fn emission_is_deterministic() {
         let p2 = emit::emit(&Pair::default(), "toy_pair", lang, &header()).unwrap();
         assert_eq!(p1, p2);
     }
+}
+
+/// Signed arithmetic: add/sub/neg wrap, signed comparisons, casts.
+#[derive(LogicBlock, Default)]
+pub struct Sgn {
+    pub clock: Signal<In, Clock>,
+    pub a: Signal<In, Signed<8>>,
+    pub b: Signal<In, Signed<8>>,
+    pub ub: Signal<In, Bits<8>>,
+    pub s: Signal<Out, Signed<8>>,
+    pub lt: Signal<Out, Bit>,
+    pub n: Signal<Out, Signed<8>>,
+    pub u: Signal<Out, Bits<8>>,
+    pub c: Signal<Out, Bit>,
+    pub m: Signal<Out, Signed<8>>,
+}
+
+impl Logic for Sgn {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.s.next = self.a.val() + self.b.val();
+        self.lt.next = self.a.val() < self.b.val();
+        self.n.next = -self.a.val();
+        self.u.next = unsigned_cast(self.a.val() - self.b.val());
+        self.c.next = signed_cast(self.ub.val()) > self.a.val();
+        self.m.next = self.a.val() + (-3).into();
+    }
+}
+
+impl Clocked for Sgn {
+    fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
+        &mut self.clock
+    }
+}
+
+#[test]
+fn signed_lints_and_matches_rust_hdl() {
+    let (v, h) = emit2(&Sgn::default(), "toy_signed");
+    lint_both("signed", &v, &h);
+    let mut hs = Harness::new(Sgn::default());
+    let mut rng = Rng(0xABCD_EF01);
+    let mut vec = Vectors {
+        inputs: vec!["a".into(), "b".into(), "ub".into()],
+        outputs: ["s", "lt", "n", "u", "c", "m"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        rows: vec![],
+    };
+    let sv = |x: Signed<8>| x.inner().to_u64();
+    for _ in 0..300 {
+        let r = rng.next();
+        let (a, b, ub) = (r & 0xFF, r >> 8 & 0xFF, r >> 16 & 0xFF);
+        let out = hs.step(
+            |u| {
+                u.a.next = signed_cast(Bits::<8>::from(a));
+                u.b.next = signed_cast(Bits::<8>::from(b));
+                u.ub.next = ub.into();
+            },
+            |u| {
+                vec![
+                    sv(u.s.val()),
+                    u.lt.val() as u64,
+                    sv(u.n.val()),
+                    u.u.val().to_u64(),
+                    u.c.val() as u64,
+                    sv(u.m.val()),
+                ]
+            },
+        );
+        vec.rows.push((vec![a, b, ub], out));
+    }
+    // signed comparison differs from unsigned on mixed signs: both outcomes occur
+    assert!(vec.rows.iter().any(|r| r.1[1] == 1) && vec.rows.iter().any(|r| r.1[1] == 0));
+    simulate_both("signed", &v, &h, &vec);
 }

@@ -1,1 +1,239 @@
-//! (work in progress)
+//! `jcservo_core`: the whole FPGA core (SPEC §2), wired from its blocks.
+//!
+//! ```text
+//!  enc_a, enc_b ──► Encoder ──position, now, edge_time──► Sampler ──snapshots──┐
+//!                      │ qerr, overspeed                    │ tick, dsp_irq     │
+//!                      ▼                                    ▼                   ▼
+//!  emif_* ◄──────► EmifRegs ──out_en, qerr_fault, pulses──► FaultUnit ──status─►(read mux)
+//!                      │ dac_code, dac_limit                │ drv_enable
+//!                      ▼                                    ▼
+//!                  DacControl ──────────────────────► dac_sclk, dac_sync_n, dac_sdin
+//! ```
+//!
+//! Evaluation order inside one cycle follows the combinational paths:
+//! the encoder and the sampler depend only on their own registers and on
+//! core inputs / registered outputs; `EmifRegs` and `DacControl` outputs are
+//! registers only (Moore); `FaultUnit`'s `drv_enable` depends on `out_en`
+//! combinationally. STATUS is assembled from registered bits, so there is no
+//! combinational loop through the register bank.
+//!
+//! STATUS = `quad_err`·bit0 | `wdt_trip`·bit1 | DAC busy·bit2 |
+//! `overspeed`·bit3 | `fault`·bit4 (`regs::STATUS_*`).
+
+use crate::config::{ConfigError, CoreConfig};
+use crate::dac::{DacControl, DacControlIn, DacOut};
+use crate::emif::{EmifRegs, EmifRegsIn, EmifRegsOut};
+use crate::encoder::{Encoder, EncoderIn, EncoderOut};
+use crate::fault::{FaultUnit, FaultUnitIn, FaultUnitOut};
+use crate::regs;
+use crate::sampler::{Sampler, SamplerIn, SamplerOut};
+
+// ---------------------------------------------------------------------------
+// Ports (SPEC §2 contract)
+// ---------------------------------------------------------------------------
+
+/// Inputs of `jcservo_core` for one clock cycle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CoreIn {
+    /// Synchronous reset, active high.
+    pub rst: bool,
+    /// Encoder channel A (asynchronous).
+    pub enc_a: bool,
+    /// Encoder channel B (asynchronous).
+    pub enc_b: bool,
+    /// EMIF chip enable, active low.
+    pub emif_ce_n: bool,
+    /// EMIF output enable, active low.
+    pub emif_aoe_n: bool,
+    /// EMIF read strobe, active low.
+    pub emif_are_n: bool,
+    /// EMIF write strobe, active low.
+    pub emif_awe_n: bool,
+    /// EMIF word address (5 bits).
+    pub emif_ea: u8,
+    /// EMIF write data.
+    pub emif_ed_in: u32,
+}
+
+impl Default for CoreIn {
+    /// Idle bus (all strobes high), encoder at 00, not in reset.
+    fn default() -> Self {
+        CoreIn {
+            rst: false,
+            enc_a: false,
+            enc_b: false,
+            emif_ce_n: true,
+            emif_aoe_n: true,
+            emif_are_n: true,
+            emif_awe_n: true,
+            emif_ea: 0,
+            emif_ed_in: 0,
+        }
+    }
+}
+
+/// Outputs of `jcservo_core` during one clock cycle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CoreOut {
+    /// EMIF read data.
+    pub emif_ed_out: u32,
+    /// EMIF read-data output enable.
+    pub emif_ed_oe: bool,
+    /// DAC SPI clock (idles high).
+    pub dac_sclk: bool,
+    /// DAC SPI frame sync, active low.
+    pub dac_sync_n: bool,
+    /// DAC SPI data.
+    pub dac_sdin: bool,
+    /// Sample-tick interrupt to the DSP.
+    pub dsp_irq: bool,
+    /// Servo-on to the driver.
+    pub drv_enable: bool,
+}
+
+/// Internal signals of one cycle, for traces and white-box tests.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CoreProbe {
+    /// Encoder block outputs.
+    pub encoder: EncoderOut,
+    /// Sampler block outputs.
+    pub sampler: SamplerOut,
+    /// Register bank outputs.
+    pub regs: EmifRegsOut,
+    /// Fault unit outputs.
+    pub fault: FaultUnitOut,
+    /// DAC outputs.
+    pub dac: DacOut,
+    /// STATUS word.
+    pub status: u32,
+}
+
+// ---------------------------------------------------------------------------
+// The core
+// ---------------------------------------------------------------------------
+
+/// Cycle-accurate model of `jcservo_core`.
+#[derive(Clone, Debug)]
+pub struct JcservoCore {
+    config_word: u32,
+    encoder: Encoder,
+    sampler: Sampler,
+    regs: EmifRegs,
+    fault: FaultUnit,
+    dac: DacControl,
+    probe: CoreProbe,
+}
+
+/// Every block re-checks its own parameters; a validated [`CoreConfig`]
+/// satisfies them all, so a failure here is a bug in `CoreConfig::validate`.
+const VALIDATED: &str = "CoreConfig::validate admits only parameters every block accepts";
+
+impl JcservoCore {
+    /// A core built with `cfg` (validated again here). Power-up state:
+    /// every register 0; drive `rst` for at least one cycle first.
+    pub fn new(cfg: &CoreConfig) -> Result<JcservoCore, ConfigError> {
+        cfg.validate()?;
+        Ok(JcservoCore {
+            config_word: cfg.config_word(),
+            encoder: Encoder::new(cfg.filter_len).expect(VALIDATED),
+            sampler: Sampler::new(
+                cfg.sample_div,
+                cfg.irq_cycles,
+                cfg.standstill_periods,
+                u32::from(cfg.vel_count_bits),
+            )
+            .expect(VALIDATED),
+            regs: EmifRegs::new(),
+            fault: FaultUnit::new(),
+            dac: DacControl::new(cfg.sclk_div, cfg.dac_ctrl_word).expect(VALIDATED),
+            probe: CoreProbe::default(),
+        })
+    }
+
+    /// Internal signals of the last stepped cycle.
+    pub fn probe(&self) -> &CoreProbe {
+        &self.probe
+    }
+
+    /// Outputs during this cycle, then one rising clock edge.
+    pub fn step(&mut self, i: &CoreIn) -> CoreOut {
+        let rst = i.rst;
+        let e = self.encoder.step(&EncoderIn {
+            rst,
+            enc_a: i.enc_a,
+            enc_b: i.enc_b,
+        });
+        let r = self.regs.outputs();
+        let s = self.sampler.step(&SamplerIn {
+            rst,
+            position: e.position,
+            edge_time: e.edge_time,
+            now: e.now,
+            vel_mode: r.vel_mode,
+        });
+        let f = self.fault.step(&FaultUnitIn {
+            rst,
+            tick: s.tick,
+            out_en: r.out_en,
+            qerr_fault: r.qerr_fault,
+            qerr: e.qerr,
+            overspeed: e.overspeed,
+            dac_code_wr: r.dac_code_wr,
+            clear: r.clear,
+            control_wr: r.control_wr,
+            watchdog: r.watchdog,
+        });
+        let d = self.dac.step(&DacControlIn {
+            rst,
+            dac_code: r.dac_code,
+            dac_code_wr: r.dac_code_wr,
+            dac_limit: r.dac_limit,
+            drv_enable: f.drv_enable,
+        });
+        let status = status_word(&f, &d);
+        self.regs.step(&EmifRegsIn {
+            rst,
+            emif_ce_n: i.emif_ce_n,
+            emif_aoe_n: i.emif_aoe_n,
+            emif_are_n: i.emif_are_n,
+            emif_awe_n: i.emif_awe_n,
+            emif_ea: i.emif_ea,
+            emif_ed_in: i.emif_ed_in,
+            status,
+            position: s.snap_position,
+            velocity: s.snap_velocity.to_bits() as u32,
+            sample_count: s.snap_sample_count,
+            quad_errors: f.quad_errors,
+            edge_time: s.snap_edge_time,
+            tick_time: s.snap_tick_time,
+            config_word: self.config_word,
+        });
+        self.probe = CoreProbe {
+            encoder: e,
+            sampler: s,
+            regs: r,
+            fault: f,
+            dac: d,
+            status,
+        };
+        CoreOut {
+            emif_ed_out: r.emif_ed_out,
+            emif_ed_oe: r.emif_ed_oe,
+            dac_sclk: d.dac_sclk,
+            dac_sync_n: d.dac_sync_n,
+            dac_sdin: d.dac_sdin,
+            dsp_irq: s.dsp_irq,
+            drv_enable: f.drv_enable,
+        }
+    }
+}
+
+/// The STATUS register from the fault unit's and the DAC's outputs.
+pub fn status_word(f: &FaultUnitOut, d: &DacOut) -> u32 {
+    let b = |on: bool, mask: u32| if on { mask } else { 0 };
+    b(f.quad_err, regs::STATUS_QUAD_ERR)
+        | b(f.wdt_trip, regs::STATUS_WDT_TRIP)
+        | b(d.busy, regs::STATUS_DAC_BUSY)
+        | b(f.overspeed_sticky, regs::STATUS_OVERSPEED)
+        | b(f.fault, regs::STATUS_FAULT)
+}

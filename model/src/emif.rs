@@ -17,14 +17,13 @@
 //! from the bus pins to the bus pins).
 //!
 //! ```text
-//!  strobe cycle     1     2     3     4     5     6
-//!  clk           _/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_
-//!  ce/aoe/are_n  ‾‾\_______________________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾
-//!  s_rd (int.)   ________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾\___________
-//!  emif_ed_oe    ______________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾\_____
-//!  emif_ed_out   ==== 0 =======X== REG[ea] =============X== 0 ==
-//!                              ^ 3rd strobe cycle       ^ 1st cycle after
-//!                                                         the strobe rose
+//!  cycle         1     2     3     4     5     6     7
+//!  ce/aoe/are_n  \_______________________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾
+//!  s_rd (int.)   ______/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾\___________
+//!  emif_ed_oe    ____________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾\___________
+//!  emif_ed_out   == 0 =======X== REG[ea] ======X== 0 ======
+//!                            ^ 3rd strobe cycle
+//!                                        ^ 1st cycle the strobe is sampled high
 //! ```
 //!
 //! Exact rules (cycle `k` = the inputs seen during cycle `k`, sampled at the
@@ -34,7 +33,8 @@
 //!   `emif_ed_out(k+1) = REG[ea(k-1)]` (value of the register during cycle
 //!   `k`) when that holds, else 0. So with the strobe low from cycle 1 on,
 //!   data and `oe` are valid from cycle 3 through the cycle after the last
-//!   strobe cycle; `oe` drops in the 2nd cycle after the strobe rose. The
+//!   strobe cycle: `oe` is still 1 in the first cycle the strobe is sampled
+//!   high and 0 from the second on. The
 //!   DSP must therefore program a read HOLD of at least 1 cycle before the
 //!   next access drives the data bus (the C6713 minimum). A one-cycle strobe
 //!   never drives the bus.
@@ -53,14 +53,15 @@
 //! (`s_ea`, `s_ed`: the bus sampled every cycle).
 //!
 //! ```text
-//!  cycle          1     2     3     4     5
-//!  clk         _/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_/‾\_
-//!  emif_ce_n   ‾‾\_____________________________/‾‾‾‾‾
-//!  emif_awe_n  ‾‾‾‾‾‾‾‾\___________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾
-//!  ea, ed_in   ==X== A, D ==========X===================   (A, D of cycle 3 used)
-//!  s_wr (int.) ______________/‾‾‾‾‾‾‾‾‾‾\_____________
-//!  REG[A]      ==== old ==================X== D =======   (visible from cycle 5)
-//!  *_wr pulse  ___________________________/‾‾‾‾‾\_____   (cycle 5, with the new value)
+//!  cycle         1     2     3     4     5     6
+//!  emif_ce_n     \_____________________________/‾‾‾‾‾
+//!  emif_awe_n    ‾‾‾‾‾‾\___________/‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾
+//!  ea, ed_in     ============X= A,D X=================   A, D of cycle 3 (the last low) used
+//!  s_wr (int.)   ____________/‾‾‾‾‾‾‾‾‾‾‾\___________
+//!  REG[A]        == old ==================X== D =====   visible from cycle 5
+//!  *_wr pulse    ________________________/‾‾‾‾‾\_____   cycle 5 only, with the new value
+//!                                 ^ first high AWE sample: the write takes effect
+//!                                   at the edge that ends this cycle
 //! ```
 //!
 //! - The register and its 1-cycle pulse (`control_wr`, `clear`,
@@ -237,7 +238,11 @@ impl EmifRegs {
         // ---- read path ----
         let rd = !i.emif_ce_n && !i.emif_aoe_n && !i.emif_are_n;
         let drive = self.s_rd && rd;
-        let data = if drive { self.read_value(self.s_ea, i) } else { 0 };
+        let data = if drive {
+            self.read_value(self.s_ea, i)
+        } else {
+            0
+        };
         // ---- write path ----
         let commit = self.s_wr && i.emif_awe_n;
         let mut next = self.clone();

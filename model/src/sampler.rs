@@ -34,12 +34,16 @@
 //!   counts ticks since reset (1 at the first tick, wrapping u32).
 //! * `dsp_irq` is high for exactly `irq_cycles` cycles starting with the
 //!   `tick` cycle.
-//! * There is no `edge` input (the port list of /tmp/fpga.md had one): the
+//! * There is no `edge` input (the planned port list had one): the
 //!   velocity rule works on `edge_time` alone, so the DSP can reproduce it
 //!   from the snapshots, and `edge` is a Verilog keyword that rust-hdl
 //!   rejects as a port name.
 //! * Reset (synchronous) zeroes every register: snapshots 0, no pending
-//!   computation, dsp_irq low.
+//!   computation (a capture in flight is discarded), dsp_irq low. The
+//!   previous-capture registers are 0 too, so the first tick's M velocity is
+//!   the count since reset (POSITION is 0 after reset), over the S − 1
+//!   cycles from `now = 0` to the first capture, and the first M/T value is
+//!   0 (no reference edge yet).
 
 use fixed::types::I16F16;
 use thiserror::Error;
@@ -228,6 +232,17 @@ impl Sampler {
             tick: false,
             irq_cnt: 0,
         })
+    }
+
+    /// The sampler of a core configuration (`sample_div`, `irq_cycles`,
+    /// `standstill_periods`, `vel_count_bits`).
+    pub fn from_config(cfg: &crate::config::CoreConfig) -> Result<Sampler, SamplerParamError> {
+        Sampler::new(
+            cfg.sample_div,
+            cfg.irq_cycles,
+            cfg.standstill_periods,
+            u32::from(cfg.vel_count_bits),
+        )
     }
 
     /// Outputs during this cycle, then one rising clock edge.

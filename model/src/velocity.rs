@@ -25,9 +25,10 @@
 //! values:
 //!
 //! * `Δp = P_k − P_{k−1}` as i32; `had_edge = (E_k ≠ E_{k−1})` — a window
-//!   "had an edge" iff the last-edge timestamp moved. The `edge` pulse is not
-//!   used, so the DSP can reproduce the rule from the snapshot registers
-//!   (POSITION, EDGE_TIME, TICK_TIME) alone. (An edge exactly 2³² cycles
+//!   "had an edge" iff the last-edge timestamp moved. No edge pulse is
+//!   needed, and the DSP can reproduce the rule bit for bit from the snapshot
+//!   registers (POSITION, EDGE_TIME, TICK_TIME) alone (`tests/velocity_rule.rs`
+//!   does exactly that). (An edge exactly 2³² cycles
 //!   after the previous one, or at `now = 0` right after reset, is not seen.)
 //! * **M:** `V_M = Δp · 2¹⁶`, saturated to `i32::MIN` / `i32::MAX` when
 //!   `Δp ∉ [−32768, 32767]`.
@@ -42,9 +43,9 @@
 //!   (`q ≥ 2³²` or `d = 0`), when `q ≥ 2³¹`, or in an edge window when
 //!   `|Δp| ≥ 2^(vel_count_bits−1)` (Δp does not fit `vel_count_bits` signed
 //!   bits; the divider numerator then holds `|Δp| mod 2^(vel_count_bits−1)`,
-//!   overridden by the saturation). The registers `V_MT` (last M/T value, reset 0),
-//!   `idle` (consecutive no-edge windows, reset 0) and `ref` (E_{k−1} is a
-//!   real edge, reset 0) then update:
+//!   overridden by the saturation). The registers `V_MT` (last M/T value,
+//!   reset 0), `idle` (consecutive no-edge windows, reset 0) and `ref`
+//!   (E_{k−1} is a real edge, reset 0) then update:
 //!   - edge window: `V_MT = ref ? sign(Δp)·m : 0`; `idle = 0`; `ref = 1`.
 //!   - no-edge window: `idle = min(idle + 1, standstill_periods)`; if `idle`
 //!     reaches `standstill_periods`: `V_MT = 0`, `ref = 0` (the standstill
@@ -55,11 +56,12 @@
 //!   M/T state is updated every period in both modes, so switching modes
 //!   yields a valid value at the next tick.
 //!
-//! # Error bounds (derived in `tests/velocity_bounds.rs` terms)
+//! # Error bounds (first principles; asserted by `tests/velocity_bounds.rs`)
 //!
 //! Let `x(t) = θ(t)·2¹⁸/2π` be the continuous count, the encoder reporting
-//! `⌊x⌋` sampled each cycle (a constant pipeline latency shifts every
-//! timestamp equally and cancels).
+//! `⌊x⌋` sampled each cycle and `edge_time` = the first cycle showing a new
+//! count (a constant pipeline latency shifts every timestamp equally and
+//! cancels).
 //!
 //! * **M** (count quantisation): `Δp = ⌊x(T_k)⌋ − ⌊x(T_{k−1})⌋`, so
 //!   `|V_M − v̄| < 1` count/period, where `v̄ = x(T_k) − x(T_{k−1})` is the
@@ -79,6 +81,17 @@
 //! * Under acceleration `a` (counts/period²) add `|a|·lag` with the lag from
 //!   the centre of the measured interval to `T_k`: `S/2` cycles for M,
 //!   `T_k − (E_{k−1} + E_k)/2 + 1` cycles for M/T (in periods).
+//!
+//! At the product point (2¹⁸ counts/rev, 90 MHz, S = 8192; v = 3.7975·ω
+//! counts/period with ω in rad/s), constant speed:
+//!
+//! ```text
+//!  ω rad/s   v counts/period   M bound   M/T bound (Δt ≈ max(S, S/v))   M/T measured max
+//!   0.1          0.37975        < 1       3.3e-5                          1.3e-5
+//!   1            3.7975         < 1       4.8e-4                          3.1e-4
+//!  10           37.975          < 1       4.7e-3                          3.7e-3
+//! 100          379.75           < 1       4.6e-2                          3.7e-2
+//! ```
 
 use fixed::types::I16F16;
 

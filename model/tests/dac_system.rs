@@ -91,13 +91,14 @@ impl SpiRx {
             self.word = 0;
             self.falls.clear();
         } else if !o.dac_sync_n {
+            let rising = o.dac_sclk && !p.dac_sclk;
             if p.dac_sclk && !o.dac_sclk {
                 if o.dac_sdin != p.dac_sdin {
                     self.err(c, "SDIN changed at an SCLK falling edge");
                 }
                 self.word = self.word << 1 | p.dac_sdin as u32;
                 self.falls.push(c);
-            } else if o.dac_sdin != p.dac_sdin && !(o.dac_sclk && !p.dac_sclk) {
+            } else if o.dac_sdin != p.dac_sdin && !rising {
                 self.err(c, "SDIN changed without an SCLK rising edge");
             }
         } else if o.dac_sync_n && !p.dac_sync_n {
@@ -399,7 +400,7 @@ fn dac_reset_sequence_control_then_midscale() {
 #[test]
 fn dac_bad_sclk_div_is_rejected() {
     for bad in [0u32, 1, 3, 5, 255, 256, 1000] {
-        let e = DacControl::new(bad, 0).err().expect("must be rejected");
+        let e = DacControl::new(bad, 0).expect_err("must be rejected");
         assert_eq!(
             e.to_string(),
             format!("sclk_div must be even and in 2..=254, got {bad}")
@@ -440,7 +441,7 @@ proptest! {
             prop_assert_eq!(cmd, 0b0011);
             let dev = code as i32 - 0x8000;
             prop_assert!(dev.unsigned_abs() <= limit as u32, "code {:#x} beyond limit {}", code, limit);
-            let want = v.clamp(-lim_v, lim_v).max(-10.0).min(10.0 - LSB_V);
+            let want = v.clamp(-lim_v, lim_v).clamp(-10.0, 10.0 - LSB_V);
             prop_assert!((volts(code) - want).abs() <= LSB_V,
                 "requested {} V (limit {} V): DAC at {} V", v, lim_v, volts(code));
         }
@@ -578,4 +579,48 @@ fn dac_reset_mid_frame_restarts_the_sequence() {
     let rx = s.finish();
     assert_eq!(rx.aborted, 1, "the truncated frame is discarded");
     assert_eq!(codes(&rx), [INIT[0], INIT[1], INIT[0], INIT[1]]);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    /// DAC_CODE writes at random times (back-to-back, during frames, after
+    /// long pauses): the frames carry written codes in write order, never
+    /// one twice; a write followed by two frame times of quiet is sent; the
+    /// last frame carries the last write (the latest wins); no frame is cut.
+    #[test]
+    fn dac_random_writes_latest_wins(
+        writes in prop::collection::vec((any::<u16>(), prop_oneof![3 => 0usize..20, 1 => 0usize..300]), 1..40),
+        div in prop_oneof![Just(4u32), Just(2), Just(6)],
+    ) {
+        let mut s = Sys::new("dac_random_writes_latest_wins", div, 0);
+        s.settle(200 * div as usize);
+        s.write(A_DAC_LIMIT, 0xFFFF); // no clamping: frames carry the codes
+        s.write(A_CONTROL, OUT_EN);
+        let quiet = 2 * 25 * div as usize + 10;
+        let mut must_send = vec![];
+        for (k, &(code, gap)) in writes.iter().enumerate() {
+            s.write(A_DAC_CODE, code as u32);
+            s.idle(gap);
+            if gap >= quiet {
+                must_send.push(k);
+            }
+        }
+        s.settle(400 * div as usize);
+        let rx = s.finish();
+        prop_assert_eq!(rx.aborted, 0);
+        let sent: Vec<u16> = rx.frames[2..].iter().map(|f| f.data).collect();
+        prop_assert!(rx.frames[2..].iter().all(|f| f.cmd == 0b0011));
+        // in write order, each write at most once
+        let mut next = 0;
+        for &c in &sent {
+            let pos = writes[next..].iter().position(|w| w.0 == c);
+            prop_assert!(pos.is_some(), "frame {:#06x} is not a later write", c);
+            next += pos.unwrap() + 1;
+        }
+        prop_assert_eq!(sent.last().copied(), Some(writes.last().unwrap().0), "the latest wins");
+        for k in must_send {
+            prop_assert!(sent.contains(&writes[k].0), "write {} ({:#06x}) followed by quiet was dropped", k, writes[k].0);
+        }
+    }
 }

@@ -110,9 +110,7 @@ fn build(ops: &[Op], with_reads: bool) -> (Vec<Pins>, Expect) {
                 hold,
             } => {
                 if !with_reads {
-                    for _ in 0..(setup + strobe + hold) {
-                        p.push(IDLE);
-                    }
+                    p.extend(std::iter::repeat_n(IDLE, (setup + strobe + hold) as usize));
                     continue;
                 }
                 for _ in 0..setup {
@@ -203,9 +201,7 @@ fn build(ops: &[Op], with_reads: bool) -> (Vec<Pins>, Expect) {
                 p.push(IDLE);
             }
             Op::Idle(n) => {
-                for _ in 0..n {
-                    p.push(IDLE);
-                }
+                p.extend(std::iter::repeat_n(IDLE, n as usize));
             }
         }
     }

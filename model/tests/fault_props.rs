@@ -206,7 +206,7 @@ fn fault_watchdog_zero_disables() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
     /// Random WATCHDOG values and DAC_CODE write patterns (writes at random
     /// offsets, on tick cycles, skipped periods): FAULT and WDT_TRIP latch
@@ -214,13 +214,13 @@ proptest! {
     /// consecutive silent period, never earlier.
     #[test]
     fn fault_watchdog_trips_after_exactly_n_silent_periods(
-        watchdog in 1u32..7,
+        watchdog in 1u32..13,
         period in 3usize..16,
         t0 in 2usize..20,
         arm in 2usize..30,
-        pattern in prop::collection::vec((0u8..4, 0usize..16), 40),
+        pattern in prop::collection::vec((prop_oneof![3 => Just(0u8), 1 => 1u8..4], 0usize..16), 60),
     ) {
-        let len = t0 + period * 40;
+        let len = t0 + period * 60;
         let mut writes = vec![];
         for (j, &(kind, off)) in pattern.iter().enumerate() {
             let start = t0 + j * period;

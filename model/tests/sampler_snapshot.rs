@@ -362,3 +362,27 @@ fn bad_parameters_are_rejected_with_their_range() {
     assert!(Sampler::new(64, 32, (1 << 26) - 1, 32).is_ok());
     assert!(Sampler::new(1 << 24, 1 << 23, 255, 25).is_ok());
 }
+
+/// The default core configuration (SPEC §1: S = 8192) yields a valid
+/// sampler whose ticks are 8192 cycles apart.
+#[test]
+fn default_core_config_builds_a_sampler() {
+    let cfg = jcservo_model::config::CoreConfig::default();
+    let mut s = Sampler::from_config(&cfg).unwrap();
+    s.step(&SamplerIn {
+        rst: true,
+        ..Default::default()
+    });
+    let ticks: Vec<u32> = (0..3 * 8192 + 100)
+        .filter(|&now| {
+            s.step(&SamplerIn {
+                now,
+                ..Default::default()
+            })
+            .tick
+        })
+        .collect();
+    assert_eq!(ticks.len(), 3);
+    assert_eq!(ticks[1] - ticks[0], 8192);
+    assert_eq!(ticks[2] - ticks[1], 8192);
+}

@@ -65,11 +65,10 @@ impl Reference {
         } else {
             self.idle += 1;
             let since = tick.wrapping_sub(edge) as u128;
-            let bound = if since == 0 {
-                SAT
-            } else {
-                ((self.s as u128 * 65536 / since) as u64).min(SAT)
-            };
+            // T − E = 0: the divider overflows → saturated magnitude
+            let bound = (self.s as u128 * 65536)
+                .checked_div(since)
+                .map_or(SAT, |q| (q as u64).min(SAT));
             self.vmt = self.vmt.signum() * (self.vmt.unsigned_abs().min(bound) as i64);
         }
         self.prev_pos = pos;

@@ -221,7 +221,7 @@ pub fn spectrum(x: &[f64], ts: f64) -> Option<Spectrum> {
     let freq_hz = (0..m).map(|k| k as f64 * df).collect();
     let amplitude = (0..m)
         .map(|k| {
-            let s = if k == 0 || (n % 2 == 0 && k == n / 2) {
+            let s = if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
                 1.0
             } else {
                 2.0

@@ -5,8 +5,7 @@
 
 use jcservo_dsp::dob::{Dob, DobSpec};
 use jcservo_testbench::indices::{
-    continuous_response, discrete_compensator, discrete_response, logspace, observer_bode,
-    sine_fit,
+    continuous_response, discrete_compensator, discrete_response, logspace, observer_bode, sine_fit,
 };
 use nalgebra::Complex;
 use std::f64::consts::PI;
@@ -230,7 +229,11 @@ fn imp_and_mimp_reject_the_10hz_sinusoid_below_one_percent() {
         DobSpec::Mimp { wn: 82.0, w: W10 },
     ] {
         let (pt, avg) = residual_of(&spec);
-        assert!(pt < 0.01, "{spec}: pointwise residual {:.4} of amplitude", pt);
+        assert!(
+            pt < 0.01,
+            "{spec}: pointwise residual {:.4} of amplitude",
+            pt
+        );
         assert!(avg < 0.002, "{spec}: hold-average residual {:.5}", avg);
     }
 }
@@ -240,7 +243,10 @@ fn idob_does_not_reject_the_sinusoid() {
     // |1 − T(j20π)| = |s/(s+100)| ≈ 0.53 for IDOB ωn = 100.
     let (pt, _) = residual_of(&DobSpec::Idob { wn: 100.0 });
     let want = (W10 as f64) / ((W10 as f64).powi(2) + 100.0f64.powi(2)).sqrt();
-    assert!((pt - want).abs() < 0.03, "residual {pt:.3}, expected {want:.3}");
+    assert!(
+        (pt - want).abs() < 0.03,
+        "residual {pt:.3}, expected {want:.3}"
+    );
 }
 
 // ---------------------------------------------------------------------------

@@ -24,10 +24,16 @@ fn general(num: &[f32], den: &[f32]) -> DobSpec {
 fn nonpositive_or_nonfinite_frequencies_are_named() {
     for wn in [0.0, -5.0, f32::NAN, f32::INFINITY] {
         let e = err(&DobSpec::T1o2 { wn });
-        assert!(e.contains("wn (observer bandwidth) must be finite and > 0"), "{e}");
+        assert!(
+            e.contains("wn (observer bandwidth) must be finite and > 0"),
+            "{e}"
+        );
     }
     let e = err(&DobSpec::Imp { wn: 45.0, w: -1.0 });
-    assert!(e.contains("w (internal-model frequency) must be finite and > 0"), "{e}");
+    assert!(
+        e.contains("w (internal-model frequency) must be finite and > 0"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -41,18 +47,39 @@ fn internal_model_at_or_above_nyquist_is_refused() {
     // hold a model at half the Nyquist frequency (half a sample of delay is
     // 45 degrees there), which the sampled-loop check catches ...
     assert_eq!(
-        Dob::new(&DobSpec::Imp { wn: 45.0, w: 0.5 * nyq }, A, B, TS).unwrap_err(),
+        Dob::new(
+            &DobSpec::Imp {
+                wn: 45.0,
+                w: 0.5 * nyq
+            },
+            A,
+            B,
+            TS
+        )
+        .unwrap_err(),
         DobError::DiscreteUnstable
     );
     // ... while a model at 2000 rad/s is fine.
-    assert!(Dob::new(&DobSpec::Imp { wn: 45.0, w: 2000.0 }, A, B, TS).is_ok());
+    assert!(Dob::new(
+        &DobSpec::Imp {
+            wn: 45.0,
+            w: 2000.0
+        },
+        A,
+        B,
+        TS
+    )
+    .is_ok());
 }
 
 #[test]
 fn bad_model_and_sample_period_are_named() {
     let s = DobSpec::Idob { wn: 100.0 };
     let e = Dob::new(&s, A, B, 0.0).unwrap_err().to_string();
-    assert!(e.contains("Ts (sample period) must be finite and > 0"), "{e}");
+    assert!(
+        e.contains("Ts (sample period) must be finite and > 0"),
+        "{e}"
+    );
     let e = Dob::new(&s, A, -1.0, TS).unwrap_err().to_string();
     assert!(e.contains("b (model gain)"), "{e}");
     let e = Dob::new(&s, f32::NAN, B, TS).unwrap_err().to_string();
@@ -76,7 +103,10 @@ fn improper_compensator_is_refused() {
 #[test]
 fn nan_coefficient_is_refused_with_its_power() {
     let e = err(&general(&[1.0, f32::NAN], &[1.0, 1.0]));
-    assert!(e.contains("numerator B(s) coefficient of s^1 must be finite"), "{e}");
+    assert!(
+        e.contains("numerator B(s) coefficient of s^1 must be finite"),
+        "{e}"
+    );
     let e = err(&general(&[1.0], &[f32::INFINITY]));
     assert!(e.contains("denominator D(s) coefficient of s^0"), "{e}");
 }
@@ -114,7 +144,10 @@ fn parse_rejects_bad_text_naming_the_part() {
     assert!(e.contains("w = `2Opi`"), "{e}");
     let e = "t2o3".parse::<DobSpec>().unwrap_err().to_string();
     assert!(e.contains("NAME:WN"), "{e}");
-    let e = "general:1,2,3,4,5,6:1".parse::<DobSpec>().unwrap_err().to_string();
+    let e = "general:1,2,3,4,5,6:1"
+        .parse::<DobSpec>()
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("at most 5 coefficients"), "{e}");
     let spec: DobSpec = "MIMP:82:20pi".parse().unwrap();
     assert_eq!(

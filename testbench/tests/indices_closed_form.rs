@@ -156,7 +156,11 @@ fn spectrum_peak_sits_at_the_sine_frequency_with_its_amplitude() {
     let (fp, ap) = s.peak_above(0.5 * df).unwrap();
     assert!((fp - f0).abs() < 1e-9, "peak at {fp} Hz, want {f0}");
     assert!((ap - 0.3).abs() < 3e-3, "peak amplitude {ap}");
-    assert!((s.amplitude[0] - 0.05).abs() < 1e-3, "DC {}", s.amplitude[0]);
+    assert!(
+        (s.amplitude[0] - 0.05).abs() < 1e-3,
+        "DC {}",
+        s.amplitude[0]
+    );
     // far from the tone the Gaussian window leaves (almost) nothing
     assert!(s.at(200.0).unwrap() < 1e-5);
 }
@@ -176,7 +180,14 @@ fn steady_state_spectrum_uses_only_the_tail() {
         })
         .collect();
     let s = steady_state_spectrum(&t, &e, TS, 1.2).unwrap();
-    assert!(s.amplitude[0] < 1e-4, "transient leaked: DC {}", s.amplitude[0]);
+    assert!(
+        s.amplitude[0] < 1e-4,
+        "transient leaked: DC {}",
+        s.amplitude[0]
+    );
     let (fp, ap) = s.peak_above(1.0).unwrap();
-    assert!((fp - 10.0).abs() < 1.0 && (ap - 1e-3).abs() < 2e-4, "{fp} Hz {ap}");
+    assert!(
+        (fp - 10.0).abs() < 1.0 && (ap - 1e-3).abs() < 2e-4,
+        "{fp} Hz {ap}"
+    );
 }

@@ -4,10 +4,16 @@
 //! - [`fixture`]: the hand-written Verilog/VHDL fixture designs in
 //!   `tests/fixtures/` and their Rust reference model, used to test the
 //!   flows of `jcservo_hdl::flow` independently of the real core;
-//! - [`stimulus`]: long open-loop stimulus for the real core.
+//! - [`stimulus`]: long open-loop stimulus for the real core;
+//! - [`mutate`]: deliberate mutations of emitted Verilog;
+//! - [`core_vectors`]: recording a model's I/O into a vector file;
+//! - [`core_io`]: `jcservo_core` emission and model I/O mapping.
 
 use std::path::PathBuf;
 
+pub mod core_io;
+pub mod core_vectors;
+pub mod mutate;
 pub mod stimulus;
 
 // ───────────────────────────── stimulus RNG ─────────────────────────────

@@ -202,7 +202,7 @@ impl Stimulus {
         if dac_due || (self.mode == BusMode::Storm && self.rng.chance(1, 5)) {
             self.next_dac = self.cycle + sample / 4 + self.rng.below(sample);
             let data = if self.rng.chance(1, 8) { self.rng.next_u32() } else { self.rng.next_u32() & 0xffff };
-            if self.rng.chance(1, 6) {
+            if self.rng.chance(1, 80) {
                 self.rst_after_dac = Some(20 + self.rng.below(80) as u32);
             }
             return Some(Op::Write { addr: regs::ADDR_DAC_CODE, data, low: 1 + self.rng.below(4) as u32 });

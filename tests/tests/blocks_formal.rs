@@ -48,3 +48,49 @@ block_test!(sampler_vhdl_equals_verilog, "jcservo_sampler", sampler::Sampler::ne
 block_test!(emif_vhdl_equals_verilog, "jcservo_emif", emif::EmifRegs::new());
 block_test!(fault_vhdl_equals_verilog, "jcservo_fault", fault::FaultUnit::new());
 block_test!(dac_vhdl_equals_verilog, "jcservo_dac", dac::DacControl::new(4, 0x0248).unwrap());
+
+/// Both languages of a block.
+fn both<B: rust_hdl::prelude::Block>(b: &B, top: &str) -> (Emitted, Emitted) {
+    (
+        emit::emit(b, top, Lang::Verilog, &header()).unwrap(),
+        emit::emit(b, top, Lang::Vhdl, &header()).unwrap(),
+    )
+}
+
+/// The proofs can fail: a dropped parenthesis and an off-by-one register
+/// width, edited into the emitted Verilog of real blocks, are both caught.
+/// The mutation site is the first one found, in a fixed block order.
+#[test]
+fn formal_catches_mutated_blocks() {
+    use jcservo_tests::mutate::{drop_parens, narrow_register};
+    type Mutator = fn(&str) -> Option<(String, String)>;
+    let blocks = || {
+        vec![
+            both(&fault::FaultUnit::new(), "jcservo_fault"),
+            both(&emif::EmifRegs::new(), "jcservo_emif"),
+            both(&dac::DacControl::new(4, 0x0248).unwrap(), "jcservo_dac"),
+            both(&encoder::Encoder::new(3).unwrap(), "jcservo_encoder"),
+        ]
+    };
+    let mutators: [(&str, Mutator); 2] = [("drop_parens", drop_parens), ("narrow_register", narrow_register)];
+    for (what, mutate) in mutators {
+        let (v, x, site, k) = blocks()
+            .into_iter()
+            .find_map(|(mut v, x)| {
+                v.files.iter().position(|f| mutate(&f.contents).is_some()).map(|k| {
+                    let (text, site) = mutate(&v.files[k].contents).unwrap();
+                    v.files[k].contents = text;
+                    (v, x, site, k)
+                })
+            })
+            .unwrap_or_else(|| panic!("{what}: no mutation site in any block"));
+        let module = v.files[k].module.clone();
+        let top = v.top.clone();
+        let wd = WorkDir::new(&format!("blocks-mutant-{what}")).unwrap();
+        let vf = emitted::write_files(&v, &wd.path().join("verilog")).unwrap();
+        let xf = emitted::write_files(&x, &wd.path().join("vhdl")).unwrap();
+        let e = flow::prove_equivalent(&vf, &xf, &top).expect_err(&format!("{what} ({module} {site}) not caught"));
+        assert!(matches!(e, FlowError::NotEquivalent { .. }), "{what}: {e}");
+        println!("{what} caught in {module}: {site}");
+    }
+}

@@ -42,11 +42,13 @@ pub fn write(dir: &Path, e: &Emitted) -> Result<Vec<PathBuf>, ToolError> {
     let mut out = vec![];
     for f in &e.files {
         let p = dir.join(&f.name);
-        std::fs::write(&p, &f.contents).map_err(|x| terr("write", format!("{}: {x}", p.display())))?;
+        std::fs::write(&p, &f.contents)
+            .map_err(|x| terr("write", format!("{}: {x}", p.display())))?;
         out.push(p);
     }
     let l = dir.join(e.lang.file_list_name());
-    std::fs::write(&l, e.file_list()).map_err(|x| terr("write", format!("{}: {x}", l.display())))?;
+    std::fs::write(&l, e.file_list())
+        .map_err(|x| terr("write", format!("{}: {x}", l.display())))?;
     Ok(out)
 }
 
@@ -57,14 +59,22 @@ pub fn run(tool: &str, dir: &Path, args: &[String]) -> Result<String, ToolError>
         .args(args)
         .current_dir(dir)
         .output()
-        .map_err(|x| terr(tool, format!("cannot run `{tool}` (is it installed and on PATH?): {x}")))?;
+        .map_err(|x| {
+            terr(
+                tool,
+                format!("cannot run `{tool}` (is it installed and on PATH?): {x}"),
+            )
+        })?;
     let text = format!(
         "{}{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
     if !out.status.success() {
-        return Err(terr(tool, format!("{} `{tool} {}`\n{text}", out.status, args.join(" "))));
+        return Err(terr(
+            tool,
+            format!("{} `{tool} {}`\n{text}", out.status, args.join(" ")),
+        ));
     }
     Ok(text)
 }
@@ -75,7 +85,10 @@ fn names(e: &Emitted) -> Vec<String> {
 
 fn need(e: &Emitted, lang: Lang) -> Result<(), ToolError> {
     if e.lang != lang {
-        return Err(terr("check", format!("expected {lang:?} output, got {:?}", e.lang)));
+        return Err(terr(
+            "check",
+            format!("expected {lang:?} output, got {:?}", e.lang),
+        ));
     }
     Ok(())
 }
@@ -84,7 +97,10 @@ fn need(e: &Emitted, lang: Lang) -> Result<(), ToolError> {
 pub fn verilator_lint(dir: &Path, e: &Emitted) -> Result<String, ToolError> {
     need(e, Lang::Verilog)?;
     write(dir, e)?;
-    let mut args: Vec<String> = ["--lint-only", "-Wall", "--top-module"].iter().map(|s| s.to_string()).collect();
+    let mut args: Vec<String> = ["--lint-only", "-Wall", "--top-module"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     args.push(e.top.clone());
     args.extend(names(e));
     let out = run("verilator", dir, &args)?;
@@ -115,10 +131,22 @@ pub fn yosys_check(dir: &Path, e: &Emitted) -> Result<String, ToolError> {
 pub fn ghdl_check(dir: &Path, e: &Emitted) -> Result<String, ToolError> {
     need(e, Lang::Vhdl)?;
     write(dir, e)?;
-    let mut a: Vec<String> = ["-a", "--std=08", "--workdir=."].iter().map(|s| s.to_string()).collect();
+    let mut a: Vec<String> = ["-a", "--std=08", "--workdir=."]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     a.extend(names(e));
     let mut out = run("ghdl", dir, &a)?;
-    out += &run("ghdl", dir, &["-e".into(), "--std=08".into(), "--workdir=.".into(), e.top.clone()])?;
+    out += &run(
+        "ghdl",
+        dir,
+        &[
+            "-e".into(),
+            "--std=08".into(),
+            "--workdir=.".into(),
+            e.top.clone(),
+        ],
+    )?;
     if out.contains("warning") {
         return Err(terr("ghdl", out));
     }
@@ -128,7 +156,16 @@ pub fn ghdl_check(dir: &Path, e: &Emitted) -> Result<String, ToolError> {
 /// `ghdl --synth --std=08 TOP` after [`ghdl_check`]; returns the netlist.
 pub fn ghdl_synth(dir: &Path, e: &Emitted) -> Result<String, ToolError> {
     ghdl_check(dir, e)?;
-    run("ghdl", dir, &["--synth".into(), "--std=08".into(), "--workdir=.".into(), e.top.clone()])
+    run(
+        "ghdl",
+        dir,
+        &[
+            "--synth".into(),
+            "--std=08".into(),
+            "--workdir=.".into(),
+            e.top.clone(),
+        ],
+    )
 }
 
 /// Compiles `tb.v` (in `dir`) with the design under Icarus and runs it;
@@ -136,7 +173,10 @@ pub fn ghdl_synth(dir: &Path, e: &Emitted) -> Result<String, ToolError> {
 pub fn iverilog_run(dir: &Path, e: &Emitted, tb_file: &str) -> Result<String, ToolError> {
     need(e, Lang::Verilog)?;
     write(dir, e)?;
-    let mut a: Vec<String> = ["-g2005", "-Wall", "-o", "tb.vvp", "-s", "tb"].iter().map(|s| s.to_string()).collect();
+    let mut a: Vec<String> = ["-g2005", "-Wall", "-o", "tb.vvp", "-s", "tb"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     a.push(tb_file.into());
     a.extend(names(e));
     run("iverilog", dir, &a)?;
@@ -152,9 +192,21 @@ pub fn iverilog_run(dir: &Path, e: &Emitted, tb_file: &str) -> Result<String, To
 pub fn ghdl_run(dir: &Path, e: &Emitted, tb_file: &str) -> Result<String, ToolError> {
     ghdl_check(dir, e)?;
     let w = |s: &str| s.to_string();
-    run("ghdl", dir, &[w("-a"), w("--std=08"), w("--workdir=."), w(tb_file)])?;
-    run("ghdl", dir, &[w("-e"), w("--std=08"), w("--workdir=."), w("tb")])?;
-    let out = run("ghdl", dir, &[w("-r"), w("--std=08"), w("--workdir=."), w("tb")])?;
+    run(
+        "ghdl",
+        dir,
+        &[w("-a"), w("--std=08"), w("--workdir=."), w(tb_file)],
+    )?;
+    run(
+        "ghdl",
+        dir,
+        &[w("-e"), w("--std=08"), w("--workdir=."), w("tb")],
+    )?;
+    let out = run(
+        "ghdl",
+        dir,
+        &[w("-r"), w("--std=08"), w("--workdir=."), w("tb")],
+    )?;
     if !out.contains("PASS") || out.contains("MISMATCH") {
         return Err(terr("ghdl -r", out));
     }

@@ -350,6 +350,8 @@ pub struct Module {
     pub name: String,
     /// rust-hdl path of the first instance (`jcservo_core.encoder`).
     pub path: String,
+    /// Paths of further instances that share this module.
+    pub also: Vec<String>,
     /// Every symbol; ports first, in Probe order.
     pub syms: Vec<Sym>,
     /// Registers.
@@ -530,7 +532,11 @@ fn build_module(
         Verilog::Combinatorial(b) => b.clone(),
         Verilog::Empty if scope.children.is_empty() => vec![],
         Verilog::Empty => return Err(unsup("a composite block without #[hdl_gen] update".into())),
-        Verilog::Custom(_) => return Err(unsup("custom Verilog (Verilog::Custom) other than rust-hdl's DFF".into())),
+        Verilog::Custom(_) => {
+            return Err(unsup(
+                "custom Verilog (Verilog::Custom) other than rust-hdl's DFF".into(),
+            ))
+        }
         Verilog::Blackbox(b) => return Err(unsup(format!("black box `{}`", b.name))),
         Verilog::Wrapper(_) => return Err(unsup("wrapped Verilog (Verilog::Wrapper)".into())),
     };
@@ -555,26 +561,27 @@ fn build_module(
             Ok(())
         }
     };
-    let mut push = |syms: &mut Vec<Sym>, namer: &mut Namer, rust: String, a: &RawAtom, kind: SymKind| {
-        let name = if kind == SymKind::ClockStub {
-            String::new()
-        } else {
-            namer.claim(&rust)
+    let mut push =
+        |syms: &mut Vec<Sym>, namer: &mut Namer, rust: String, a: &RawAtom, kind: SymKind| {
+            let name = if kind == SymKind::ClockStub {
+                String::new()
+            } else {
+                namer.claim(&rust)
+            };
+            by_rust.insert(rust.clone(), syms.len());
+            syms.push(Sym {
+                name,
+                rust,
+                ty: Ty {
+                    width: a.width,
+                    signed: a.signed,
+                },
+                kind,
+                is_clock: a.is_clock,
+                var: None,
+            });
+            syms.len() - 1
         };
-        by_rust.insert(rust.clone(), syms.len());
-        syms.push(Sym {
-            name,
-            rust,
-            ty: Ty {
-                width: a.width,
-                signed: a.signed,
-            },
-            kind,
-            is_clock: a.is_clock,
-            var: None,
-        });
-        syms.len() - 1
-    };
     // Ports first (their names are the contract), then constants, locals.
     for pass in 0..3 {
         for a in &scope.atoms {
@@ -582,11 +589,15 @@ fn build_module(
                 (0, AtomKind::InputParameter) => SymKind::In,
                 (0, AtomKind::OutputParameter) => SymKind::Out,
                 (0, AtomKind::InOutParameter) | (0, AtomKind::OutputPassthrough) => {
-                    return Err(unsup(format!("port `{}`: inout ports are not supported", a.name)))
+                    return Err(unsup(format!(
+                        "port `{}`: inout ports are not supported",
+                        a.name
+                    )))
                 }
                 (1, AtomKind::Constant) => {
-                    let v = parse_vlit(&a.value)
-                        .ok_or_else(|| unsup(format!("constant `{}` value `{}`", a.name, a.value)))?;
+                    let v = parse_vlit(&a.value).ok_or_else(|| {
+                        unsup(format!("constant `{}` value `{}`", a.name, a.value))
+                    })?;
                     SymKind::Const(v.1)
                 }
                 (2, AtomKind::LocalSignal) => SymKind::Local,
@@ -607,16 +618,34 @@ fn build_module(
         if is_dff(c) {
             let da = &c.atoms[0];
             check_width(da)?;
-            let dd = push(&mut syms, &mut namer, format!("{}$d", c.name), da, SymKind::RegD);
+            let dd = push(
+                &mut syms,
+                &mut namer,
+                format!("{}$d", c.name),
+                da,
+                SymKind::RegD,
+            );
             let qa = &c.atoms[1];
-            let q = push(&mut syms, &mut namer, format!("{}$q", c.name), qa, SymKind::RegQ(dff_init(c)));
-            let ck = push(&mut syms, &mut namer, format!("{}$clock", c.name), &c.atoms[2], SymKind::ClockStub);
+            let q = push(
+                &mut syms,
+                &mut namer,
+                format!("{}$q", c.name),
+                qa,
+                SymKind::RegQ(dff_init(c)),
+            );
+            let ck = push(
+                &mut syms,
+                &mut namer,
+                format!("{}$clock", c.name),
+                &c.atoms[2],
+                SymKind::ClockStub,
+            );
             regs_raw.push((c.name.clone(), dd, q, ck));
         } else {
             let child_hint = format!("{hint}_{}", c.name);
             let child_path = format!("{path}.{}", c.name);
             let module = build_module(d, c, &child_hint, &child_path)?;
-            let label = namer.claim(&c.name);
+            let label = namer.claim(&format!("u_{}", c.name));
             let mut conns = vec![];
             for a in &c.atoms {
                 let kind = match a.kind {
@@ -626,12 +655,22 @@ fn build_module(
                     _ => continue,
                 };
                 check_width(a)?;
-                let s = push(&mut syms, &mut namer, format!("{}${}", c.name, a.name), a, kind);
+                let s = push(
+                    &mut syms,
+                    &mut namer,
+                    format!("{}${}", c.name, a.name),
+                    a,
+                    kind,
+                );
                 let child_port = d
                     .modules
                     .iter()
                     .find(|m| m.name == module)
-                    .and_then(|m| m.ports().find(|&p| m.syms[p].rust == a.name).map(|p| m.syms[p].name.clone()))
+                    .and_then(|m| {
+                        m.ports()
+                            .find(|&p| m.syms[p].rust == a.name)
+                            .map(|p| m.syms[p].name.clone())
+                    })
                     .unwrap_or_else(|| a.name.clone());
                 conns.push((child_port, s));
             }
@@ -698,6 +737,7 @@ fn build_module(
     let mut m = Module {
         name: String::new(),
         path: path.to_string(),
+        also: vec![],
         syms,
         regs,
         instances,
@@ -717,7 +757,11 @@ fn build_module(
     keyed.path.clear();
     let key = format!("{keyed:?}");
     if let Some(name) = d.keys.get(&key) {
-        return Ok(name.clone());
+        let name = name.clone();
+        if let Some(first) = d.modules.iter_mut().find(|x| x.name == name) {
+            first.also.push(path.to_string());
+        }
+        return Ok(name);
     }
     let name = d.namer.claim(hint);
     m.name = name.clone();
@@ -839,15 +883,20 @@ impl<'a> Lower<'a> {
 
     fn target(&self, name: &str, whole: &VE) -> Result<usize, EmitError> {
         let n = name.strip_suffix("$next").unwrap_or(name);
-        let s = *self
-            .by_rust
-            .get(n)
-            .ok_or_else(|| self.err(whole, format!("assignment to unknown signal `{}`", n.replace('$', "."))))?;
+        let s = *self.by_rust.get(n).ok_or_else(|| {
+            self.err(
+                whole,
+                format!("assignment to unknown signal `{}`", n.replace('$', ".")),
+            )
+        })?;
         match self.syms[s].kind {
             SymKind::Out | SymKind::Local | SymKind::RegD | SymKind::StubIn | SymKind::ClockStub => Ok(s),
             _ => Err(self.err(
                 whole,
-                format!("`{}` cannot be assigned (it is an input, a constant or a register/sub-block output)", n.replace('$', ".")),
+                format!(
+                    "`{}` cannot be assigned (it is an input, a constant or a register/sub-block output)",
+                    n.replace('$', ".")
+                ),
             )),
         }
     }
@@ -917,29 +966,43 @@ impl<'a> Lower<'a> {
                     Val::S(x) => x,
                 };
                 if repl.ty.width != *width {
-                    return Err(self.err(replacement, format!("replacement is {} bits, slice is {width}", repl.ty.width)));
+                    return Err(self.err(
+                        replacement,
+                        format!("replacement is {} bits, slice is {width}", repl.ty.width),
+                    ));
                 }
                 let repl = self.resize_to(repl, ty.width, ty.signed);
                 let m = self.resize_to(TEx::lit(mask(*width), Ty::u(*width)), ty.width, ty.signed);
                 let off = self.expr(offset)?;
                 let (m, r) = match off {
                     Val::Int(o) => {
-                        let o = usize::try_from(o).map_err(|_| self.err(offset, "negative offset"))?;
+                        let o =
+                            usize::try_from(o).map_err(|_| self.err(offset, "negative offset"))?;
                         (
                             TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(m), o), ty),
                             TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(repl), o), ty),
                         )
                     }
                     Val::S(o) => (
-                        TEx::new(Ex::Shift(ShiftDir::Left, Box::new(m), Box::new(o.clone())), ty),
+                        TEx::new(
+                            Ex::Shift(ShiftDir::Left, Box::new(m), Box::new(o.clone())),
+                            ty,
+                        ),
                         TEx::new(Ex::Shift(ShiftDir::Left, Box::new(repl), Box::new(o)), ty),
                     ),
                 };
                 let keep = TEx::new(
-                    Ex::Bin(BinOp::And, Box::new(cur), Box::new(TEx::new(Ex::Not(Box::new(m)), ty))),
+                    Ex::Bin(
+                        BinOp::And,
+                        Box::new(cur),
+                        Box::new(TEx::new(Ex::Not(Box::new(m)), ty)),
+                    ),
                     ty,
                 );
-                Ok(vec![Stmt::Assign(t, TEx::new(Ex::Bin(BinOp::Or, Box::new(keep), Box::new(r)), ty))])
+                Ok(vec![Stmt::Assign(
+                    t,
+                    TEx::new(Ex::Bin(BinOp::Or, Box::new(keep), Box::new(r)), ty),
+                )])
             }
             VS::If(c) => {
                 let cond = self.cond(&c.test)?;
@@ -996,12 +1059,18 @@ impl<'a> Lower<'a> {
         let c = c.trim();
         if let Some(&(v, w)) = self.enums.get(cond) {
             if w != ty.width {
-                return Err(self.err(test, format!("enum label `{cond}` is {w} bits, the matched value {}", ty.width)));
+                return Err(self.err(
+                    test,
+                    format!(
+                        "enum label `{cond}` is {w} bits, the matched value {}",
+                        ty.width
+                    ),
+                ));
             }
             return Ok(Some(v));
         }
         let digits_end = c
-            .find(|ch: char| ch == 'u' || ch == 'i')
+            .find(['u', 'i'])
             .filter(|_| !c.starts_with("0x"))
             .unwrap_or(c.len());
         let (body, _) = c.split_at(digits_end);
@@ -1018,7 +1087,10 @@ impl<'a> Lower<'a> {
         match parsed {
             Some(v) if v <= mask(ty.width) => Ok(Some(v)),
             Some(v) => Err(self.err(test, format!("match label {v} does not fit {}", ty_str(ty)))),
-            None => Err(self.err(test, format!("match label `{cond}` is not a literal or an enum variant"))),
+            None => Err(self.err(
+                test,
+                format!("match label `{cond}` is not a literal or an enum variant"),
+            )),
         }
     }
 
@@ -1053,7 +1125,11 @@ impl<'a> Lower<'a> {
             Val::S(x) if x.ty.width == ty.width => Ok(TEx::new(Ex::Reinterpret(Box::new(x)), ty)),
             Val::S(x) => Err(self.err(
                 e,
-                format!("value is {}, assigned to a {} (use bit_cast)", ty_str(x.ty), ty_str(ty)),
+                format!(
+                    "value is {}, assigned to a {} (use bit_cast)",
+                    ty_str(x.ty),
+                    ty_str(ty)
+                ),
             )),
         }
     }
@@ -1064,14 +1140,32 @@ impl<'a> Lower<'a> {
             (Val::S(x), Val::S(y)) => {
                 if x.ty == y.ty {
                     Ok((x, y))
-                } else if matches!(op, VerilogOp::Add) && !x.ty.signed && !y.ty.signed && (x.ty.width == 1 || y.ty.width == 1) {
+                } else if matches!(op, VerilogOp::Add)
+                    && !x.ty.signed
+                    && !y.ty.signed
+                    && (x.ty.width == 1 || y.ty.width == 1)
+                {
                     // Bits<N> + bool
                     let w = x.ty.width.max(y.ty.width);
                     Ok((self.resize_to_ext(x, w), self.resize_to_ext(y, w)))
                 } else if x.ty.width == y.ty.width {
-                    Err(self.err(e, format!("operands mix signed and unsigned ({} vs {})", ty_str(x.ty), ty_str(y.ty))))
+                    Err(self.err(
+                        e,
+                        format!(
+                            "operands mix signed and unsigned ({} vs {})",
+                            ty_str(x.ty),
+                            ty_str(y.ty)
+                        ),
+                    ))
                 } else {
-                    Err(self.err(e, format!("operand widths differ ({} vs {})", ty_str(x.ty), ty_str(y.ty))))
+                    Err(self.err(
+                        e,
+                        format!(
+                            "operand widths differ ({} vs {})",
+                            ty_str(x.ty),
+                            ty_str(y.ty)
+                        ),
+                    ))
                 }
             }
             (Val::S(x), Val::Int(i)) => {
@@ -1089,8 +1183,18 @@ impl<'a> Lower<'a> {
     fn resize_to_ext(&self, x: TEx, w: usize) -> TEx {
         if x.ty.width == w {
             x
+        } else if let (Ex::Resize(inner), false) = (&x.ex, x.ty.signed) {
+            // zero-extension of a zero-extension: one step
+            if inner.ty.signed {
+                TEx::new(Ex::Resize(Box::new(x)), Ty::u(w))
+            } else {
+                TEx::new(Ex::Resize(inner.clone()), Ty::u(w))
+            }
         } else {
-            let ty = Ty { width: w, signed: x.ty.signed };
+            let ty = Ty {
+                width: w,
+                signed: x.ty.signed,
+            };
             TEx::new(Ex::Resize(Box::new(x)), ty)
         }
     }
@@ -1099,7 +1203,11 @@ impl<'a> Lower<'a> {
     /// give the result signedness `signed`.
     fn resize_to(&mut self, x: TEx, w: usize, signed: bool) -> TEx {
         let r = if x.ty.width < w {
-            let x = if x.ty.signed && !x.is_name() { self.temp(x) } else { x };
+            let x = if x.ty.signed && !x.is_name() {
+                self.temp(x)
+            } else {
+                x
+            };
             self.resize_to_ext(x, w)
         } else if x.ty.width > w {
             self.narrow(x, w)
@@ -1107,7 +1215,10 @@ impl<'a> Lower<'a> {
             x
         };
         if r.ty.signed != signed {
-            TEx::new(Ex::Reinterpret(Box::new(r.clone())), Ty { width: w, signed })
+            TEx::new(
+                Ex::Reinterpret(Box::new(r.clone())),
+                Ty { width: w, signed },
+            )
         } else {
             r
         }
@@ -1115,12 +1226,19 @@ impl<'a> Lower<'a> {
 
     /// The low `w` bits of `x` (w < width), signedness kept.
     fn narrow(&mut self, x: TEx, w: usize) -> TEx {
-        let ty = Ty { width: w, signed: x.ty.signed };
+        let ty = Ty {
+            width: w,
+            signed: x.ty.signed,
+        };
         match x.ex {
             Ex::Sig(s) => self.select_name(s, 0, w, x.ty.signed),
             Ex::Select(s, lo) => self.select_name(s, lo, w, x.ty.signed),
             Ex::Lit(v) => TEx::lit(v, ty),
-            Ex::Bin(op @ (BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::And | BinOp::Or | BinOp::Xor), a, b) => {
+            Ex::Bin(
+                op @ (BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::And | BinOp::Or | BinOp::Xor),
+                a,
+                b,
+            ) => {
                 let a = self.narrow(*a, w);
                 let b = self.narrow(*b, w);
                 TEx::new(Ex::Bin(op, Box::new(a), Box::new(b)), ty)
@@ -1179,9 +1297,21 @@ impl<'a> Lower<'a> {
         }
         let k = w.min(sw - lo);
         let base = if lo == 0 && k == sw {
-            TEx::new(Ex::Sig(s), Ty { width: sw, signed: self.syms[s].ty.signed })
+            TEx::new(
+                Ex::Sig(s),
+                Ty {
+                    width: sw,
+                    signed: self.syms[s].ty.signed,
+                },
+            )
         } else {
-            TEx::new(Ex::Select(s, lo), Ty { width: k, signed: false })
+            TEx::new(
+                Ex::Select(s, lo),
+                Ty {
+                    width: k,
+                    signed: false,
+                },
+            )
         };
         let base = if k < w {
             let b = if base.ty.signed {
@@ -1233,7 +1363,10 @@ impl<'a> Lower<'a> {
                 let k = usize::try_from(k).map_err(|_| self.err(e, "negative shift"))?;
                 TEx::new(Ex::ShiftConst(ShiftDir::Right, Box::new(x), k), ty)
             }
-            Val::S(a) => TEx::new(Ex::Shift(ShiftDir::Right, Box::new(x), Box::new(self.unsigned(a))), ty),
+            Val::S(a) => TEx::new(
+                Ex::Shift(ShiftDir::Right, Box::new(x), Box::new(self.unsigned(a))),
+                ty,
+            ),
         })
     }
 
@@ -1274,7 +1407,8 @@ impl<'a> Lower<'a> {
             }
             VE::Literal(l) => {
                 let txt = l.to_string();
-                let (bits, v) = parse_vlit(&txt).ok_or_else(|| self.err(e, format!("literal `{txt}`")))?;
+                let (bits, v) =
+                    parse_vlit(&txt).ok_or_else(|| self.err(e, format!("literal `{txt}`")))?;
                 if bits == 1 {
                     Ok(Val::S(TEx::lit(v, Ty::u(1))))
                 } else if txt.contains('-') {
@@ -1300,8 +1434,15 @@ impl<'a> Lower<'a> {
                 match self.expr(x)? {
                     Val::Int(_) => Err(self.err(e, "signedness cast of an untyped literal")),
                     Val::S(t) => {
-                        let ty = Ty { width: t.ty.width, signed };
-                        Ok(Val::S(if t.ty.signed == signed { t } else { TEx::new(Ex::Reinterpret(Box::new(t)), ty) }))
+                        let ty = Ty {
+                            width: t.ty.width,
+                            signed,
+                        };
+                        Ok(Val::S(if t.ty.signed == signed {
+                            t
+                        } else {
+                            TEx::new(Ex::Reinterpret(Box::new(t)), ty)
+                        }))
                     }
                 }
             }
@@ -1336,7 +1477,8 @@ impl<'a> Lower<'a> {
                 };
                 match self.expr(i)? {
                     Val::Int(k) => {
-                        let k = usize::try_from(k).map_err(|_| self.err(e, "negative bit index"))?;
+                        let k =
+                            usize::try_from(k).map_err(|_| self.err(e, "negative bit index"))?;
                         if k >= t.ty.width {
                             return Err(self.err(e, format!("bit {k} of a {}", ty_str(t.ty))));
                         }
@@ -1384,7 +1526,8 @@ impl<'a> Lower<'a> {
                 let one = TEx::lit(1, ty);
                 let (m, b) = match self.expr(i)? {
                     Val::Int(k) => {
-                        let k = usize::try_from(k).map_err(|_| self.err(e, "negative bit index"))?;
+                        let k =
+                            usize::try_from(k).map_err(|_| self.err(e, "negative bit index"))?;
                         if k >= ty.width {
                             return Err(self.err(e, format!("bit {k} of a {}", ty_str(ty))));
                         }
@@ -1396,13 +1539,26 @@ impl<'a> Lower<'a> {
                     Val::S(k) => {
                         let k = self.unsigned(k);
                         (
-                            TEx::new(Ex::Shift(ShiftDir::Left, Box::new(one), Box::new(k.clone())), ty),
+                            TEx::new(
+                                Ex::Shift(ShiftDir::Left, Box::new(one), Box::new(k.clone())),
+                                ty,
+                            ),
                             TEx::new(Ex::Shift(ShiftDir::Left, Box::new(bit), Box::new(k)), ty),
                         )
                     }
                 };
-                let keep = TEx::new(Ex::Bin(BinOp::And, Box::new(t), Box::new(TEx::new(Ex::Not(Box::new(m)), ty))), ty);
-                Ok(Val::S(TEx::new(Ex::Bin(BinOp::Or, Box::new(keep), Box::new(b)), ty)))
+                let keep = TEx::new(
+                    Ex::Bin(
+                        BinOp::And,
+                        Box::new(t),
+                        Box::new(TEx::new(Ex::Not(Box::new(m)), ty)),
+                    ),
+                    ty,
+                );
+                Ok(Val::S(TEx::new(
+                    Ex::Bin(BinOp::Or, Box::new(keep), Box::new(b)),
+                    ty,
+                )))
             }
         }
     }
@@ -1423,7 +1579,9 @@ impl<'a> Lower<'a> {
                 VerilogOp::Shr if (0..127).contains(&y) => Some(x >> y),
                 _ => None,
             };
-            return r.map(Val::Int).ok_or_else(|| self.err(e, "operator on two untyped literals"));
+            return r
+                .map(Val::Int)
+                .ok_or_else(|| self.err(e, "operator on two untyped literals"));
         }
         match op {
             VerilogOp::Shl | VerilogOp::Shr => {
@@ -1440,16 +1598,28 @@ impl<'a> Lower<'a> {
                         let k = usize::try_from(k).map_err(|_| self.err(e, "negative shift"))?;
                         TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(x), k), ty)
                     }
-                    Val::S(s) => TEx::new(Ex::Shift(ShiftDir::Left, Box::new(x), Box::new(self.unsigned(s))), ty),
+                    Val::S(s) => TEx::new(
+                        Ex::Shift(ShiftDir::Left, Box::new(x), Box::new(self.unsigned(s))),
+                        ty,
+                    ),
                 }))
             }
             VerilogOp::LogicalAnd | VerilogOp::LogicalOr => {
                 let (x, y) = match (va, vb) {
-                    (Val::S(x), Val::S(y)) if x.ty.width == 1 && y.ty.width == 1 => (self.unsigned(x), self.unsigned(y)),
+                    (Val::S(x), Val::S(y)) if x.ty.width == 1 && y.ty.width == 1 => {
+                        (self.unsigned(x), self.unsigned(y))
+                    }
                     _ => return Err(self.err(e, "`&&`/`||` need two bits")),
                 };
-                let bop = if matches!(op, VerilogOp::LogicalAnd) { BinOp::LAnd } else { BinOp::LOr };
-                Ok(Val::S(TEx::new(Ex::Bin(bop, Box::new(x), Box::new(y)), Ty::u(1))))
+                let bop = if matches!(op, VerilogOp::LogicalAnd) {
+                    BinOp::LAnd
+                } else {
+                    BinOp::LOr
+                };
+                Ok(Val::S(TEx::new(
+                    Ex::Bin(bop, Box::new(x), Box::new(y)),
+                    Ty::u(1),
+                )))
             }
             VerilogOp::Mul => {
                 let (x, y) = match (va, vb) {
@@ -1474,13 +1644,29 @@ impl<'a> Lower<'a> {
                 let s = x.ty.signed;
                 let x = self.resize_to(x, w, s);
                 let y = self.resize_to(y, w, s);
-                Ok(Val::S(TEx::new(Ex::Bin(BinOp::Mul, Box::new(x), Box::new(y)), Ty { width: w, signed: s })))
+                Ok(Val::S(TEx::new(
+                    Ex::Bin(BinOp::Mul, Box::new(x), Box::new(y)),
+                    Ty {
+                        width: w,
+                        signed: s,
+                    },
+                )))
             }
             _ => {
                 let (x, y) = self.unify(va, vb, op, e)?;
                 let ty = x.ty;
-                let cmp = |c| Ok(Val::S(TEx::new(Ex::Cmp(c, Box::new(x.clone()), Box::new(y.clone())), Ty::u(1))));
-                let bin = |o| Ok(Val::S(TEx::new(Ex::Bin(o, Box::new(x.clone()), Box::new(y.clone())), ty)));
+                let cmp = |c| {
+                    Ok(Val::S(TEx::new(
+                        Ex::Cmp(c, Box::new(x.clone()), Box::new(y.clone())),
+                        Ty::u(1),
+                    )))
+                };
+                let bin = |o| {
+                    Ok(Val::S(TEx::new(
+                        Ex::Bin(o, Box::new(x.clone()), Box::new(y.clone())),
+                        ty,
+                    )))
+                };
                 match op {
                     VerilogOp::Add => bin(BinOp::Add),
                     VerilogOp::Sub => bin(BinOp::Sub),

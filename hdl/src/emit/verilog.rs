@@ -164,7 +164,12 @@ impl<'a> P<'a> {
             }
             Stmt::Comment(c) => self.line(ind, &format!("// {}", c.replace('\n', " "))),
             Stmt::If(c, a, b) => {
-                let head = format!("{}if ({}) begin", if else_if { "end else " } else { "" }, self.ex(c));
+                // binary/comparison nodes already print their own parentheses
+                let cs = match c.ex {
+                    Ex::Bin(..) | Ex::Cmp(..) => self.ex(c),
+                    _ => format!("({})", self.ex(c)),
+                };
+                let head = format!("{}if {cs} begin", if else_if { "end else " } else { "" });
                 self.line(ind, &head);
                 self.stmts(ind + 1, a);
                 if b.len() == 1 && matches!(b[0], Stmt::If(..)) {
@@ -208,43 +213,83 @@ impl<'a> P<'a> {
 /// Prints one module.
 pub fn print(m: &Module) -> String {
     let usage = Usage::of(m);
-    let mut p = P { m, out: String::new() };
+    let mut p = P {
+        m,
+        out: String::new(),
+    };
     // Ports.
     let ports: Vec<usize> = m.ports().collect();
     p.line(0, &format!("module {} (", m.name));
     for (i, &s) in ports.iter().enumerate() {
         let sym = &m.syms[s];
-        let dir = if sym.kind == SymKind::In { "input  wire" } else { "output reg " };
+        let dir = if sym.kind == SymKind::In {
+            "input  wire"
+        } else {
+            "output reg "
+        };
         let sg = if sym.ty.signed { "signed " } else { "" };
         let comma = if i + 1 < ports.len() { "," } else { "" };
-        p.line(1, &format!("{dir} {sg}{}{}{comma}", range(sym.ty.width), sym.name));
+        p.line(
+            1,
+            &format!("{dir} {sg}{}{}{comma}", range(sym.ty.width), sym.name),
+        );
     }
     p.line(0, ");");
     let decl = |kind: &dyn Fn(&SymKind) -> bool| -> Vec<usize> {
-        (0..m.syms.len()).filter(|&i| kind(&m.syms[i].kind)).collect()
+        (0..m.syms.len())
+            .filter(|&i| kind(&m.syms[i].kind))
+            .collect()
     };
     let sg = |s: usize| if m.syms[s].ty.signed { "signed " } else { "" };
     // Constants.
-    let consts: Vec<usize> = decl(&|k| matches!(k, SymKind::Const(_))).into_iter().filter(|&s| usage.is_read(s)).collect();
+    let consts: Vec<usize> = decl(&|k| matches!(k, SymKind::Const(_)))
+        .into_iter()
+        .filter(|&s| usage.is_read(s))
+        .collect();
     if !consts.is_empty() {
         p.out.push('\n');
         p.line(1, "// Constants (rust-hdl Constant fields)");
         for s in consts {
-            let SymKind::Const(v) = m.syms[s].kind else { unreachable!() };
-            let l = format!("localparam {}{}{} = {};", sg(s), range(m.syms[s].ty.width), m.syms[s].name, lit(v, m.syms[s].ty));
+            let SymKind::Const(v) = m.syms[s].kind else {
+                unreachable!()
+            };
+            let l = format!(
+                "localparam {}{}{} = {};",
+                sg(s),
+                range(m.syms[s].ty.width),
+                m.syms[s].name,
+                lit(v, m.syms[s].ty)
+            );
             p.line(1, &l);
         }
     }
     // Registers.
     if !m.regs.is_empty() {
         p.out.push('\n');
-        p.line(1, "// Registers (rust-hdl DFF: d = next value, q = value; power-up = type default)");
+        p.line(
+            1,
+            "// Registers (rust-hdl DFF: d = next value, q = value; power-up = type default)",
+        );
         for r in &m.regs {
             let d = &m.syms[r.d];
             let q = &m.syms[r.q];
-            let SymKind::RegQ(init) = q.kind else { unreachable!() };
-            p.line(1, &format!("reg {}{}{};", sg(r.d), range(d.ty.width), d.name));
-            p.line(1, &format!("reg {}{}{} = {};", sg(r.q), range(q.ty.width), q.name, lit(init, q.ty)));
+            let SymKind::RegQ(init) = q.kind else {
+                unreachable!()
+            };
+            p.line(
+                1,
+                &format!("reg {}{}{};", sg(r.d), range(d.ty.width), d.name),
+            );
+            p.line(
+                1,
+                &format!(
+                    "reg {}{}{} = {};",
+                    sg(r.q),
+                    range(q.ty.width),
+                    q.name,
+                    lit(init, q.ty)
+                ),
+            );
         }
     }
     let locals: Vec<usize> = decl(&|k| matches!(k, SymKind::Local))
@@ -255,14 +300,30 @@ pub fn print(m: &Module) -> String {
         p.out.push('\n');
         p.line(1, "// Local signals");
         for s in locals {
-            p.line(1, &format!("reg {}{}{};", sg(s), range(m.syms[s].ty.width), m.syms[s].name));
+            p.line(
+                1,
+                &format!(
+                    "reg {}{}{};",
+                    sg(s),
+                    range(m.syms[s].ty.width),
+                    m.syms[s].name
+                ),
+            );
         }
     }
     if !m.temps.is_empty() {
         p.out.push('\n');
         p.line(1, "// Temporaries (values that are part-selected)");
         for &s in &m.temps {
-            p.line(1, &format!("reg {}{}{};", sg(s), range(m.syms[s].ty.width), m.syms[s].name));
+            p.line(
+                1,
+                &format!(
+                    "reg {}{}{};",
+                    sg(s),
+                    range(m.syms[s].ty.width),
+                    m.syms[s].name
+                ),
+            );
         }
     }
     if !m.instances.is_empty() {
@@ -272,8 +333,14 @@ pub fn print(m: &Module) -> String {
             for (_, s) in &inst.conns {
                 let sym = &m.syms[*s];
                 match sym.kind {
-                    SymKind::StubIn => p.line(1, &format!("reg {}{}{};", sg(*s), range(sym.ty.width), sym.name)),
-                    SymKind::StubOut => p.line(1, &format!("wire {}{}{};", sg(*s), range(sym.ty.width), sym.name)),
+                    SymKind::StubIn => p.line(
+                        1,
+                        &format!("reg {}{}{};", sg(*s), range(sym.ty.width), sym.name),
+                    ),
+                    SymKind::StubOut => p.line(
+                        1,
+                        &format!("wire {}{}{};", sg(*s), range(sym.ty.width), sym.name),
+                    ),
                     _ => {}
                 }
             }
@@ -312,7 +379,10 @@ pub fn print(m: &Module) -> String {
     for s in 0..m.syms.len() {
         let sym = &m.syms[s];
         let relevant = match sym.kind {
-            SymKind::In => !m.regs.iter().any(|r| r.clock == s) && !m.instances.iter().any(|i| i.conns.iter().any(|c| c.1 == s)),
+            SymKind::In => {
+                !m.regs.iter().any(|r| r.clock == s)
+                    && !m.instances.iter().any(|i| i.conns.iter().any(|c| c.1 == s))
+            }
             SymKind::StubOut | SymKind::RegQ(_) | SymKind::Temp => true,
             SymKind::Local => usage.written.contains(&s),
             _ => false,
@@ -329,7 +399,11 @@ pub fn print(m: &Module) -> String {
                 while j + 1 < w && read >> (j + 1) & 1 == 0 {
                     j += 1;
                 }
-                unused.push(if i == 0 && j == w - 1 { sym.name.clone() } else { p.select(s, i, j - i + 1) });
+                unused.push(if i == 0 && j == w - 1 {
+                    sym.name.clone()
+                } else {
+                    p.select(s, i, j - i + 1)
+                });
                 i = j + 1;
             } else {
                 i += 1;
@@ -338,8 +412,14 @@ pub fn print(m: &Module) -> String {
     }
     if !unused.is_empty() {
         p.out.push('\n');
-        p.line(1, "// Bits the logic never reads (lint idiom; removed by synthesis)");
-        p.line(1, &format!("wire jc_unused = &{{1'b0, {}, 1'b0}};", unused.join(", ")));
+        p.line(
+            1,
+            "// Bits the logic never reads (lint idiom; removed by synthesis)",
+        );
+        p.line(
+            1,
+            &format!("wire jc_unused = &{{1'b0, {}, 1'b0}};", unused.join(", ")),
+        );
     }
     p.out.push('\n');
     p.line(0, &format!("endmodule // {}", m.name));

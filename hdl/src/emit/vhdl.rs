@@ -199,7 +199,10 @@ fn ptype(w: usize) -> String {
 }
 
 fn is_port_typed(k: &SymKind) -> bool {
-    matches!(k, SymKind::In | SymKind::Out | SymKind::StubIn | SymKind::StubOut)
+    matches!(
+        k,
+        SymKind::In | SymKind::Out | SymKind::StubIn | SymKind::StubOut
+    )
 }
 
 /// A sized literal of type `ty`.
@@ -217,7 +220,7 @@ pub(crate) fn lit(v: u128, ty: Ty) -> String {
     } else if ty.width <= 31 {
         return format!("to_unsigned({v}, {})", ty.width);
     }
-    let bits = if ty.width % 4 == 0 {
+    let bits = if ty.width.is_multiple_of(4) {
         format!("{}x\"{:0w$x}\"", ty.width, v, w = ty.width / 4)
     } else {
         format!("{}b\"{:0w$b}\"", ty.width, v, w = ty.width)
@@ -288,7 +291,9 @@ impl<'a> P<'a> {
                 match op {
                     BinOp::Add => format!("({x} + {y})"),
                     BinOp::Sub => format!("({x} - {y})"),
-                    BinOp::Mul if e.ty.signed => format!("signed(resize(unsigned({x} * {y}), {}))", e.ty.width),
+                    BinOp::Mul if e.ty.signed => {
+                        format!("signed(resize(unsigned({x} * {y}), {}))", e.ty.width)
+                    }
                     BinOp::Mul => format!("resize({x} * {y}, {})", e.ty.width),
                     BinOp::And | BinOp::LAnd => format!("({x} and {y})"),
                     BinOp::Or | BinOp::LOr => format!("({x} or {y})"),
@@ -317,11 +322,19 @@ impl<'a> P<'a> {
             }
             Ex::Reinterpret(a) => format!("{}({})", tmark(e.ty), self.vx(a)),
             Ex::ShiftConst(d, a, k) => {
-                let f = if *d == ShiftDir::Left { "shift_left" } else { "shift_right" };
+                let f = if *d == ShiftDir::Left {
+                    "shift_left"
+                } else {
+                    "shift_right"
+                };
                 format!("{f}({}, {k})", self.vx(a))
             }
             Ex::Shift(d, a, k) => {
-                let f = if *d == ShiftDir::Left { "jc_shl" } else { "jc_shr" };
+                let f = if *d == ShiftDir::Left {
+                    "jc_shl"
+                } else {
+                    "jc_shr"
+                };
                 format!("{f}({}, {})", self.vx(a), self.vx(k))
             }
             Ex::Mux(c, a, b) => format!("jc_sel({}, {}, {})", self.bx(c), self.vx(a), self.vx(b)),
@@ -342,7 +355,11 @@ impl<'a> P<'a> {
                 };
                 format!("({} {o} {})", self.vx(a), self.vx(b))
             }
-            Ex::Bin(op @ (BinOp::And | BinOp::LAnd | BinOp::Or | BinOp::LOr | BinOp::Xor), a, b) if e.ty.width == 1 => {
+            Ex::Bin(
+                op @ (BinOp::And | BinOp::LAnd | BinOp::Or | BinOp::LOr | BinOp::Xor),
+                a,
+                b,
+            ) if e.ty.width == 1 => {
                 let o = match op {
                     BinOp::And | BinOp::LAnd => "and",
                     BinOp::Or | BinOp::LOr => "or",
@@ -445,7 +462,10 @@ impl<'a> P<'a> {
 /// Prints one entity + architecture.
 pub fn print(m: &Module) -> String {
     let usage = Usage::of(m);
-    let mut p = P { m, out: String::new() };
+    let mut p = P {
+        m,
+        out: String::new(),
+    };
     p.line(0, "library ieee;");
     p.line(0, "use ieee.std_logic_1164.all;");
     p.line(0, "use ieee.numeric_std.all;");
@@ -457,9 +477,16 @@ pub fn print(m: &Module) -> String {
         p.line(1, "port (");
         for (i, &s) in ports.iter().enumerate() {
             let sym = &m.syms[s];
-            let dir = if sym.kind == SymKind::In { "in " } else { "out" };
+            let dir = if sym.kind == SymKind::In {
+                "in "
+            } else {
+                "out"
+            };
             let semi = if i + 1 < ports.len() { ";" } else { "" };
-            p.line(2, &format!("{} : {dir} {}{semi}", sym.name, ptype(sym.ty.width)));
+            p.line(
+                2,
+                &format!("{} : {dir} {}{semi}", sym.name, ptype(sym.ty.width)),
+            );
         }
         p.line(1, ");");
     }
@@ -472,28 +499,53 @@ pub fn print(m: &Module) -> String {
     if !consts.is_empty() {
         p.line(1, "-- Constants (rust-hdl Constant fields)");
         for s in consts {
-            let SymKind::Const(v) = m.syms[s].kind else { unreachable!() };
-            let l = format!("constant {} : {} := {};", m.syms[s].name, itype(m.syms[s].ty), lit(v, m.syms[s].ty));
+            let SymKind::Const(v) = m.syms[s].kind else {
+                unreachable!()
+            };
+            let l = format!(
+                "constant {} : {} := {};",
+                m.syms[s].name,
+                itype(m.syms[s].ty),
+                lit(v, m.syms[s].ty)
+            );
             p.line(1, &l);
         }
     }
     if !m.regs.is_empty() {
-        p.line(1, "-- Registers (rust-hdl DFF: d = next value, q = value; power-up = type default)");
+        p.line(
+            1,
+            "-- Registers (rust-hdl DFF: d = next value, q = value; power-up = type default)",
+        );
         for r in &m.regs {
             let d = &m.syms[r.d];
             let q = &m.syms[r.q];
-            let SymKind::RegQ(init) = q.kind else { unreachable!() };
+            let SymKind::RegQ(init) = q.kind else {
+                unreachable!()
+            };
             p.line(1, &format!("signal {} : {};", d.name, itype(d.ty)));
-            p.line(1, &format!("signal {} : {} := {};", q.name, itype(q.ty), lit(init, q.ty)));
+            p.line(
+                1,
+                &format!(
+                    "signal {} : {} := {};",
+                    q.name,
+                    itype(q.ty),
+                    lit(init, q.ty)
+                ),
+            );
         }
     }
     let locals: Vec<usize> = (0..m.syms.len())
-        .filter(|&s| m.syms[s].kind == SymKind::Local && (usage.written.contains(&s) || usage.is_read(s)))
+        .filter(|&s| {
+            m.syms[s].kind == SymKind::Local && (usage.written.contains(&s) || usage.is_read(s))
+        })
         .collect();
     if !locals.is_empty() {
         p.line(1, "-- Local signals");
         for s in locals {
-            p.line(1, &format!("signal {} : {};", m.syms[s].name, itype(m.syms[s].ty)));
+            p.line(
+                1,
+                &format!("signal {} : {};", m.syms[s].name, itype(m.syms[s].ty)),
+            );
         }
     }
     if !m.instances.is_empty() {
@@ -502,7 +554,10 @@ pub fn print(m: &Module) -> String {
             for (_, s) in &inst.conns {
                 let sym = &m.syms[*s];
                 if matches!(sym.kind, SymKind::StubIn | SymKind::StubOut) {
-                    p.line(1, &format!("signal {} : {};", sym.name, ptype(sym.ty.width)));
+                    p.line(
+                        1,
+                        &format!("signal {} : {};", sym.name, ptype(sym.ty.width)),
+                    );
                 }
             }
         }
@@ -521,10 +576,19 @@ pub fn print(m: &Module) -> String {
     if !m.body.is_empty() {
         p.line(1, "-- Combinational logic (the rust-hdl update function)");
         p.line(1, "jc_comb : process (all)");
-        let vars: Vec<usize> = (0..m.syms.len()).filter(|&s| m.syms[s].var.is_some()).collect();
+        let vars: Vec<usize> = (0..m.syms.len())
+            .filter(|&s| m.syms[s].var.is_some())
+            .collect();
         for &s in &vars {
             let sym = &m.syms[s];
-            p.line(2, &format!("variable {} : {} := (others => '0');", sym.var.as_ref().unwrap(), itype(sym.ty)));
+            p.line(
+                2,
+                &format!(
+                    "variable {} : {} := (others => '0');",
+                    sym.var.as_ref().unwrap(),
+                    itype(sym.ty)
+                ),
+            );
         }
         p.line(1, "begin");
         p.stmts(2, &m.body);
@@ -552,7 +616,11 @@ pub fn print(m: &Module) -> String {
     clocks.dedup();
     for (i, ck) in clocks.iter().enumerate() {
         p.out.push('\n');
-        let label = if i == 0 { "jc_regs".to_string() } else { format!("jc_regs_{}", i + 1) };
+        let label = if i == 0 {
+            "jc_regs".to_string()
+        } else {
+            format!("jc_regs_{}", i + 1)
+        };
         p.line(1, &format!("{label} : process ({})", m.syms[*ck].name));
         p.line(1, "begin");
         p.line(2, &format!("if rising_edge({}) then", m.syms[*ck].name));

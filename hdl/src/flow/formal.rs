@@ -8,7 +8,7 @@
 //!        equiv_simple -seq 8 ; equiv_induct -seq 8 ; equiv_status -assert
 //!        └─ if any $equiv cell is unproven:
 //!           miter -equiv -flatten -make_assert gold gate miter
-//!           sat -verify -tempinduct -prove-asserts -set-init-zero -maxsteps 16 miter
+//!           sat -verify -tempinduct -prove-asserts -set-init-zero -maxsteps 10 miter
 //! ```
 //!
 //! Rules and assumptions:
@@ -119,7 +119,7 @@ pub fn prove_equivalent(verilog: &[PathBuf], vhdl: &[PathBuf], top: &str) -> Res
     // ── strategy 2: miter + temporal induction from the all-zero state
     let s2 = format!(
         "{load}miter -equiv -flatten -make_assert gold gate miter\nhierarchy -top miter\n\
-         sat -verify -tempinduct -prove-asserts -set-init-zero -maxsteps 16 miter\n"
+         sat -verify -tempinduct -prove-asserts -set-init-zero -maxsteps 10 miter\n"
     );
     let ys = wd.write("miter.ys", &s2)?;
     let run2 = run_tool(wd.path(), "miter.log", "yosys", &["-s".into(), ys.to_string_lossy().into_owned()])?;

@@ -1,0 +1,100 @@
+//! Verilator vs model: cycles per second on the same vectors, one run.
+//!
+//! Records `JCSERVO_BENCH_CYCLES` (default 2 000 000) cycles of the model
+//! core under the long stimulus, then replays them
+//!
+//! - on the emitted core built with Verilator (`-O3`, generated C++ main;
+//!   vectors pre-loaded, every output compared every cycle; the timed loop
+//!   excludes loading), and
+//! - on the model (`JcservoCore::step`; inputs pre-loaded, every output
+//!   compared every cycle),
+//!
+//! and prints both rates side by side. Run: `cargo bench -p jcservo-tests
+//! --bench verilator_vs_model`.
+
+use jcservo_hdl::flow::{emitted, Bench, SimOutcome, WorkDir};
+use jcservo_model::config::CoreConfig;
+use jcservo_model::core::JcservoCore;
+use jcservo_tests::core_io::{core_in, emit_core, out_value, record_core, write_core};
+use jcservo_tests::stimulus::{CoreStim, Stimulus};
+use std::time::Instant;
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("verilator_vs_model: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let cycles: u64 = match std::env::var("JCSERVO_BENCH_CYCLES") {
+        Ok(s) => s.parse().map_err(|_| format!("JCSERVO_BENCH_CYCLES=`{s}`: expected a positive integer"))?,
+        Err(_) => 2_000_000,
+    };
+    if cycles == 0 {
+        return Err("JCSERVO_BENCH_CYCLES must be at least 1".into());
+    }
+    let cfg = CoreConfig::default();
+    let seed = 2026;
+    let (v, x) = emit_core(&cfg)?;
+    let d = emitted::design_ports(&v)?;
+    let wd = WorkDir::new("bench-verilator-vs-model")?;
+    let (vf, _) = write_core(&v, &x, wd.path())?;
+    let vec = record_core(&wd.path().join("core.hex"), &d, &cfg, cycles, seed)?;
+
+    // ── Verilator
+    let bench = Bench::verilator(&vf, &d)?;
+    let r = bench.run(&vec)?;
+    if r.outcome != (SimOutcome::Pass { cycles }) {
+        return Err(format!("verilator did not pass: {:?}", r.outcome).into());
+    }
+    let v_loop = r.loop_seconds.ok_or("verilator loop time missing")?;
+
+    // ── model, same vectors (inputs and expected outputs pre-loaded)
+    let mut ins: Vec<CoreStim> = Vec::with_capacity(cycles as usize);
+    let mut exp: Vec<u32> = Vec::with_capacity(cycles as usize * d.outputs.len());
+    vec.for_each_row(|_, i, o| {
+        let mut s = CoreStim::default();
+        for (p, &val) in d.inputs.iter().zip(i) {
+            match p.name.as_str() {
+                "rst" => s.rst = val != 0,
+                "enc_a" => s.enc_a = val != 0,
+                "enc_b" => s.enc_b = val != 0,
+                "emif_ce_n" => s.emif_ce_n = val != 0,
+                "emif_aoe_n" => s.emif_aoe_n = val != 0,
+                "emif_are_n" => s.emif_are_n = val != 0,
+                "emif_awe_n" => s.emif_awe_n = val != 0,
+                "emif_ea" => s.emif_ea = val as u8,
+                "emif_ed_in" => s.emif_ed_in = val,
+                _ => {}
+            }
+        }
+        ins.push(s);
+        exp.extend_from_slice(o);
+    })?;
+    let names: Vec<&str> = d.outputs.iter().map(|p| p.name.as_str()).collect();
+    let mut m = JcservoCore::new(&cfg)?;
+    let t0 = Instant::now();
+    for (c, s) in ins.iter().enumerate() {
+        let o = m.step(&core_in(s));
+        let e = &exp[c * names.len()..(c + 1) * names.len()];
+        for (k, n) in names.iter().enumerate() {
+            if out_value(&o, n) != Some(e[k]) {
+                return Err(format!("model replay mismatch at cycle {c} port {n}").into());
+            }
+        }
+    }
+    let m_secs = t0.elapsed().as_secs_f64();
+    // keep the stimulus generator's own cost visible too
+    let t1 = Instant::now();
+    let n = Stimulus::new(seed, jcservo_tests::core_io::stim_config(&cfg)).take(cycles as usize).count();
+    let g_secs = t1.elapsed().as_secs_f64();
+
+    println!("verilator_vs_model: {cycles} cycles of jcservo_core, same vectors, every output checked every cycle");
+    println!("  {:<28} {:>14} {:>10}", "engine", "cycles/s", "seconds");
+    println!("  {:<28} {:>14.0} {:>10.3}", "Verilator 5 (-O3, C++ main)", cycles as f64 / v_loop, v_loop);
+    println!("  {:<28} {:>14.0} {:>10.3}", "model (JcservoCore::step)", cycles as f64 / m_secs, m_secs);
+    println!("  {:<28} {:>14.0} {:>10.3}", "(stimulus generator only)", n as f64 / g_secs, g_secs);
+    println!("  Verilator build {:.1} s, vector load+run {:.1} s", r.build_seconds, r.run_seconds);
+    Ok(())
+}

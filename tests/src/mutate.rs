@@ -1,0 +1,102 @@
+//! Deliberate mutations of emitted Verilog text, to show that the proofs
+//! (vectors, miter) can fail.
+//!
+//! - [`drop_parens`]: the first parenthesised group whose parentheses
+//!   matter loses them, e.g. `~(a & b)` becomes `~a & b` or `x & (a | b)`
+//!   becomes `x & a | b` — the classic printer bug (issue 3).
+//! - [`narrow_register`]: the first multi-bit register `reg [N:0] r_q`
+//!   becomes `reg [N-1:0] r_q` (an off-by-one width: its top bit is lost).
+//!
+//! Each returns the mutated text and a description of the site, or `None`
+//! if the text has no such site.
+
+/// Verilog binary-operator precedence (higher binds tighter).
+fn prec(op: &str) -> Option<u8> {
+    Some(match op {
+        "*" | "/" | "%" => 9,
+        "+" | "-" => 8,
+        "<<" | ">>" | "<<<" | ">>>" => 7,
+        "<" | "<=" | ">" | ">=" => 6,
+        "==" | "!=" | "===" | "!==" => 5,
+        "&" => 4,
+        "^" | "~^" => 3,
+        "|" => 2,
+        "&&" => 1,
+        "||" => 0,
+        _ => return None,
+    })
+}
+
+/// Drops the parentheses of the first innermost group `(a OP b)` whose
+/// removal changes the meaning: the group is preceded by a unary operator
+/// (`~(a & b)` → `~a & b`, `|(a & m)` → `|a & m`), by a binary operator binding tighter than `OP` (`x & (a | b)` →
+/// `x & a | b`), or by `-` with `OP` ∈ {`+`,`-`} (`x - (a - b)` → `x - a - b`).
+/// Only `assign`/procedural lines (containing `=`) are considered.
+pub fn drop_parens(text: &str) -> Option<(String, String)> {
+    let bytes = text.as_bytes();
+    for (open, _) in text.match_indices('(') {
+        let rest = &text[open + 1..];
+        let Some(close_rel) = rest.find([')', '(', '\n']) else { continue };
+        if bytes[open + 1 + close_rel] != b')' {
+            continue;
+        }
+        let inner = &rest[..close_rel];
+        let toks: Vec<&str> = inner.split(' ').collect();
+        let [_, op, _] = toks.as_slice() else { continue };
+        let Some(p_in) = prec(op) else { continue };
+        let line_start = text[..open].rfind('\n').map_or(0, |i| i + 1);
+        let before = text[line_start..open].trim_end();
+        if !text[line_start..].split('\n').next().unwrap_or("").contains(" = ") {
+            continue;
+        }
+        // a unary operator glued to the group (`~(`, `|(`, `&(`, `^(`, `!(`)
+        // binds tighter than any binary operator
+        let unary = text[..open].ends_with(['~', '|', '&', '^', '!']);
+        let changes = if unary {
+            true
+        } else if let Some(prev) = before.rsplit(' ').next() {
+            match prec(prev) {
+                Some(p_out) => p_out > p_in || (prev == "-" && (*op == "+" || *op == "-")),
+                None => false,
+            }
+        } else {
+            false
+        };
+        if changes {
+            let close = open + 1 + close_rel;
+            let mut s = String::with_capacity(text.len());
+            s.push_str(&text[..open]);
+            s.push_str(inner);
+            s.push_str(&text[close + 1..]);
+            let line = text[..open].matches('\n').count() + 1;
+            return Some((s, format!("line {line}: `{before} ({inner})` → `{before} {inner}`")));
+        }
+    }
+    None
+}
+
+/// `reg [N:0] <name>_q` → `reg [N-1:0] <name>_q` at the first register with N ≥ 1.
+pub fn narrow_register(text: &str) -> Option<(String, String)> {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        if let Some(rest) = t.strip_prefix("reg [") {
+            if let Some((n, tail)) = rest.split_once(":0] ") {
+                let name = tail.split(|c: char| c == ' ' || c == ';').next().unwrap_or("");
+                if let Ok(n) = n.parse::<u32>() {
+                    if n >= 1 && name.ends_with("_q") {
+                        let indent = &line[..line.len() - t.len()];
+                        let new_line = format!("{indent}reg [{}:0] {tail}", n - 1);
+                        let mut s = String::with_capacity(text.len());
+                        s.push_str(&text[..offset]);
+                        s.push_str(&new_line);
+                        s.push_str(&text[offset + line.len()..]);
+                        return Some((s, format!("register `{name}` narrowed from [{n}:0] to [{}:0]", n - 1)));
+                    }
+                }
+            }
+        }
+        offset += line.len();
+    }
+    None
+}

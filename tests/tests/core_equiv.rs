@@ -1,0 +1,213 @@
+//! `jcservo_core`: model ≡ rust-hdl, cycle by cycle, on every output port.
+//!
+//! Both twins are driven by the same stimulus (`jcservo_tests::stimulus`:
+//! encoder motion at random speeds up to and past the maximum, glitches
+//! shorter than the filter, illegal transitions, EMIF reads and writes at
+//! random times, DAC writes during frames, watchdog trips, CLEARs and
+//! resets mid-frame), seeded by proptest. rust-hdl blocks are driven
+//! directly through `jcservo_hdl::harness::Harness` (its threaded simulator
+//! is far too slow). Every run also writes a VCD trace of the model's ports
+//! and key internal state to `target/vcd/`.
+
+use jcservo_hdl::core::JcservoCore as HdlCore;
+use jcservo_hdl::harness::Harness;
+use jcservo_model::config::CoreConfig;
+use jcservo_model::core::{CoreIn, CoreOut, JcservoCore};
+use jcservo_model::trace::Trace;
+use jcservo_tests::stimulus::{CoreStim, StimConfig, Stimulus};
+use proptest::prelude::*;
+
+fn core_in(s: &CoreStim) -> CoreIn {
+    CoreIn {
+        rst: s.rst,
+        enc_a: s.enc_a,
+        enc_b: s.enc_b,
+        emif_ce_n: s.emif_ce_n,
+        emif_aoe_n: s.emif_aoe_n,
+        emif_are_n: s.emif_are_n,
+        emif_awe_n: s.emif_awe_n,
+        emif_ea: s.emif_ea,
+        emif_ed_in: s.emif_ed_in,
+    }
+}
+
+fn hdl_out(c: &HdlCore) -> CoreOut {
+    CoreOut {
+        emif_ed_out: c.emif_ed_out.val().to_u32(),
+        emif_ed_oe: c.emif_ed_oe.val(),
+        dac_sclk: c.dac_sclk.val(),
+        dac_sync_n: c.dac_sync_n.val(),
+        dac_sdin: c.dac_sdin.val(),
+        dsp_irq: c.dsp_irq.val(),
+        drv_enable: c.drv_enable.val(),
+    }
+}
+
+/// The first differing port of two output sets, as (port, model, hdl).
+fn diff(m: &CoreOut, h: &CoreOut) -> Option<(&'static str, u32, u32)> {
+    let ports: [(&'static str, u32, u32); 7] = [
+        ("emif_ed_out", m.emif_ed_out, h.emif_ed_out),
+        ("emif_ed_oe", m.emif_ed_oe as u32, h.emif_ed_oe as u32),
+        ("dac_sclk", m.dac_sclk as u32, h.dac_sclk as u32),
+        ("dac_sync_n", m.dac_sync_n as u32, h.dac_sync_n as u32),
+        ("dac_sdin", m.dac_sdin as u32, h.dac_sdin as u32),
+        ("dsp_irq", m.dsp_irq as u32, h.dsp_irq as u32),
+        ("drv_enable", m.drv_enable as u32, h.drv_enable as u32),
+    ];
+    ports.into_iter().find(|(_, a, b)| a != b)
+}
+
+const TRACE_SIGNALS: &[(&str, u32)] = &[
+    ("rst", 1),
+    ("enc_a", 1),
+    ("enc_b", 1),
+    ("emif_ce_n", 1),
+    ("emif_are_n", 1),
+    ("emif_awe_n", 1),
+    ("emif_ea", 5),
+    ("emif_ed_in", 32),
+    ("emif_ed_out", 32),
+    ("emif_ed_oe", 1),
+    ("dac_sclk", 1),
+    ("dac_sync_n", 1),
+    ("dac_sdin", 1),
+    ("dsp_irq", 1),
+    ("drv_enable", 1),
+    ("position", 32),
+    ("tick", 1),
+    ("snap_velocity", 32),
+    ("status", 32),
+    ("quad_errors", 32),
+];
+
+/// Runs model and rust-hdl side by side; returns the number of cycles and
+/// of cycles where the two cores' outputs were exercised (DAC frames,
+/// reads with output enable, irq), or the first mismatch.
+fn run(cfg: &CoreConfig, seed: u64, cycles: u64, trace: Option<&str>) -> Result<[u64; 4], String> {
+    let mut model = JcservoCore::new(cfg).unwrap();
+    let mut hdl = Harness::new(HdlCore::new(cfg).unwrap());
+    let stim = Stimulus::new(
+        seed,
+        StimConfig {
+            filter_len: u32::from(cfg.filter_len),
+            min_edge_cycles: cfg.min_edge_spacing_cycles(),
+            sample_div: cfg.sample_div,
+        },
+    );
+    let mut tr = trace.map(|n| Trace::create(n, TRACE_SIGNALS).unwrap());
+    let mut seen = [0u64; 4];
+    for (c, s) in stim.take(cycles as usize).enumerate() {
+        let i = core_in(&s);
+        let m = model.step(&i);
+        let h = hdl.step(
+            |u| {
+                u.rst.next = i.rst;
+                u.enc_a.next = i.enc_a;
+                u.enc_b.next = i.enc_b;
+                u.emif_ce_n.next = i.emif_ce_n;
+                u.emif_aoe_n.next = i.emif_aoe_n;
+                u.emif_are_n.next = i.emif_are_n;
+                u.emif_awe_n.next = i.emif_awe_n;
+                u.emif_ea.next = u64::from(i.emif_ea).into();
+                u.emif_ed_in.next = u64::from(i.emif_ed_in).into();
+            },
+            hdl_out,
+        );
+        if let Some((port, a, b)) = diff(&m, &h) {
+            return Err(format!(
+                "seed {seed}: cycle {c}: port {port}: model {a:#x}, rust-hdl {b:#x}"
+            ));
+        }
+        seen[0] += (!m.dac_sync_n) as u64;
+        seen[1] += m.emif_ed_oe as u64;
+        seen[2] += m.dsp_irq as u64;
+        seen[3] += m.drv_enable as u64;
+        if let Some(t) = tr.as_mut() {
+            let p = model.probe();
+            t.sample(&[
+                i.rst as u64,
+                i.enc_a as u64,
+                i.enc_b as u64,
+                i.emif_ce_n as u64,
+                i.emif_are_n as u64,
+                i.emif_awe_n as u64,
+                u64::from(i.emif_ea),
+                u64::from(i.emif_ed_in),
+                u64::from(m.emif_ed_out),
+                m.emif_ed_oe as u64,
+                m.dac_sclk as u64,
+                m.dac_sync_n as u64,
+                m.dac_sdin as u64,
+                m.dsp_irq as u64,
+                m.drv_enable as u64,
+                u64::from(p.encoder.position),
+                p.sampler.tick as u64,
+                u64::from(p.sampler.snap_velocity.to_bits() as u32),
+                u64::from(p.status),
+                u64::from(p.fault.quad_errors),
+            ])
+            .unwrap();
+        }
+    }
+    if let Some(t) = tr {
+        t.finish().unwrap();
+    }
+    Ok(seen)
+}
+
+fn small_cfg() -> CoreConfig {
+    // A short sample period so that a few tens of thousands of cycles
+    // cover many ticks, watchdog trips and M/T windows.
+    CoreConfig {
+        sample_div: 256,
+        standstill_periods: 32,
+        irq_cycles: 8,
+        ..CoreConfig::default()
+    }
+}
+
+/// A long deterministic run at a short sample period, with a VCD trace;
+/// also checks that the stimulus really exercised the outputs.
+#[test]
+fn core_model_equals_rust_hdl_long_run() {
+    let seen = run(
+        &small_cfg(),
+        1,
+        200_000,
+        Some("core_model_equals_rust_hdl_long_run"),
+    )
+    .unwrap();
+    eprintln!("exercised (sync low, oe, irq, drv_enable cycles): {seen:?}");
+    assert!(seen.iter().all(|&n| n > 100), "stimulus too tame: {seen:?}");
+}
+
+/// The default configuration (8192-cycle period, filter 3, SCLK = clk/4).
+#[test]
+fn core_model_equals_rust_hdl_default_config() {
+    run(
+        &CoreConfig::default(),
+        7,
+        120_000,
+        Some("core_model_equals_rust_hdl_default_config"),
+    )
+    .unwrap();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Random seeds and generator parameters.
+    #[test]
+    fn core_model_equals_rust_hdl(seed in any::<u64>(), filter_len in 0u8..=6, sclk_half in 1u32..=4) {
+        let cfg = CoreConfig {
+            filter_len,
+            sclk_div: 2 * sclk_half,
+            max_speed_rad_s: 100.0,
+            ..small_cfg()
+        };
+        cfg.validate().unwrap();
+        if let Err(e) = run(&cfg, seed, 30_000, None) {
+            return Err(TestCaseError::fail(e));
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! Issue 3 proof for the whole core: the model's I/O under ≥ 2 million
+//! cycles of long stimulus (`jcservo_tests::stimulus`) is replayed on the
+//! emitted core in Icarus, Verilator (Verilog) and GHDL (VHDL) — all must
+//! pass every output on every cycle; the emitted core lints clean; the VHDL
+//! is formally equivalent to the Verilog; and a mutated core is caught.
+
+use jcservo_hdl::flow::{self, emitted, Bench, FlowError, SimOutcome, VhdlPortStyle, WorkDir};
+use jcservo_model::config::CoreConfig;
+use jcservo_tests::core_io::{emit_core, record_core, write_core};
+use jcservo_tests::mutate::drop_parens;
+use std::time::Instant;
+
+/// Vector length of the long run (the issue asks for ≥ 2 million).
+const LONG_CYCLES: u64 = 2_000_000;
+
+#[test]
+fn core_long_vectors_pass_on_icarus_verilator_and_ghdl() {
+    let cfg = CoreConfig::default();
+    let (v, x) = emit_core(&cfg).unwrap();
+    let d = emitted::design_ports(&v).unwrap();
+    assert_eq!(d, emitted::design_ports(&x).unwrap(), "both languages have the same ports");
+    let wd = WorkDir::new("core-long").unwrap();
+    let (vf, xf) = write_core(&v, &x, wd.path()).unwrap();
+    let t0 = Instant::now();
+    let vec = record_core(&wd.path().join("core.hex"), &d, &cfg, LONG_CYCLES, 2026).unwrap();
+    println!("recorded {} cycles in {:.1} s", vec.cycles, t0.elapsed().as_secs_f64());
+    assert_eq!(vec.cycles, LONG_CYCLES);
+    let benches = [
+        Bench::icarus(&vf, &d).unwrap(),
+        Bench::verilator(&vf, &d).unwrap(),
+        Bench::ghdl(&xf, &d, VhdlPortStyle::default()).unwrap(),
+    ];
+    // the two cores run two simulators at a time
+    let reports: Vec<_> = std::thread::scope(|s| {
+        let h: Vec<_> = benches.iter().map(|b| s.spawn(|| b.run(&vec))).collect();
+        h.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for r in reports {
+        let r = r.unwrap();
+        println!(
+            "{}: {:?} (build {:.1} s, run {:.1} s{})",
+            r.simulator,
+            r.outcome,
+            r.build_seconds,
+            r.run_seconds,
+            r.loop_seconds.map_or(String::new(), |l| format!(", loop {l:.2} s"))
+        );
+        assert_eq!(r.outcome, SimOutcome::Pass { cycles: LONG_CYCLES }, "{}", r.simulator);
+    }
+}
+
+#[test]
+fn core_lints_clean() {
+    let (v, x) = emit_core(&CoreConfig::default()).unwrap();
+    let wd = WorkDir::new("core-lint").unwrap();
+    let (vf, xf) = write_core(&v, &x, wd.path()).unwrap();
+    flow::lint_verilator(&vf, &v.top).unwrap();
+    flow::lint_yosys(&vf, &v.top).unwrap();
+    flow::lint_ghdl(&xf, &x.top).unwrap();
+}
+
+#[test]
+fn core_vhdl_formally_equals_verilog() {
+    let (v, x) = emit_core(&CoreConfig::default()).unwrap();
+    let wd = WorkDir::new("core-formal").unwrap();
+    let (vf, xf) = write_core(&v, &x, wd.path()).unwrap();
+    let r = flow::prove_equivalent(&vf, &xf, &v.top).unwrap();
+    println!("{r}");
+}
+
+/// A dropped parenthesis edited into the emitted core (first site in compile
+/// order) is caught by the vectors (Icarus, 300 000 cycles) or, failing
+/// that, by the miter.
+#[test]
+fn core_mutant_is_caught() {
+    let cfg = CoreConfig::default();
+    let (mut v, x) = emit_core(&cfg).unwrap();
+    let d = emitted::design_ports(&v).unwrap();
+    let k = v.files.iter().position(|f| drop_parens(&f.contents).is_some()).expect("a mutation site");
+    let (text, site) = drop_parens(&v.files[k].contents).unwrap();
+    v.files[k].contents = text;
+    let wd = WorkDir::new("core-mutant").unwrap();
+    let (vf, xf) = write_core(&v, &x, wd.path()).unwrap();
+    let vec = record_core(&wd.path().join("core.hex"), &d, &cfg, 300_000, 7).unwrap();
+    let r = Bench::icarus(&vf, &d).unwrap().run(&vec).unwrap();
+    match r.outcome {
+        SimOutcome::Mismatch(m) => println!("mutant ({} {site}) caught by vectors: {m:?}", v.files[k].module),
+        SimOutcome::Pass { .. } => {
+            let e = flow::prove_equivalent(&vf, &xf, &v.top).expect_err("mutant neither caught by vectors nor miter");
+            assert!(matches!(e, FlowError::NotEquivalent { .. }), "{e}");
+            println!("mutant ({} {site}) caught by the miter", v.files[k].module);
+        }
+    }
+}
