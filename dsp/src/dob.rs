@@ -1047,7 +1047,10 @@ fn realise(bn: &Poly, dn: &Poly, n: usize, k: f64) -> Option<Realisation> {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
+    use std::format;
+    use std::string::ToString;
 
     const TS: f32 = 8192.0 / 90.0e6;
 
@@ -1093,10 +1096,6 @@ mod tests {
         let g: DobSpec = "general:100:1".parse().unwrap();
         assert_eq!(format!("{}", g), "general:100:1");
     }
-
-    extern crate std;
-    use std::format;
-    use std::string::ToString;
 
     #[test]
     fn parse_errors_name_the_part() {

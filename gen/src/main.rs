@@ -1,14 +1,17 @@
-//! `jcservo`: generate the FPGA core's HDL, register docs and C header, and
-//! run the closed-loop experiments.
+//! `jcservo`: generate the FPGA core's HDL, register docs and C header, run
+//! the synthesis figures, and run the closed-loop experiments.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
+use jcservo_hdl::core::JcservoCore;
+use jcservo_hdl::emit::{self, Emitted, Header, Lang};
 use jcservo_model::config::CoreConfig;
 
 mod outdir;
 mod regdoc;
+mod step;
 
 /// The jcservo co-design kit command line.
 #[derive(Parser, Debug)]
@@ -22,6 +25,25 @@ struct Cli {
 enum Cmd {
     /// Generate the register map (Markdown), the C header and the HDL into DIR.
     Gen(GenArgs),
+    /// Synthesise the core: Yosys synth_ice40 + nextpnr-ice40 (HX8K, 90 MHz)
+    /// and Yosys synth_xilinx; prints LUTs, flip-flops, carry cells, RAM
+    /// blocks and the achieved Fmax. Exits non-zero if Fmax < 90 MHz.
+    Synth(SynthArgs),
+    /// Run one closed-loop step response and write CSV, summary.json and plots.
+    Step(step::StepArgs),
+}
+
+/// HDL languages to emit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum LangArg {
+    /// Verilog-2005 in `verilog/`.
+    Verilog,
+    /// VHDL-2008 in `vhdl/`.
+    Vhdl,
+    /// Both.
+    All,
+    /// No HDL, docs and header only.
+    None,
 }
 
 #[derive(clap::Args, Debug)]
@@ -30,6 +52,16 @@ struct GenArgs {
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Generator configuration (TOML); defaults are used for missing keys.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// HDL language(s) to emit.
+    #[arg(long, value_enum, default_value_t = LangArg::All)]
+    lang: LangArg,
+}
+
+#[derive(clap::Args, Debug)]
+struct SynthArgs {
+    /// Generator configuration (TOML).
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
 }
@@ -45,28 +77,105 @@ fn load_config(path: Option<&PathBuf>) -> Result<CoreConfig, String> {
     }
 }
 
+/// The core's HDL in the requested languages.
+fn emit_core(cfg: &CoreConfig, langs: &[Lang]) -> Result<Vec<Emitted>, String> {
+    let core = JcservoCore::new(cfg).map_err(|e| e.to_string())?;
+    let header = Header {
+        generator: regdoc::generator_id(),
+        lines: cfg.describe(),
+    };
+    let all = emit::emit_all(&core, "jcservo_core", &header)
+        .map_err(|e| format!("HDL generation: {e}"))?;
+    Ok(all
+        .into_iter()
+        .filter(|e| langs.contains(&e.lang))
+        .collect())
+}
+
+fn lang_dir(lang: Lang) -> &'static str {
+    match lang {
+        Lang::Verilog => "verilog",
+        Lang::Vhdl => "vhdl",
+    }
+}
+
 fn run_gen(args: &GenArgs) -> Result<(), String> {
     let cfg = load_config(args.config.as_ref())?;
+    let langs: &[Lang] = match args.lang {
+        LangArg::Verilog => &[Lang::Verilog],
+        LangArg::Vhdl => &[Lang::Vhdl],
+        LangArg::All => &[Lang::Verilog, Lang::Vhdl],
+        LangArg::None => &[],
+    };
+    let hdl = emit_core(&cfg, langs)?;
     let stage = outdir::StagedDir::new(&args.out)
         .map_err(|e| format!("--out {}: {e}", args.out.display()))?;
-    let w = |name: &str, text: String| {
+    let w = |name: &str, text: &str| {
         stage
             .write(name, text)
             .map_err(|e| format!("writing {name}: {e}"))
     };
-    w("jcservo_regs.md", regdoc::markdown(&cfg))?;
-    w("jcservo_regs.h", regdoc::c_header(&cfg))?;
+    w("jcservo_regs.md", &regdoc::markdown(&cfg))?;
+    w("jcservo_regs.h", &regdoc::c_header(&cfg))?;
+    for e in &hdl {
+        let dir = lang_dir(e.lang);
+        for f in &e.files {
+            w(&format!("{dir}/{}", f.name), &f.contents)?;
+        }
+        w(
+            &format!("{dir}/{}", e.lang.file_list_name()),
+            &e.file_list(),
+        )?;
+    }
     let dest = stage
         .commit()
         .map_err(|e| format!("--out {}: {e}", args.out.display()))?;
     println!("wrote {}", dest.display());
+    for e in &hdl {
+        println!(
+            "  {}/: {} files, top {} ({})",
+            lang_dir(e.lang),
+            e.files.len(),
+            e.top,
+            e.lang.file_list_name()
+        );
+    }
     Ok(())
+}
+
+fn run_synth(args: &SynthArgs) -> Result<(), String> {
+    let cfg = load_config(args.config.as_ref())?;
+    let v = emit_core(&cfg, &[Lang::Verilog])?.remove(0);
+    let stage_root = std::env::temp_dir().join(format!("jcservo-synth-{}", std::process::id()));
+    let stage = outdir::StagedDir::new(&stage_root).map_err(|e| e.to_string())?;
+    for f in &v.files {
+        stage
+            .write(&f.name, &f.contents)
+            .map_err(|e| e.to_string())?;
+    }
+    let dir = stage.commit().map_err(|e| e.to_string())?;
+    let files: Vec<PathBuf> = v.files.iter().map(|f| dir.join(&f.name)).collect();
+    let report = jcservo_hdl::flow::synth::synth_report(&files, &v.top)
+        .map_err(|e| format!("synthesis: {e}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    let report = report?;
+    println!("{report}");
+    if report.meets_timing() {
+        Ok(())
+    } else {
+        Err(format!(
+            "Fmax {:.1} MHz is below the {:.0} MHz target",
+            report.fmax_mhz, report.target_mhz
+        ))
+    }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match &cli.cmd {
         Cmd::Gen(a) => run_gen(a),
+        Cmd::Synth(a) => run_synth(a),
+        Cmd::Step(a) => step::run_step(a).map_err(|e| e.to_string()),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -26,6 +26,45 @@ fn gen_writes_register_docs_and_header() {
         h.contains("#define JCSERVO_DAC_LIMIT_RESET 0x00004666u"),
         "18022 = 0x4666"
     );
+    // HDL in both languages with compile-order file lists, top last.
+    let vlist = std::fs::read_to_string(out.join("verilog/files.f")).unwrap();
+    assert_eq!(vlist.lines().last(), Some("jcservo_core.v"));
+    for f in vlist.lines() {
+        let text = std::fs::read_to_string(out.join("verilog").join(f)).unwrap();
+        assert!(!text.contains('$'), "{f}: `$` in generated Verilog");
+        assert_eq!(
+            text.matches("\nmodule ").count() + text.starts_with("module ") as usize,
+            1,
+            "{f}: one module per file"
+        );
+    }
+    let hlist = std::fs::read_to_string(out.join("vhdl/files_vhdl.txt")).unwrap();
+    assert_eq!(hlist.lines().last(), Some("jcservo_core.vhd"));
+    let top = std::fs::read_to_string(out.join("verilog/jcservo_core.v")).unwrap();
+    for port in [
+        "clk",
+        "rst",
+        "enc_a",
+        "enc_b",
+        "emif_ce_n",
+        "emif_aoe_n",
+        "emif_are_n",
+        "emif_awe_n",
+        "emif_ea",
+        "emif_ed_in",
+        "emif_ed_out",
+        "emif_ed_oe",
+        "dac_sclk",
+        "dac_sync_n",
+        "dac_sdin",
+        "dsp_irq",
+        "drv_enable",
+    ] {
+        assert!(
+            top.contains(&format!(" {port},")) || top.contains(&format!(" {port}\n")),
+            "port {port} missing"
+        );
+    }
     let md = std::fs::read_to_string(out.join("jcservo_regs.md")).unwrap();
     assert!(md.contains("| 0x0A | WATCHDOG | RW | 0x00000008 |"));
     // Deterministic: a second run produces byte-identical files.

@@ -2,8 +2,7 @@
 //! Twin of [`jcservo_model::core::JcservoCore`], whose module docs hold the
 //! block diagram and the evaluation order.
 //!
-//! Ports are the SPEC §2 contract: `clk` is this block's `clock`, every
-//! other name is exactly the SPEC's.
+//! Ports are the SPEC §2 contract, names exactly the SPEC's.
 //!
 //! ```text
 //!  enc_a, enc_b ─► encoder ─► sampler ─► snapshots ─► regs (read mux) ─► emif_ed_out/oe
@@ -26,8 +25,8 @@ use crate::sampler::Sampler;
 #[derive(LogicBlock)]
 pub struct JcservoCore {
     // ---- ports (SPEC §2) ----
-    /// 90 MHz clock (`clk`).
-    pub clock: Signal<In, Clock>,
+    /// 90 MHz clock.
+    pub clk: Signal<In, Clock>,
     /// Synchronous reset, active high.
     pub rst: Signal<In, Bit>,
     /// Encoder channel A.
@@ -91,7 +90,7 @@ impl JcservoCore {
         cfg.validate()?;
         let c = |v: u32| Constant::new(u64::from(v).into());
         Ok(JcservoCore {
-            clock: Default::default(),
+            clk: Default::default(),
             rst: Default::default(),
             enc_a: Default::default(),
             enc_b: Default::default(),
@@ -133,7 +132,7 @@ impl JcservoCore {
 impl Logic for JcservoCore {
     #[hdl_gen]
     fn update(&mut self) {
-        clock!(self, clock, encoder, sampler, regs, fault, dac);
+        clock!(self, clk, encoder, sampler, regs, fault, dac);
         // ---- encoder ----
         self.encoder.rst.next = self.rst.val();
         self.encoder.enc_a.next = self.enc_a.val();
@@ -207,6 +206,6 @@ impl Logic for JcservoCore {
 
 impl Clocked for JcservoCore {
     fn clock_mut(&mut self) -> &mut Signal<In, Clock> {
-        &mut self.clock
+        &mut self.clk
     }
 }

@@ -2,5 +2,6 @@
 
 pub mod closed_loop;
 pub mod disturbance;
+pub mod fpga;
 pub mod indices;
 pub mod plant;

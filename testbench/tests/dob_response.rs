@@ -64,8 +64,21 @@ fn run(
     u_star: f64,
     u_max: f64,
 ) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    run_from(spec, d, n, u_star, u_max, 0.0)
+}
+
+/// As [`run`], from an initial velocity `omega0` (rad/s).
+fn run_from(
+    spec: &DobSpec,
+    d: &dyn Fn(f64) -> f64,
+    n: usize,
+    u_star: f64,
+    u_max: f64,
+    omega0: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut dob = Dob::new(spec, A as f32, B as f32, TS).unwrap();
     let mut p = Plant::new();
+    p.omega = omega0;
     let ts = TS as f64;
     let (mut tv, mut dv, mut hv) = (vec![], vec![], vec![]);
     let mut u_prev = 0.0f64;
@@ -310,4 +323,29 @@ fn saturation_does_not_wind_up_the_estimate() {
         let e = (h[n - 1] - 0.3).abs();
         assert!(e < 3e-3, "{spec}: d̂ = {} while saturated", h[n - 1]);
     }
+}
+
+// ---------------------------------------------------------------------------
+// f32 precision over a long run with large θ and θ̇
+// ---------------------------------------------------------------------------
+
+/// 20 s at 50 rad/s (θ reaches 1000 rad, y = θ̇/b ≈ 0.28 V·s): the f32
+/// observer still estimates a constant 0.3 V to 1e-4 V and tracks the
+/// 10 Hz sinusoid (IMP) to 1 % — no drift from the growing integral.
+#[test]
+fn long_fast_run_keeps_f32_precision() {
+    let ts = TS as f64;
+    let n = (20.0 / ts) as usize;
+    let (_, _, h) = run_from(&DobSpec::T2o3 { wn: 265.0 }, &|_t| 0.3, n, 0.0, 1e9, 50.0);
+    let tail = &h[n - 1000..];
+    let worst = tail.iter().map(|v| (v - 0.3).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-4, "T2O3 error {worst:e} V after 20 s");
+
+    let w = W10 as f64;
+    let d = move |t: f64| 0.2 * (w * t).sin();
+    let (_, dv, h) = run_from(&DobSpec::Imp { wn: 45.0, w: W10 }, &d, n, 0.0, 1e9, 50.0);
+    let worst = (n - 20000..n)
+        .map(|k| (dv[k] - h[k]).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 0.01 * 0.2, "IMP residual {worst:e} V after 20 s");
 }

@@ -28,7 +28,9 @@ fn main() {
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let cycles: u64 = match std::env::var("JCSERVO_BENCH_CYCLES") {
-        Ok(s) => s.parse().map_err(|_| format!("JCSERVO_BENCH_CYCLES=`{s}`: expected a positive integer"))?,
+        Ok(s) => s
+            .parse()
+            .map_err(|_| format!("JCSERVO_BENCH_CYCLES=`{s}`: expected a positive integer"))?,
         Err(_) => 2_000_000,
     };
     if cycles == 0 {
@@ -87,14 +89,34 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let m_secs = t0.elapsed().as_secs_f64();
     // keep the stimulus generator's own cost visible too
     let t1 = Instant::now();
-    let n = Stimulus::new(seed, jcservo_tests::core_io::stim_config(&cfg)).take(cycles as usize).count();
+    let n = Stimulus::new(seed, jcservo_tests::core_io::stim_config(&cfg))
+        .take(cycles as usize)
+        .count();
     let g_secs = t1.elapsed().as_secs_f64();
 
     println!("verilator_vs_model: {cycles} cycles of jcservo_core, same vectors, every output checked every cycle");
     println!("  {:<28} {:>14} {:>10}", "engine", "cycles/s", "seconds");
-    println!("  {:<28} {:>14.0} {:>10.3}", "Verilator 5 (-O3, C++ main)", cycles as f64 / v_loop, v_loop);
-    println!("  {:<28} {:>14.0} {:>10.3}", "model (JcservoCore::step)", cycles as f64 / m_secs, m_secs);
-    println!("  {:<28} {:>14.0} {:>10.3}", "(stimulus generator only)", n as f64 / g_secs, g_secs);
-    println!("  Verilator build {:.1} s, vector load+run {:.1} s", r.build_seconds, r.run_seconds);
+    println!(
+        "  {:<28} {:>14.0} {:>10.3}",
+        "Verilator 5 (-O3, C++ main)",
+        cycles as f64 / v_loop,
+        v_loop
+    );
+    println!(
+        "  {:<28} {:>14.0} {:>10.3}",
+        "model (JcservoCore::step)",
+        cycles as f64 / m_secs,
+        m_secs
+    );
+    println!(
+        "  {:<28} {:>14.0} {:>10.3}",
+        "(stimulus generator only)",
+        n as f64 / g_secs,
+        g_secs
+    );
+    println!(
+        "  Verilator build {:.1} s, vector load+run {:.1} s",
+        r.build_seconds, r.run_seconds
+    );
     Ok(())
 }

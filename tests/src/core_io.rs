@@ -43,13 +43,20 @@ pub fn out_value(o: &CoreOut, name: &str) -> Option<u32> {
 
 /// Stimulus parameters derived from a core configuration.
 pub fn stim_config(c: &CoreConfig) -> StimConfig {
-    StimConfig { filter_len: c.filter_len as u32, min_edge_cycles: c.min_edge_spacing_cycles(), sample_div: c.sample_div }
+    StimConfig {
+        filter_len: c.filter_len as u32,
+        min_edge_cycles: c.min_edge_spacing_cycles(),
+        sample_div: c.sample_div,
+    }
 }
 
 /// Both languages of the core for `cfg` (Verilog first).
 pub fn emit_core(cfg: &CoreConfig) -> Result<(Emitted, Emitted), String> {
     let hdl = jcservo_hdl::core::JcservoCore::new(cfg).map_err(|e| e.to_string())?;
-    let header = Header { generator: "jcservo-tests".into(), lines: vec![format!("{cfg:?}")] };
+    let header = Header {
+        generator: "jcservo-tests".into(),
+        lines: vec![format!("{cfg:?}")],
+    };
     let mut v = emit::emit_all(&hdl, TOP, &header).map_err(|e| e.to_string())?;
     let x = v.pop().ok_or("no VHDL")?;
     let v = v.pop().ok_or("no Verilog")?;
@@ -57,8 +64,15 @@ pub fn emit_core(cfg: &CoreConfig) -> Result<(Emitted, Emitted), String> {
 }
 
 /// Writes both languages under `dir`; returns (Verilog files, VHDL files), compile order.
-pub fn write_core(v: &Emitted, x: &Emitted, dir: &Path) -> Result<(Vec<PathBuf>, Vec<PathBuf>), FlowError> {
-    Ok((emitted::write_files(v, &dir.join("verilog"))?, emitted::write_files(x, &dir.join("vhdl"))?))
+pub fn write_core(
+    v: &Emitted,
+    x: &Emitted,
+    dir: &Path,
+) -> Result<(Vec<PathBuf>, Vec<PathBuf>), FlowError> {
+    Ok((
+        emitted::write_files(v, &dir.join("verilog"))?,
+        emitted::write_files(x, &dir.join("vhdl"))?,
+    ))
 }
 
 /// Records `cycles` cycles of the model core under stimulus `seed` into `path`.
@@ -80,11 +94,16 @@ pub fn record_core(
     };
     for p in &d.outputs {
         if out_value(&probe, &p.name).is_none() {
-            return Err(FlowError::BadPort { port: p.name.clone(), msg: "output unknown to the model's CoreOut".into() });
+            return Err(FlowError::BadPort {
+                port: p.name.clone(),
+                msg: "output unknown to the model's CoreOut".into(),
+            });
         }
     }
-    let mut m = JcservoCore::new(cfg)
-        .map_err(|e| FlowError::BadArg { param: "cfg".into(), msg: e.to_string() })?;
+    let mut m = JcservoCore::new(cfg).map_err(|e| FlowError::BadArg {
+        param: "cfg".into(),
+        msg: e.to_string(),
+    })?;
     let names: Vec<String> = d.outputs.iter().map(|p| p.name.clone()).collect();
     record(path, d, cycles, seed, stim_config(cfg), |s, outs| {
         let o = m.step(&core_in(s));

@@ -69,12 +69,18 @@ pub mod fixture {
 
     /// Verilog files of `fixture_top`, leaves first.
     pub fn verilog() -> Vec<PathBuf> {
-        ["counter.v", "adder.v", "fixture_top.v"].iter().map(|f| dir().join(f)).collect()
+        ["counter.v", "adder.v", "fixture_top.v"]
+            .iter()
+            .map(|f| dir().join(f))
+            .collect()
     }
 
     /// VHDL files of `fixture_top`, compile order.
     pub fn vhdl() -> Vec<PathBuf> {
-        ["counter.vhd", "adder.vhd", "fixture_top.vhd"].iter().map(|f| dir().join(f)).collect()
+        ["counter.vhd", "adder.vhd", "fixture_top.vhd"]
+            .iter()
+            .map(|f| dir().join(f))
+            .collect()
     }
 
     /// Input columns: rst, en, a, b.
@@ -106,12 +112,19 @@ pub mod fixture {
     impl Model {
         /// Power-up state (all registers 0), counter step 1.
         pub fn new() -> Model {
-            Model { count: 0, sum: 0, step: 1 }
+            Model {
+                count: 0,
+                sum: 0,
+                step: 1,
+            }
         }
 
         /// Same, with counter step `step` (a mutant when ≠ 1).
         pub fn with_step(step: u8) -> Model {
-            Model { step, ..Model::new() }
+            Model {
+                step,
+                ..Model::new()
+            }
         }
 
         /// Outputs during this cycle for inputs `[rst, en, a, b]`, then the edge.

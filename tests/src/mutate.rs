@@ -36,17 +36,26 @@ pub fn drop_parens(text: &str) -> Option<(String, String)> {
     let bytes = text.as_bytes();
     for (open, _) in text.match_indices('(') {
         let rest = &text[open + 1..];
-        let Some(close_rel) = rest.find([')', '(', '\n']) else { continue };
+        let Some(close_rel) = rest.find([')', '(', '\n']) else {
+            continue;
+        };
         if bytes[open + 1 + close_rel] != b')' {
             continue;
         }
         let inner = &rest[..close_rel];
         let toks: Vec<&str> = inner.split(' ').collect();
-        let [_, op, _] = toks.as_slice() else { continue };
+        let [_, op, _] = toks.as_slice() else {
+            continue;
+        };
         let Some(p_in) = prec(op) else { continue };
         let line_start = text[..open].rfind('\n').map_or(0, |i| i + 1);
         let before = text[line_start..open].trim_end();
-        if !text[line_start..].split('\n').next().unwrap_or("").contains(" = ") {
+        if !text[line_start..]
+            .split('\n')
+            .next()
+            .unwrap_or("")
+            .contains(" = ")
+        {
             continue;
         }
         // a unary operator glued to the group (`~(`, `|(`, `&(`, `^(`, `!(`)
@@ -69,7 +78,10 @@ pub fn drop_parens(text: &str) -> Option<(String, String)> {
             s.push_str(inner);
             s.push_str(&text[close + 1..]);
             let line = text[..open].matches('\n').count() + 1;
-            return Some((s, format!("line {line}: `{before} ({inner})` → `{before} {inner}`")));
+            return Some((
+                s,
+                format!("line {line}: `{before} ({inner})` → `{before} {inner}`"),
+            ));
         }
     }
     None
@@ -82,7 +94,7 @@ pub fn narrow_register(text: &str) -> Option<(String, String)> {
         let t = line.trim_start();
         if let Some(rest) = t.strip_prefix("reg [") {
             if let Some((n, tail)) = rest.split_once(":0] ") {
-                let name = tail.split(|c: char| c == ' ' || c == ';').next().unwrap_or("");
+                let name = tail.split([' ', ';']).next().unwrap_or("");
                 if let Ok(n) = n.parse::<u32>() {
                     if n >= 1 && name.ends_with("_q") {
                         let indent = &line[..line.len() - t.len()];
@@ -91,7 +103,10 @@ pub fn narrow_register(text: &str) -> Option<(String, String)> {
                         s.push_str(&text[..offset]);
                         s.push_str(&new_line);
                         s.push_str(&text[offset + line.len()..]);
-                        return Some((s, format!("register `{name}` narrowed from [{n}:0] to [{}:0]", n - 1)));
+                        return Some((
+                            s,
+                            format!("register `{name}` narrowed from [{n}:0] to [{}:0]", n - 1),
+                        ));
                     }
                 }
             }

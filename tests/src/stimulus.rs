@@ -201,21 +201,37 @@ impl Stimulus {
         let dac_due = self.mode == BusMode::Servo && self.cycle >= self.next_dac;
         if dac_due || (self.mode == BusMode::Storm && self.rng.chance(1, 5)) {
             self.next_dac = self.cycle + sample / 4 + self.rng.below(sample);
-            let data = if self.rng.chance(1, 8) { self.rng.next_u32() } else { self.rng.next_u32() & 0xffff };
+            let data = if self.rng.chance(1, 8) {
+                self.rng.next_u32()
+            } else {
+                self.rng.next_u32() & 0xffff
+            };
             if self.rng.chance(1, 80) {
                 self.rst_after_dac = Some(20 + self.rng.below(80) as u32);
             }
-            return Some(Op::Write { addr: regs::ADDR_DAC_CODE, data, low: 1 + self.rng.below(4) as u32 });
+            return Some(Op::Write {
+                addr: regs::ADDR_DAC_CODE,
+                data,
+                low: 1 + self.rng.below(4) as u32,
+            });
         }
         let r = self.rng.below(100);
         let low = 1 + self.rng.below(4) as u32;
         Some(match r {
             0..=54 => {
-                let addr = if self.rng.chance(1, 10) { self.rng.below(32) as u8 } else { self.rng.below(13) as u8 };
-                Op::Read { addr, len: 4 + self.rng.below(5) as u32 }
+                let addr = if self.rng.chance(1, 10) {
+                    self.rng.below(32) as u8
+                } else {
+                    self.rng.below(13) as u8
+                };
+                Op::Read {
+                    addr,
+                    len: 4 + self.rng.below(5) as u32,
+                }
             }
             55..=74 => {
-                let mut data = self.rng.next_u32() & (regs::CONTROL_STORED_MASK | regs::CONTROL_CLEAR);
+                let mut data =
+                    self.rng.next_u32() & (regs::CONTROL_STORED_MASK | regs::CONTROL_CLEAR);
                 if self.mode != BusMode::Storm {
                     data |= regs::CONTROL_OUT_EN;
                 }
@@ -225,7 +241,11 @@ impl Stimulus {
                 if self.rng.chance(1, 10) {
                     data |= self.rng.next_u32();
                 }
-                Op::Write { addr: regs::ADDR_CONTROL, data, low }
+                Op::Write {
+                    addr: regs::ADDR_CONTROL,
+                    data,
+                    low,
+                }
             }
             75..=84 => {
                 let data = match self.rng.below(4) {
@@ -234,13 +254,29 @@ impl Stimulus {
                     2 => 1 + self.rng.below(4) as u32,
                     _ => self.rng.next_u32(),
                 };
-                Op::Write { addr: regs::ADDR_WATCHDOG, data, low }
+                Op::Write {
+                    addr: regs::ADDR_WATCHDOG,
+                    data,
+                    low,
+                }
             }
             85..=91 => {
-                let data = if self.rng.chance(1, 2) { self.rng.below(40_000) as u32 } else { self.rng.next_u32() };
-                Op::Write { addr: regs::ADDR_DAC_LIMIT, data, low }
+                let data = if self.rng.chance(1, 2) {
+                    self.rng.below(40_000) as u32
+                } else {
+                    self.rng.next_u32()
+                };
+                Op::Write {
+                    addr: regs::ADDR_DAC_LIMIT,
+                    data,
+                    low,
+                }
             }
-            _ => Op::Write { addr: self.rng.below(32) as u8, data: self.rng.next_u32(), low },
+            _ => Op::Write {
+                addr: self.rng.below(32) as u8,
+                data: self.rng.next_u32(),
+                low,
+            },
         })
     }
 
@@ -260,7 +296,11 @@ impl Stimulus {
         }
         self.mode_left -= 1;
         if let Some((op, t)) = self.op {
-            self.op = if t + 1 < op_len(&op) { Some((op, t + 1)) } else { None };
+            self.op = if t + 1 < op_len(&op) {
+                Some((op, t + 1))
+            } else {
+                None
+            };
             return match op {
                 Op::Read { addr, .. } => (false, false, false, true, addr, self.ed),
                 Op::Write { addr, data, low } => {
@@ -282,7 +322,15 @@ impl Stimulus {
             self.gap -= 1;
         } else {
             if let Some(op) = self.pick_op() {
-                if self.mode != BusMode::Quiet || !matches!(op, Op::Write { addr: regs::ADDR_DAC_CODE, .. }) {
+                if self.mode != BusMode::Quiet
+                    || !matches!(
+                        op,
+                        Op::Write {
+                            addr: regs::ADDR_DAC_CODE,
+                            ..
+                        }
+                    )
+                {
                     self.op = Some((op, 0));
                 }
             }
@@ -307,7 +355,16 @@ impl Iterator for Stimulus {
 
     fn next(&mut self) -> Option<CoreStim> {
         let (enc_a, enc_b) = self.encoder();
-        let was_dac_write = matches!(self.op, Some((Op::Write { addr: regs::ADDR_DAC_CODE, .. }, _)));
+        let was_dac_write = matches!(
+            self.op,
+            Some((
+                Op::Write {
+                    addr: regs::ADDR_DAC_CODE,
+                    ..
+                },
+                _
+            ))
+        );
         let (emif_ce_n, emif_aoe_n, emif_are_n, emif_awe_n, emif_ea, emif_ed_in) = self.bus();
         // resets: power-up, rare random ones, and mid-frame after a DAC write
         if self.rst_left == 0 {
@@ -325,6 +382,16 @@ impl Iterator for Stimulus {
         let rst = self.rst_left > 0;
         self.rst_left = self.rst_left.saturating_sub(1);
         self.cycle += 1;
-        Some(CoreStim { rst, enc_a, enc_b, emif_ce_n, emif_aoe_n, emif_are_n, emif_awe_n, emif_ea, emif_ed_in })
+        Some(CoreStim {
+            rst,
+            enc_a,
+            enc_b,
+            emif_ce_n,
+            emif_aoe_n,
+            emif_are_n,
+            emif_awe_n,
+            emif_ea,
+            emif_ed_in,
+        })
     }
 }

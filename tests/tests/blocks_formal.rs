@@ -9,7 +9,10 @@ use jcservo_hdl::flow::{self, emitted, FlowError, WorkDir};
 use jcservo_hdl::*;
 
 fn header() -> Header {
-    Header { generator: "jcservo-tests blocks_formal".into(), lines: vec![] }
+    Header {
+        generator: "jcservo-tests blocks_formal".into(),
+        lines: vec![],
+    }
 }
 
 /// Lints and proves every module of one emitted design; returns the findings.
@@ -33,7 +36,8 @@ macro_rules! block_test {
         #[test]
         fn $name() {
             let b = $block;
-            let v = emit::emit(&b, $top, Lang::Verilog, &header()).unwrap_or_else(|e| panic!("{e}"));
+            let v =
+                emit::emit(&b, $top, Lang::Verilog, &header()).unwrap_or_else(|e| panic!("{e}"));
             let x = emit::emit(&b, $top, Lang::Vhdl, &header()).unwrap_or_else(|e| panic!("{e}"));
             match check(&v, &x) {
                 Ok(p) => p.iter().for_each(|l| println!("{l}")),
@@ -43,11 +47,31 @@ macro_rules! block_test {
     };
 }
 
-block_test!(encoder_vhdl_equals_verilog, "jcservo_encoder", encoder::Encoder::new(3).unwrap());
-block_test!(sampler_vhdl_equals_verilog, "jcservo_sampler", sampler::Sampler::new(8192, 16, 64, 16).unwrap());
-block_test!(emif_vhdl_equals_verilog, "jcservo_emif", emif::EmifRegs::new());
-block_test!(fault_vhdl_equals_verilog, "jcservo_fault", fault::FaultUnit::new());
-block_test!(dac_vhdl_equals_verilog, "jcservo_dac", dac::DacControl::new(4, 0x0248).unwrap());
+block_test!(
+    encoder_vhdl_equals_verilog,
+    "jcservo_encoder",
+    encoder::Encoder::new(3).unwrap()
+);
+block_test!(
+    sampler_vhdl_equals_verilog,
+    "jcservo_sampler",
+    sampler::Sampler::new(8192, 16, 64, 16).unwrap()
+);
+block_test!(
+    emif_vhdl_equals_verilog,
+    "jcservo_emif",
+    emif::EmifRegs::new()
+);
+block_test!(
+    fault_vhdl_equals_verilog,
+    "jcservo_fault",
+    fault::FaultUnit::new()
+);
+block_test!(
+    dac_vhdl_equals_verilog,
+    "jcservo_dac",
+    dac::DacControl::new(4, 0x0248).unwrap()
+);
 
 /// Both languages of a block.
 fn both<B: rust_hdl::prelude::Block>(b: &B, top: &str) -> (Emitted, Emitted) {
@@ -72,16 +96,22 @@ fn formal_catches_mutated_blocks() {
             both(&encoder::Encoder::new(3).unwrap(), "jcservo_encoder"),
         ]
     };
-    let mutators: [(&str, Mutator); 2] = [("drop_parens", drop_parens), ("narrow_register", narrow_register)];
+    let mutators: [(&str, Mutator); 2] = [
+        ("drop_parens", drop_parens),
+        ("narrow_register", narrow_register),
+    ];
     for (what, mutate) in mutators {
         let (v, x, site, k) = blocks()
             .into_iter()
             .find_map(|(mut v, x)| {
-                v.files.iter().position(|f| mutate(&f.contents).is_some()).map(|k| {
-                    let (text, site) = mutate(&v.files[k].contents).unwrap();
-                    v.files[k].contents = text;
-                    (v, x, site, k)
-                })
+                v.files
+                    .iter()
+                    .position(|f| mutate(&f.contents).is_some())
+                    .map(|k| {
+                        let (text, site) = mutate(&v.files[k].contents).unwrap();
+                        v.files[k].contents = text;
+                        (v, x, site, k)
+                    })
             })
             .unwrap_or_else(|| panic!("{what}: no mutation site in any block"));
         let module = v.files[k].module.clone();
@@ -89,7 +119,8 @@ fn formal_catches_mutated_blocks() {
         let wd = WorkDir::new(&format!("blocks-mutant-{what}")).unwrap();
         let vf = emitted::write_files(&v, &wd.path().join("verilog")).unwrap();
         let xf = emitted::write_files(&x, &wd.path().join("vhdl")).unwrap();
-        let e = flow::prove_equivalent(&vf, &xf, &top).expect_err(&format!("{what} ({module} {site}) not caught"));
+        let e = flow::prove_equivalent(&vf, &xf, &top)
+            .expect_err(&format!("{what} ({module} {site}) not caught"));
         assert!(matches!(e, FlowError::NotEquivalent { .. }), "{what}: {e}");
         println!("{what} caught in {module}: {site}");
     }

@@ -7,8 +7,9 @@
 
 use jcservo_hdl::flow::vectors::ports;
 use jcservo_hdl::flow::{
-    self, lint_ghdl, lint_verilator, lint_yosys, prove_equivalent, run_ghdl, run_icarus, run_verilator, Bench,
-    FlowError, Mismatch, Port, SimOutcome, VectorFile, VectorWriter, Vectors, VhdlPortStyle, WorkDir,
+    self, lint_ghdl, lint_verilator, lint_yosys, prove_equivalent, run_ghdl, run_icarus,
+    run_verilator, Bench, FlowError, Mismatch, Port, SimOutcome, VectorFile, VectorWriter, Vectors,
+    VhdlPortStyle, WorkDir,
 };
 use jcservo_tests::fixture::{self, Model};
 use jcservo_tests::Rng;
@@ -81,7 +82,11 @@ fn pass_then_catch(sim: Sim) {
         }),
         "{sim:?}"
     );
-    assert!(rep.expect_pass().unwrap_err().to_string().contains("MISMATCH cycle=12345 port=s"));
+    assert!(rep
+        .expect_pass()
+        .unwrap_err()
+        .to_string()
+        .contains("MISMATCH cycle=12345 port=s"));
 }
 
 /// The model's value of `s` at `cycle` (regenerated independently).
@@ -115,10 +120,16 @@ fn vectors_catch_mutated_counter() {
     let mutated = src.replace("count + 8'd1", "count + 8'd2");
     assert_ne!(src, mutated, "mutation site present");
     let mutant = wd.write("counter.v", &mutated).unwrap();
-    let files = vec![mutant, fixture::dir().join("adder.v"), fixture::dir().join("fixture_top.v")];
+    let files = vec![
+        mutant,
+        fixture::dir().join("adder.v"),
+        fixture::dir().join("fixture_top.v"),
+    ];
     let good = model_vectors(11, 4_000, 1);
     let bad = model_vectors(11, 4_000, 2);
-    let first = (0..good.len()).find(|&c| good.row(c).unwrap().1[..2] != bad.row(c).unwrap().1[..2]).unwrap();
+    let first = (0..good.len())
+        .find(|&c| good.row(c).unwrap().1[..2] != bad.row(c).unwrap().1[..2])
+        .unwrap();
     let (_, good_o) = good.row(first).unwrap();
     let (_, bad_o) = bad.row(first).unwrap();
     let port = if good_o[0] != bad_o[0] { "q" } else { "wrap" };
@@ -127,7 +138,10 @@ fn vectors_catch_mutated_counter() {
     match rep.outcome {
         SimOutcome::Mismatch(m) => {
             assert_eq!((m.cycle, m.port.as_str()), (first as u64, port));
-            assert_eq!(m.got_value(), Some(if port == "q" { bad_o[0] } else { bad_o[1] } as u64));
+            assert_eq!(
+                m.got_value(),
+                Some(if port == "q" { bad_o[0] } else { bad_o[1] } as u64)
+            );
         }
         other => panic!("mutant not caught: {other:?}"),
     }
@@ -146,11 +160,23 @@ fn malformed_vector_line_is_an_error() {
     let d = fixture::design().unwrap();
     let vf = VectorFile { cycles: 101, ..vf };
     let e = run_icarus(&fixture::verilog(), &d, &vf).unwrap_err();
-    assert!(e.to_string().contains("JCSERVO_TB_ERROR bad vector line 101"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("JCSERVO_TB_ERROR bad vector line 101"),
+        "{e}"
+    );
     let e = run_ghdl(&fixture::vhdl(), &d, VhdlPortStyle::default(), &vf).unwrap_err();
-    assert!(e.to_string().contains("JCSERVO_TB_ERROR bad vector line 101"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("JCSERVO_TB_ERROR bad vector line 101"),
+        "{e}"
+    );
     let e = run_verilator(&fixture::verilog(), &d, &vf).unwrap_err();
-    assert!(e.to_string().contains("JCSERVO_TB_ERROR bad vector line 101"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("JCSERVO_TB_ERROR bad vector line 101"),
+        "{e}"
+    );
 }
 
 // ───────────────────────────── lint ─────────────────────────────
@@ -176,9 +202,17 @@ fn lint_catches_latch() {
 fn lint_catches_undriven_output() {
     let wd = WorkDir::new("fixture-undriven").unwrap();
     let src = std::fs::read_to_string(fixture::dir().join("counter.v")).unwrap();
-    let f = wd.write("counter.v", &src.replace("    assign wrap = en & (count == 8'd255);\n", "")).unwrap();
-    let e = lint_yosys(&[f.clone()], "counter").unwrap_err();
-    assert!(e.to_string().to_lowercase().contains("undriven") || e.to_string().contains("check"), "{e}");
+    let f = wd
+        .write(
+            "counter.v",
+            &src.replace("    assign wrap = en & (count == 8'd255);\n", ""),
+        )
+        .unwrap();
+    let e = lint_yosys(std::slice::from_ref(&f), "counter").unwrap_err();
+    assert!(
+        e.to_string().to_lowercase().contains("undriven") || e.to_string().contains("check"),
+        "{e}"
+    );
     assert!(lint_verilator(&[f], "counter").is_err());
 }
 
@@ -194,8 +228,17 @@ fn formal_proves_fixture_languages_equivalent() {
 fn formal_catches_off_by_one_constant() {
     let wd = WorkDir::new("fixture-mutant-formal").unwrap();
     let src = std::fs::read_to_string(fixture::dir().join("counter.v")).unwrap();
-    let m = wd.write("counter.v", &src.replace("count == 8'd255", "count == 8'd254")).unwrap();
-    let files = vec![m, fixture::dir().join("adder.v"), fixture::dir().join("fixture_top.v")];
+    let m = wd
+        .write(
+            "counter.v",
+            &src.replace("count == 8'd255", "count == 8'd254"),
+        )
+        .unwrap();
+    let files = vec![
+        m,
+        fixture::dir().join("adder.v"),
+        fixture::dir().join("fixture_top.v"),
+    ];
     let e = prove_equivalent(&files, &fixture::vhdl(), "fixture_top").unwrap_err();
     assert!(matches!(e, FlowError::NotEquivalent { .. }), "{e}");
 }
@@ -205,8 +248,17 @@ fn formal_catches_wrong_width() {
     let wd = WorkDir::new("fixture-mutant-width").unwrap();
     let src = std::fs::read_to_string(fixture::dir().join("adder.v")).unwrap();
     // off-by-one width: the sum output loses its top bit
-    let m = wd.write("adder.v", &src.replace("assign s = sum_r[31:0];", "assign s = {1'b0, sum_r[30:0]};")).unwrap();
-    let files = vec![fixture::dir().join("counter.v"), m, fixture::dir().join("fixture_top.v")];
+    let m = wd
+        .write(
+            "adder.v",
+            &src.replace("assign s = sum_r[31:0];", "assign s = {1'b0, sum_r[30:0]};"),
+        )
+        .unwrap();
+    let files = vec![
+        fixture::dir().join("counter.v"),
+        m,
+        fixture::dir().join("fixture_top.v"),
+    ];
     let e = prove_equivalent(&files, &fixture::vhdl(), "fixture_top").unwrap_err();
     assert!(matches!(e, FlowError::NotEquivalent { .. }), "{e}");
 }
@@ -221,7 +273,10 @@ fn synth_counts_fixture_flip_flops() {
     println!("{r}");
     assert_eq!(r.ice40_ffs, 41, "{r}");
     assert_eq!(r.xilinx_ffs, 41, "{r}");
-    assert!(r.ice40_luts > 0 && r.ice40_carry > 0 && r.fmax_mhz > 0.0, "{r}");
+    assert!(
+        r.ice40_luts > 0 && r.ice40_carry > 0 && r.fmax_mhz > 0.0,
+        "{r}"
+    );
     assert_eq!(r.ice40_ram, 0);
 }
 
@@ -241,7 +296,8 @@ fn vector_file_format_is_exact() {
     // widths 1,5,32,8,13 → 1,2,8,2,4 hex digits
     assert_eq!(text, "1 1f deadbeef 3f 1abc\n0 00 00000000 00 0000\n");
     let mut rows = Vec::new();
-    f.for_each_row(|c, i, o| rows.push((c, i.to_vec(), o.to_vec()))).unwrap();
+    f.for_each_row(|c, i, o| rows.push((c, i.to_vec(), o.to_vec())))
+        .unwrap();
     assert_eq!(rows[0], (0, vec![1, 0x1f, 0xdead_beef], vec![0x3f, 0x1abc]));
     assert_eq!(rows[1], (1, vec![0, 0, 0], vec![0, 0]));
 }
@@ -255,7 +311,11 @@ fn packed_vectors_round_trip_across_word_boundaries() {
     for c in 0..500u64 {
         let i = fixture::stimulus(&mut rng, c);
         let o = m.step(&i);
-        assert_eq!(v.row(c as usize).unwrap(), (i.to_vec(), o.to_vec()), "cycle {c}");
+        assert_eq!(
+            v.row(c as usize).unwrap(),
+            (i.to_vec(), o.to_vec()),
+            "cycle {c}"
+        );
     }
     assert_eq!(v.len(), 500);
     assert!(v.row(500).is_none());
@@ -270,13 +330,24 @@ fn bad_ports_and_values_are_clear_errors() {
     let e = Port::new("a$b", 1).unwrap_err().to_string();
     assert!(e.contains("not a plain identifier"), "{e}");
     let mut v = Vectors::new(&fixture::inputs(), &fixture::outputs()).unwrap();
-    let e = v.push(&[2, 0, 0, 0], &[0, 0, 0, 0]).unwrap_err().to_string();
-    assert!(e.contains("port `rst`") && e.contains("does not fit in 1 bits"), "{e}");
-    let e = v.push(&[0, 0, 0], &[0, 0, 0, 0]).unwrap_err().to_string();
-    assert!(e.contains("3 values for 4 ports"), "{e}");
-    let e = jcservo_hdl::flow::tb::DesignPorts::new("t", "clk", ports(&[("A", 1)]).unwrap(), ports(&[("a", 1)]).unwrap())
+    let e = v
+        .push(&[2, 0, 0, 0], &[0, 0, 0, 0])
         .unwrap_err()
         .to_string();
+    assert!(
+        e.contains("port `rst`") && e.contains("does not fit in 1 bits"),
+        "{e}"
+    );
+    let e = v.push(&[0, 0, 0], &[0, 0, 0, 0]).unwrap_err().to_string();
+    assert!(e.contains("3 values for 4 ports"), "{e}");
+    let e = jcservo_hdl::flow::tb::DesignPorts::new(
+        "t",
+        "clk",
+        ports(&[("A", 1)]).unwrap(),
+        ports(&[("a", 1)]).unwrap(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("duplicate port name"), "{e}");
 }
 
@@ -284,5 +355,9 @@ fn bad_ports_and_values_are_clear_errors() {
 fn missing_tool_is_an_error_not_a_skip() {
     let e = flow::require_tool("jcservo-no-such-simulator").unwrap_err();
     assert!(matches!(e, FlowError::ToolMissing { .. }));
-    assert!(e.to_string().contains("`jcservo-no-such-simulator` not found on PATH"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("`jcservo-no-such-simulator` not found on PATH"),
+        "{e}"
+    );
 }

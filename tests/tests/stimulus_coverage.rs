@@ -14,7 +14,11 @@ const CYCLES: usize = 2_000_000;
 
 fn cfg() -> StimConfig {
     let c = CoreConfig::default();
-    StimConfig { filter_len: c.filter_len as u32, min_edge_cycles: c.min_edge_spacing_cycles(), sample_div: c.sample_div }
+    StimConfig {
+        filter_len: c.filter_len as u32,
+        min_edge_cycles: c.min_edge_spacing_cycles(),
+        sample_div: c.sample_div,
+    }
 }
 
 #[test]
@@ -104,7 +108,10 @@ fn long_stimulus_covers_the_issue_list() {
     assert!(legal > 20_000, "legal edges {legal}");
     assert!(illegal >= 10, "illegal transitions {illegal}");
     assert!(glitches >= 100, "glitches {glitches}");
-    assert!(min_gap < max_gap_cycles, "fastest edge spacing {min_gap} never beyond the maximum speed");
+    assert!(
+        min_gap < max_gap_cycles,
+        "fastest edge spacing {min_gap} never beyond the maximum speed"
+    );
     assert!(at_max > 1_000, "edges at the maximum speed {at_max}");
     assert_eq!(short_reads, 0, "reads shorter than 4 strobe cycles");
     assert!(reads > 1_000, "reads {reads}");
@@ -114,11 +121,21 @@ fn long_stimulus_covers_the_issue_list() {
         (regs::ADDR_DAC_LIMIT, "DAC_LIMIT"),
         (regs::ADDR_WATCHDOG, "WATCHDOG"),
     ] {
-        assert!(writes[a as usize] >= 5, "writes to {name}: {}", writes[a as usize]);
+        assert!(
+            writes[a as usize] >= 5,
+            "writes to {name}: {}",
+            writes[a as usize]
+        );
     }
     assert!(clears >= 5, "CLEAR writes {clears}");
     let wdt_cycles = (regs::WATCHDOG_RESET as usize + 1) * c.sample_div as usize;
-    assert!(longest_quiet > wdt_cycles, "longest DAC-write-free stretch {longest_quiet} cycles");
+    assert!(
+        longest_quiet > wdt_cycles,
+        "longest DAC-write-free stretch {longest_quiet} cycles"
+    );
     assert!(resets >= 3, "resets after power-up {resets}");
-    assert!(resets_after_dac >= 1, "resets within 200 cycles of a DAC write {resets_after_dac}");
+    assert!(
+        resets_after_dac >= 1,
+        "resets within 200 cycles of a DAC write {resets_after_dac}"
+    );
 }

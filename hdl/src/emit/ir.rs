@@ -189,8 +189,9 @@ pub struct Sym {
     pub kind: SymKind,
     /// Is of rust-hdl type `Clock`.
     pub is_clock: bool,
-    /// Name of the VHDL process variable that shadows this signal when the
-    /// body reads it after writing it (`None` otherwise).
+    /// Name of the VHDL process variable used when the body reads this
+    /// symbol after writing it (`None` otherwise): the symbol's own name for
+    /// locals and temporaries (no signal exists), `<name>_v` otherwise.
     pub var: Option<String>,
 }
 
@@ -747,10 +748,17 @@ fn build_module(
     // VHDL process variables for symbols read after being written.
     let usage = Usage::of(&m);
     for i in 0..m.syms.len() {
-        if m.syms[i].kind != SymKind::Temp && usage.written.contains(&i) && usage.is_read(i) {
-            let v = namer.claim(&format!("{}_v", m.syms[i].name));
-            m.syms[i].var = Some(v);
+        if m.syms[i].kind == SymKind::Temp || !usage.written.contains(&i) || !usage.is_read(i) {
+            continue;
         }
+        // A local lives only in the body: in VHDL it is just a variable of
+        // the same name. Anything also seen outside (ports, register inputs,
+        // sub-block inputs) keeps its signal plus a `<name>_v` variable.
+        m.syms[i].var = Some(if m.syms[i].kind == SymKind::Local {
+            m.syms[i].name.clone()
+        } else {
+            namer.claim(&format!("{}_v", m.syms[i].name))
+        });
     }
     // Share identical modules.
     let mut keyed = m.clone();

@@ -25,9 +25,14 @@
 //!   expression parenthesised, every literal sized; widths are adjusted
 //!   explicitly so the HDL computes exactly what rust-hdl simulates.
 //! - The combinational body is one `always @(*)` with blocking assignments
-//!   (Verilog) / one `process (all)` (VHDL) in which any signal read after
-//!   being written in the body is a process variable `<name>_v` — the
-//!   read-after-write semantics of rust-hdl's `.next`/`.val()`.
+//!   (Verilog) / one `process (all)` (VHDL). In VHDL a local that the body
+//!   reads after writing is a process variable of the same name; an output
+//!   port, register input or sub-block input read after being written is
+//!   shadowed by a variable `<name>_v` copied to its signal at the end — the
+//!   read-after-write semantics of rust-hdl's `.next`/`.val()` on `Local` and
+//!   `Out` signals. (Reading a sub-block's *input* back is read-after-write
+//!   here too; rust-hdl returns its settled value there, which is the same
+//!   unless the body writes it twice with a read in between.)
 //! - VHDL ports are `std_logic` (1 bit) / `std_logic_vector`; internals are
 //!   `numeric_std` `unsigned`/`signed`; `jcservo_pkg` holds conversion,
 //!   reduction, select and shift helpers. Sub-block port signals carry the

@@ -368,6 +368,9 @@ impl<'a> P<'a> {
                 format!("({} {o} {})", self.bx(a), self.bx(b))
             }
             Ex::Not(a) if e.ty.width == 1 => format!("(not {})", self.bx(a)),
+            Ex::Sig(s) if self.m.syms[*s].var.is_none() && is_port_typed(&self.m.syms[*s].kind) => {
+                format!("({} = '1')", self.m.syms[*s].name)
+            }
             _ => format!("({} = \"1\")", self.vx(e)),
         }
     }
@@ -536,7 +539,9 @@ pub fn print(m: &Module) -> String {
     }
     let locals: Vec<usize> = (0..m.syms.len())
         .filter(|&s| {
-            m.syms[s].kind == SymKind::Local && (usage.written.contains(&s) || usage.is_read(s))
+            m.syms[s].kind == SymKind::Local
+                && m.syms[s].var.is_none()
+                && (usage.written.contains(&s) || usage.is_read(s))
         })
         .collect();
     if !locals.is_empty() {
@@ -594,7 +599,7 @@ pub fn print(m: &Module) -> String {
         p.stmts(2, &m.body);
         for &s in &vars {
             let sym = &m.syms[s];
-            if sym.kind == SymKind::Temp {
+            if matches!(sym.kind, SymKind::Temp | SymKind::Local) {
                 continue;
             }
             let v = sym.var.clone().unwrap();

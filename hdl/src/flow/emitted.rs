@@ -27,11 +27,20 @@ pub fn write_files(e: &Emitted, dir: &Path) -> Result<Vec<PathBuf>, FlowError> {
 
 /// The bench interface of `e`'s top module.
 pub fn design_ports(e: &Emitted) -> Result<DesignPorts, FlowError> {
-    let clocks: Vec<&str> = e.top_ports.iter().filter(|p| p.is_clock).map(|p| p.name.as_str()).collect();
+    let clocks: Vec<&str> = e
+        .top_ports
+        .iter()
+        .filter(|p| p.is_clock)
+        .map(|p| p.name.as_str())
+        .collect();
     let [clock] = clocks.as_slice() else {
         return Err(FlowError::BadArg {
             param: "emitted top".into(),
-            msg: format!("`{}` has {} clock ports; the benches need exactly one", e.top, clocks.len()),
+            msg: format!(
+                "`{}` has {} clock ports; the benches need exactly one",
+                e.top,
+                clocks.len()
+            ),
         });
     };
     let mut inputs = Vec::new();

@@ -54,7 +54,11 @@ impl fmt::Display for EquivReport {
 }
 
 /// Synthesises the VHDL with GHDL and proves it equivalent to the Verilog.
-pub fn prove_equivalent(verilog: &[PathBuf], vhdl: &[PathBuf], top: &str) -> Result<EquivReport, FlowError> {
+pub fn prove_equivalent(
+    verilog: &[PathBuf],
+    vhdl: &[PathBuf],
+    top: &str,
+) -> Result<EquivReport, FlowError> {
     check_ident("top", top)?;
     let wd = WorkDir::new(&format!("formal-{top}"))?;
     let mut seconds = 0.0;
@@ -71,7 +75,12 @@ pub fn prove_equivalent(verilog: &[PathBuf], vhdl: &[PathBuf], top: &str) -> Res
         wd.path(),
         "ghdl-synth.log",
         "ghdl",
-        &["--synth".into(), "--std=08".into(), "--out=verilog".into(), top.into()],
+        &[
+            "--synth".into(),
+            "--std=08".into(),
+            "--out=verilog".into(),
+            top.into(),
+        ],
     )?;
     seconds += run.seconds;
     let run = match run.check() {
@@ -99,21 +108,39 @@ pub fn prove_equivalent(verilog: &[PathBuf], vhdl: &[PathBuf], top: &str) -> Res
         "{load}equiv_make gold gate equiv\nhierarchy -top equiv\nselect -count t:$equiv\nequiv_simple -seq 8\nequiv_induct -seq 8\nequiv_status -assert\n"
     );
     let ys = wd.write("equiv.ys", &s1)?;
-    let run = run_tool(wd.path(), "equiv.log", "yosys", &["-s".into(), ys.to_string_lossy().into_owned()])?;
+    let run = run_tool(
+        wd.path(),
+        "equiv.log",
+        "yosys",
+        &["-s".into(), ys.to_string_lossy().into_owned()],
+    )?;
     seconds += run.seconds;
     // `select -count` prints "<n> objects."
     let equiv_cells = run
         .output
         .lines()
-        .find_map(|l| l.trim().strip_suffix(" objects.").and_then(|n| n.trim().parse().ok()))
+        .find_map(|l| {
+            l.trim()
+                .strip_suffix(" objects.")
+                .and_then(|n| n.trim().parse().ok())
+        })
         .unwrap_or(0);
     if run.success {
-        return Ok(EquivReport { top: top.to_string(), method: "equiv_make/equiv_simple/equiv_induct", equiv_cells, seconds });
+        return Ok(EquivReport {
+            top: top.to_string(),
+            method: "equiv_make/equiv_simple/equiv_induct",
+            equiv_cells,
+            seconds,
+        });
     }
     let unproven = run
         .output
         .lines()
-        .find_map(|l| l.trim().strip_prefix("Found ").and_then(|r| r.strip_suffix(" unproven $equiv cells in 'equiv_status -assert'.")))
+        .find_map(|l| {
+            l.trim()
+                .strip_prefix("Found ")
+                .and_then(|r| r.strip_suffix(" unproven $equiv cells in 'equiv_status -assert'."))
+        })
         .and_then(|n| n.trim().parse().ok())
         .unwrap_or(usize::MAX);
     // ── strategy 2: miter + temporal induction from the all-zero state
@@ -122,10 +149,20 @@ pub fn prove_equivalent(verilog: &[PathBuf], vhdl: &[PathBuf], top: &str) -> Res
          sat -verify -tempinduct -prove-asserts -set-init-zero -maxsteps 10 miter\n"
     );
     let ys = wd.write("miter.ys", &s2)?;
-    let run2 = run_tool(wd.path(), "miter.log", "yosys", &["-s".into(), ys.to_string_lossy().into_owned()])?;
+    let run2 = run_tool(
+        wd.path(),
+        "miter.log",
+        "yosys",
+        &["-s".into(), ys.to_string_lossy().into_owned()],
+    )?;
     seconds += run2.seconds;
     if run2.success {
-        return Ok(EquivReport { top: top.to_string(), method: "miter + sat -tempinduct", equiv_cells, seconds });
+        return Ok(EquivReport {
+            top: top.to_string(),
+            method: "miter + sat -tempinduct",
+            equiv_cells,
+            seconds,
+        });
     }
     let log = wd.keep();
     Err(FlowError::NotEquivalent {

@@ -22,7 +22,12 @@ fn findings(tool: &str, top: &str, wd: WorkDir, run: &ToolRun) -> FlowError {
 pub fn lint_verilator(files: &[PathBuf], top: &str) -> Result<(), FlowError> {
     check_ident("top", top)?;
     let wd = WorkDir::new(&format!("lint-verilator-{top}"))?;
-    let mut args: Vec<String> = vec!["--lint-only".into(), "-Wall".into(), "--top-module".into(), top.into()];
+    let mut args: Vec<String> = vec![
+        "--lint-only".into(),
+        "-Wall".into(),
+        "--top-module".into(),
+        top.into(),
+    ];
     args.extend(abs_paths(files)?);
     let run = run_tool(wd.path(), "lint.log", "verilator", &args)?;
     if !run.success || run.output.contains("%Warning") || run.output.contains("%Error") {
@@ -43,7 +48,12 @@ pub fn lint_yosys(files: &[PathBuf], top: &str) -> Result<(), FlowError> {
         files.join(" ")
     );
     let ys = wd.write("lint.ys", &script)?;
-    let run = run_tool(wd.path(), "lint.log", "yosys", &["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()])?;
+    let run = run_tool(
+        wd.path(),
+        "lint.log",
+        "yosys",
+        &["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()],
+    )?;
     if !run.success || run.output.contains("ERROR") {
         return Err(findings("yosys", top, wd, &run));
     }
@@ -60,7 +70,12 @@ pub fn lint_ghdl(files: &[PathBuf], top: &str) -> Result<(), FlowError> {
     if !run.success || run.output.to_ascii_lowercase().contains("warning") {
         return Err(findings("ghdl -a", top, wd, &run));
     }
-    let run = run_tool(wd.path(), "elab.log", "ghdl", &["-e".into(), "--std=08".into(), top.into()])?;
+    let run = run_tool(
+        wd.path(),
+        "elab.log",
+        "ghdl",
+        &["-e".into(), "--std=08".into(), top.into()],
+    )?;
     if !run.success || run.output.to_ascii_lowercase().contains("warning") {
         return Err(findings("ghdl -e", top, wd, &run));
     }

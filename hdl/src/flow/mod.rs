@@ -36,7 +36,9 @@ pub mod vectors;
 
 pub use formal::{prove_equivalent, EquivReport};
 pub use lint::{lint_ghdl, lint_verilator, lint_yosys};
-pub use sim::{run_ghdl, run_icarus, run_verilator, Bench, Mismatch, SimOutcome, SimReport, Simulator};
+pub use sim::{
+    run_ghdl, run_icarus, run_verilator, Bench, Mismatch, SimOutcome, SimReport, Simulator,
+};
 pub use synth::{synth_report, SynthReport};
 pub use tb::{DesignPorts, VhdlPortStyle};
 pub use vectors::{Port, VectorFile, VectorWriter, Vectors};
@@ -148,7 +150,10 @@ pub enum FlowError {
 }
 
 pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> FlowError + '_ {
-    move |source| FlowError::Io { path: path.to_path_buf(), source }
+    move |source| FlowError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 // ───────────────────────────── tools ─────────────────────────────
@@ -176,7 +181,10 @@ pub fn require_tool(tool: &str) -> Result<PathBuf, FlowError> {
             return Ok(cand);
         }
     }
-    Err(FlowError::ToolMissing { tool: tool.to_string(), package: package_of(tool).to_string() })
+    Err(FlowError::ToolMissing {
+        tool: tool.to_string(),
+        package: package_of(tool).to_string(),
+    })
 }
 
 /// The result of one tool invocation whose output went to a log file.
@@ -216,7 +224,12 @@ impl ToolRun {
     /// A [`FlowError::ToolFailed`] describing this run.
     pub fn failed(&self) -> FlowError {
         FlowError::ToolFailed {
-            tool: self.command.split_whitespace().next().unwrap_or("?").to_string(),
+            tool: self
+                .command
+                .split_whitespace()
+                .next()
+                .unwrap_or("?")
+                .to_string(),
             command: self.command.clone(),
             status: self.status.clone(),
             log: self.log.clone(),
@@ -234,8 +247,17 @@ pub(crate) fn tail_lines(s: &str, n: usize) -> String {
 /// Runs `tool args...` in `dir`, capturing stdout+stderr into `dir/<log_name>`.
 /// Fails only if the tool is missing or cannot be started; an unsuccessful
 /// exit is reported in [`ToolRun::success`].
-pub fn run_tool(dir: &Path, log_name: &str, tool: &str, args: &[String]) -> Result<ToolRun, FlowError> {
-    let exe = if tool.contains('/') { PathBuf::from(tool) } else { require_tool(tool)? };
+pub fn run_tool(
+    dir: &Path,
+    log_name: &str,
+    tool: &str,
+    args: &[String],
+) -> Result<ToolRun, FlowError> {
+    let exe = if tool.contains('/') {
+        PathBuf::from(tool)
+    } else {
+        require_tool(tool)?
+    };
     let command = format!("{tool} {}", args.join(" "));
     let t0 = Instant::now();
     let out = Command::new(&exe)
@@ -249,14 +271,25 @@ pub fn run_tool(dir: &Path, log_name: &str, tool: &str, args: &[String]) -> Resu
     output.push_str(&String::from_utf8_lossy(&out.stderr));
     let log = dir.join(log_name);
     std::fs::write(&log, format!("$ {command}\n{output}")).map_err(io_err(&log))?;
-    Ok(ToolRun { output, stdout, log, success: out.status.success(), status: out.status.to_string(), command, seconds })
+    Ok(ToolRun {
+        output,
+        stdout,
+        log,
+        success: out.status.success(),
+        status: out.status.to_string(),
+        command,
+        seconds,
+    })
 }
 
 // ───────────────────────────── work directories ─────────────────────────────
 
 /// `<workspace>/target/flow`, the root of all flow work directories.
 pub fn flow_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("target").join("flow")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("target")
+        .join("flow")
 }
 
 /// A fresh, empty work directory under [`flow_root`]. It is removed when
@@ -273,8 +306,16 @@ static WORKDIR_SEQ: AtomicUsize = AtomicUsize::new(0);
 impl WorkDir {
     /// Creates `<flow_root>/<label>-<pid>-<seq>`, emptied if it existed.
     pub fn new(label: &str) -> Result<WorkDir, FlowError> {
-        let clean: String =
-            label.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+        let clean: String = label
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
         let seq = WORKDIR_SEQ.fetch_add(1, Ordering::Relaxed);
         let path = flow_root().join(format!("{clean}-{}-{seq}", std::process::id()));
         if path.exists() {
@@ -282,7 +323,10 @@ impl WorkDir {
         }
         std::fs::create_dir_all(&path).map_err(io_err(&path))?;
         let path = path.canonicalize().map_err(io_err(&path))?;
-        Ok(WorkDir { path, keep: std::sync::atomic::AtomicBool::new(false) })
+        Ok(WorkDir {
+            path,
+            keep: std::sync::atomic::AtomicBool::new(false),
+        })
     }
 
     /// The directory.
@@ -325,7 +369,11 @@ impl Drop for WorkDir {
 pub(crate) fn abs_paths(files: &[PathBuf]) -> Result<Vec<String>, FlowError> {
     files
         .iter()
-        .map(|f| f.canonicalize().map(|p| p.to_string_lossy().into_owned()).map_err(io_err(f)))
+        .map(|f| {
+            f.canonicalize()
+                .map(|p| p.to_string_lossy().into_owned())
+                .map_err(io_err(f))
+        })
         .collect()
 }
 

@@ -101,7 +101,10 @@ impl SimReport {
             SimOutcome::Pass { cycles } => Ok(*cycles),
             SimOutcome::Mismatch(m) => Err(FlowError::SimFailed {
                 simulator: self.simulator.to_string(),
-                msg: format!("MISMATCH cycle={} port={} expected={} got={}", m.cycle, m.port, m.expected, m.got),
+                msg: format!(
+                    "MISMATCH cycle={} port={} expected={} got={}",
+                    m.cycle, m.port, m.expected, m.got
+                ),
                 log: self.kept_dir.clone().unwrap_or_default(),
                 tail: String::new(),
             }),
@@ -116,7 +119,11 @@ fn field<'a>(line: &'a str, key: &str) -> Option<&'a str> {
 }
 
 /// Parses a bench's output into an outcome; `expected_cycles` must match a pass.
-fn parse_outcome(sim: Simulator, run: &ToolRun, expected_cycles: u64) -> Result<SimOutcome, FlowError> {
+fn parse_outcome(
+    sim: Simulator,
+    run: &ToolRun,
+    expected_cycles: u64,
+) -> Result<SimOutcome, FlowError> {
     let fail = |msg: String| FlowError::SimFailed {
         simulator: sim.to_string(),
         msg,
@@ -134,18 +141,26 @@ fn parse_outcome(sim: Simulator, run: &ToolRun, expected_cycles: u64) -> Result<
                     got: field(l, "got=")?.to_ascii_lowercase(),
                 })
             })();
-            return m.map(SimOutcome::Mismatch).ok_or_else(|| fail(format!("unparsable mismatch line `{line}`")));
+            return m
+                .map(SimOutcome::Mismatch)
+                .ok_or_else(|| fail(format!("unparsable mismatch line `{line}`")));
         }
         if line.contains("JCSERVO_TB_ERROR") {
             return Err(fail(format!("bench error: {line}")));
         }
     }
-    let pass = run.output.lines().find_map(|l| l.find("JCSERVO_TB_PASS cycles=").map(|p| &l[p..]));
-    match pass.and_then(|l| field(l, "cycles=")).map(|c| c.parse::<u64>()) {
+    let pass = run
+        .output
+        .lines()
+        .find_map(|l| l.find("JCSERVO_TB_PASS cycles=").map(|p| &l[p..]));
+    match pass
+        .and_then(|l| field(l, "cycles="))
+        .map(|c| c.parse::<u64>())
+    {
         Some(Ok(c)) if c == expected_cycles && run.success => Ok(SimOutcome::Pass { cycles: c }),
-        Some(Ok(c)) if c != expected_cycles => {
-            Err(fail(format!("bench checked {c} cycles but the vector file has {expected_cycles}")))
-        }
+        Some(Ok(c)) if c != expected_cycles => Err(fail(format!(
+            "bench checked {c} cycles but the vector file has {expected_cycles}"
+        ))),
         _ => Err(fail(format!("no pass sentinel (exit {})", run.status))),
     }
 }
@@ -154,7 +169,10 @@ fn check_vectors(d: &DesignPorts, v: &VectorFile) -> Result<(), FlowError> {
     if d.inputs != v.inputs || d.outputs != v.outputs {
         return Err(FlowError::BadArg {
             param: "vectors".into(),
-            msg: format!("the vector file's columns differ from the ports of `{}`", d.top),
+            msg: format!(
+                "the vector file's columns differ from the ports of `{}`",
+                d.top
+            ),
         });
     }
     Ok(())
@@ -173,7 +191,13 @@ pub struct Bench {
     pub build_seconds: f64,
 }
 
-fn step(wd: &WorkDir, log: &str, tool: &str, args: &[String], secs: &mut f64) -> Result<ToolRun, FlowError> {
+fn step(
+    wd: &WorkDir,
+    log: &str,
+    tool: &str,
+    args: &[String],
+    secs: &mut f64,
+) -> Result<ToolRun, FlowError> {
     let run = run_tool(wd.path(), log, tool, args)?;
     *secs += run.seconds;
     if !run.success {
@@ -189,13 +213,23 @@ impl Bench {
         require_tool("vvp")?;
         let wd = WorkDir::new(&format!("icarus-{}", d.top))?;
         let tb = wd.write("tb.v", &verilog_tb(d))?;
-        let mut args: Vec<String> =
-            vec!["-g2005".into(), "-o".into(), "sim.vvp".into(), "-s".into(), format!("tb_{}", d.top)];
+        let mut args: Vec<String> = vec![
+            "-g2005".into(),
+            "-o".into(),
+            "sim.vvp".into(),
+            "-s".into(),
+            format!("tb_{}", d.top),
+        ];
         args.extend(abs_paths(files)?);
         args.push(tb.to_string_lossy().into_owned());
         let mut secs = 0.0;
         step(&wd, "build.log", "iverilog", &args, &mut secs).inspect_err(|_| keep(&wd))?;
-        Ok(Bench { simulator: Simulator::Icarus, design: d.clone(), wd, build_seconds: secs })
+        Ok(Bench {
+            simulator: Simulator::Icarus,
+            design: d.clone(),
+            wd,
+            build_seconds: secs,
+        })
     }
 
     /// Builds the Verilog `files` with Verilator (`--cc --exe --build -O3`,
@@ -207,8 +241,21 @@ impl Bench {
         let wd = WorkDir::new(&format!("verilator-{}", d.top))?;
         let main = wd.write("main.cpp", &verilator_main(d))?;
         let mut args: Vec<String> = [
-            "--cc", "--exe", "--build", "-j", "2", "-O3", "--x-assign", "fast", "--prefix", "Vdut", "-Mdir", "obj",
-            "-o", "vsim", "--top-module",
+            "--cc",
+            "--exe",
+            "--build",
+            "-j",
+            "2",
+            "-O3",
+            "--x-assign",
+            "fast",
+            "--prefix",
+            "Vdut",
+            "-Mdir",
+            "obj",
+            "-o",
+            "vsim",
+            "--top-module",
         ]
         .iter()
         .map(|s| s.to_string())
@@ -218,12 +265,21 @@ impl Bench {
         args.extend(abs_paths(files)?);
         let mut secs = 0.0;
         step(&wd, "build.log", "verilator", &args, &mut secs).inspect_err(|_| keep(&wd))?;
-        Ok(Bench { simulator: Simulator::Verilator, design: d.clone(), wd, build_seconds: secs })
+        Ok(Bench {
+            simulator: Simulator::Verilator,
+            design: d.clone(),
+            wd,
+            build_seconds: secs,
+        })
     }
 
     /// Analyses the VHDL `files` (compile order) and the bench with GHDL
     /// (`--std=08`) and elaborates the bench.
-    pub fn ghdl(files: &[PathBuf], d: &DesignPorts, style: VhdlPortStyle) -> Result<Bench, FlowError> {
+    pub fn ghdl(
+        files: &[PathBuf],
+        d: &DesignPorts,
+        style: VhdlPortStyle,
+    ) -> Result<Bench, FlowError> {
         require_tool("ghdl")?;
         let wd = WorkDir::new(&format!("ghdl-{}", d.top))?;
         let tb = wd.write("tb.vhd", &vhdl_tb(d, style))?;
@@ -234,7 +290,12 @@ impl Bench {
         step(&wd, "analyse.log", "ghdl", &args, &mut secs).inspect_err(|_| keep(&wd))?;
         let elab = vec!["-e".into(), "--std=08".into(), format!("tb_{}", d.top)];
         step(&wd, "elab.log", "ghdl", &elab, &mut secs).inspect_err(|_| keep(&wd))?;
-        Ok(Bench { simulator: Simulator::Ghdl, design: d.clone(), wd, build_seconds: secs })
+        Ok(Bench {
+            simulator: Simulator::Ghdl,
+            design: d.clone(),
+            wd,
+            build_seconds: secs,
+        })
     }
 
     /// Which simulator.
@@ -247,11 +308,17 @@ impl Bench {
         check_vectors(&self.design, v)?;
         let path = check_path(&v.path)?;
         let top = &self.design.top;
-        let log = format!("run-{}.log", RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
+        let log = format!(
+            "run-{}.log",
+            RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+        );
         let run = match self.simulator {
-            Simulator::Icarus => {
-                run_tool(self.wd.path(), &log, "vvp", &["-n".into(), "sim.vvp".into(), format!("+vectors={path}")])?
-            }
+            Simulator::Icarus => run_tool(
+                self.wd.path(),
+                &log,
+                "vvp",
+                &["-n".into(), "sim.vvp".into(), format!("+vectors={path}")],
+            )?,
             Simulator::Verilator => {
                 let exe = self.wd.path().join("obj").join("vsim");
                 run_tool(self.wd.path(), &log, &exe.to_string_lossy(), &[path])?
@@ -274,7 +341,8 @@ impl Bench {
             .lines()
             .find_map(|l| l.strip_prefix("JCSERVO_VERILATOR_TIME seconds="))
             .and_then(|s| s.trim().parse().ok());
-        let outcome = parse_outcome(self.simulator, &run, v.cycles).inspect_err(|_| keep(&self.wd))?;
+        let outcome =
+            parse_outcome(self.simulator, &run, v.cycles).inspect_err(|_| keep(&self.wd))?;
         let kept_dir = match outcome {
             SimOutcome::Pass { .. } => None,
             SimOutcome::Mismatch(_) => {
@@ -303,20 +371,33 @@ fn keep(wd: &WorkDir) {
 // ───────────────────────────── one-shot runners ─────────────────────────────
 
 /// Compiles and runs the Verilog `files` (compile order) under Icarus Verilog 2005.
-pub fn run_icarus(files: &[PathBuf], d: &DesignPorts, v: &VectorFile) -> Result<SimReport, FlowError> {
+pub fn run_icarus(
+    files: &[PathBuf],
+    d: &DesignPorts,
+    v: &VectorFile,
+) -> Result<SimReport, FlowError> {
     check_vectors(d, v)?;
     Bench::icarus(files, d)?.run(v)
 }
 
 /// Builds the Verilog `files` with Verilator and runs the C++ bench on `v`.
-pub fn run_verilator(files: &[PathBuf], d: &DesignPorts, v: &VectorFile) -> Result<SimReport, FlowError> {
+pub fn run_verilator(
+    files: &[PathBuf],
+    d: &DesignPorts,
+    v: &VectorFile,
+) -> Result<SimReport, FlowError> {
     check_vectors(d, v)?;
     Bench::verilator(files, d)?.run(v)
 }
 
 /// Analyses, elaborates and runs the VHDL `files` and bench under GHDL
 /// (`--ieee-asserts=disable`: an unknown value is caught by the comparison instead).
-pub fn run_ghdl(files: &[PathBuf], d: &DesignPorts, style: VhdlPortStyle, v: &VectorFile) -> Result<SimReport, FlowError> {
+pub fn run_ghdl(
+    files: &[PathBuf],
+    d: &DesignPorts,
+    style: VhdlPortStyle,
+    v: &VectorFile,
+) -> Result<SimReport, FlowError> {
     check_vectors(d, v)?;
     Bench::ghdl(files, d, style)?.run(v)
 }

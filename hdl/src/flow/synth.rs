@@ -40,6 +40,9 @@ pub struct SynthReport {
     pub fmax_mhz: f64,
     /// Target frequency in MHz.
     pub target_mhz: f64,
+    /// The routed critical path of the (last) clock: start cell, end cell,
+    /// and nextpnr's "x ns logic, y ns routing" summary.
+    pub critical_path: Option<(String, String, String)>,
     /// Xilinx LUTs.
     pub xilinx_luts: u64,
     /// Xilinx flip-flops.
@@ -64,7 +67,10 @@ impl SynthReport {
 impl fmt::Display for SynthReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "synthesis of `{}`", self.top)?;
-        writeln!(f, "  iCE40 HX8K (ct256), yosys synth_ice40 + nextpnr-ice40:")?;
+        writeln!(
+            f,
+            "  iCE40 HX8K (ct256), yosys synth_ice40 + nextpnr-ice40:"
+        )?;
         writeln!(f, "    LUTs (SB_LUT4)          {:>7}", self.ice40_luts)?;
         writeln!(f, "    flip-flops (SB_DFF*)    {:>7}", self.ice40_ffs)?;
         writeln!(f, "    carry cells (SB_CARRY)  {:>7}", self.ice40_carry)?;
@@ -79,6 +85,9 @@ impl fmt::Display for SynthReport {
             if self.meets_timing() { "PASS" } else { "FAIL" },
             self.target_mhz
         )?;
+        if let Some((from, to, delay)) = &self.critical_path {
+            writeln!(f, "    critical path           {from} -> {to} ({delay})")?;
+        }
         writeln!(f, "  Xilinx 7-series, yosys synth_xilinx:")?;
         writeln!(f, "    LUTs                    {:>7}", self.xilinx_luts)?;
         writeln!(f, "    flip-flops              {:>7}", self.xilinx_ffs)?;
@@ -100,7 +109,11 @@ pub fn parse_stat(text: &str) -> BTreeMap<String, u64> {
         }
         let mut it = t.split_whitespace();
         if let (Some(name), Some(n), None) = (it.next(), it.next(), it.next()) {
-            if name.chars().next().is_some_and(|c| c.is_ascii_uppercase() || c == '$') {
+            if name
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_uppercase() || c == '$')
+            {
                 if let Ok(n) = n.parse::<u64>() {
                     cells.insert(name.to_string(), n);
                 }
@@ -120,15 +133,54 @@ pub fn parse_fmax(log: &str) -> Option<f64> {
     let mut last: Vec<f64> = Vec::new();
     let mut prev_line = usize::MAX - 1;
     for (i, line) in log.lines().enumerate() {
-        let Some(p) = line.find("Max frequency for clock") else { continue };
+        let Some(p) = line.find("Max frequency for clock") else {
+            continue;
+        };
         if i != prev_line + 1 {
             last.clear();
         }
         prev_line = i;
-        let mhz: Option<f64> = line[p..].split("': ").nth(1).and_then(|r| r.split_whitespace().next()).and_then(|v| v.parse().ok());
+        let mhz: Option<f64> = line[p..]
+            .split("': ")
+            .nth(1)
+            .and_then(|r| r.split_whitespace().next())
+            .and_then(|v| v.parse().ok());
         last.extend(mhz);
     }
     last.into_iter().reduce(f64::min)
+}
+
+/// The last "Critical path report for clock" of a nextpnr log: first
+/// source cell, setup cell, delay summary. Cell names are cut at the first
+/// `_SB_` (the part Yosys appends to the HDL net name).
+pub fn parse_critical_path(log: &str) -> Option<(String, String, String)> {
+    let start = log.rfind("Critical path report for clock")?;
+    let block = &log[start..];
+    let block = &block[..block
+        .find("Critical path report for cross-domain")
+        .unwrap_or(block.len())];
+    let cut = |n: &str| n.split("_SB_").next().unwrap_or(n).to_string();
+    let name_after = |key: &str| -> Option<String> {
+        block.lines().find_map(|l| {
+            l.split(key)
+                .nth(1)
+                .map(|r| cut(r.split_whitespace().next().unwrap_or("")))
+        })
+    };
+    let from = name_after(" Source ")?;
+    let to = block
+        .lines()
+        .filter_map(|l| l.split(" Setup ").nth(1))
+        .last()
+        .map(|r| cut(r.split_whitespace().next().unwrap_or("")))?;
+    let delay = block
+        .lines()
+        .filter(|l| l.contains("ns logic,"))
+        .last()?
+        .trim_start_matches("Info: ")
+        .trim()
+        .to_string();
+    Some((from, to, delay))
 }
 
 /// Runs the iCE40 and Xilinx flows on the Verilog `files` with top `top`.
@@ -146,7 +198,12 @@ pub fn synth_report(files: &[PathBuf], top: &str) -> Result<SynthReport, FlowErr
         "ice40.ys",
         &format!("read_verilog -noautowire {src}\nsynth_ice40 -top {top} -json ice40.json\ntee -o stat_ice40.txt stat\n"),
     )?;
-    let run = run_tool(wd.path(), "ice40.log", "yosys", &["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()])?;
+    let run = run_tool(
+        wd.path(),
+        "ice40.log",
+        "yosys",
+        &["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()],
+    )?;
     if let Err(e) = run.check() {
         return Err(keep_err(wd, e));
     }
@@ -178,10 +235,12 @@ pub fn synth_report(files: &[PathBuf], top: &str) -> Result<SynthReport, FlowErr
             "ice40.asc".into(),
             "--seed".into(),
             "1".into(),
+            "--timing-allow-fail".into(),
         ],
     )?;
-    // nextpnr exits non-zero when timing fails only with --timing-allow-fail
-    // absent *and* it cannot route; a missed frequency is reported, not fatal.
+    // `--timing-allow-fail`: a missed frequency is a reported figure
+    // (`SynthReport::meets_timing`), not a tool failure; failing to place or
+    // route still is.
     let pnr = match pnr.check() {
         Ok(p) => p,
         Err(e) => return Err(keep_err(wd, e)),
@@ -191,9 +250,13 @@ pub fn synth_report(files: &[PathBuf], top: &str) -> Result<SynthReport, FlowErr
         None => {
             let log = pnr.log.clone();
             wd.keep();
-            return Err(FlowError::Parse { what: "Fmax (\"Max frequency for clock\")".into(), log });
+            return Err(FlowError::Parse {
+                what: "Fmax (\"Max frequency for clock\")".into(),
+                log,
+            });
         }
     };
+    r.critical_path = parse_critical_path(&pnr.output);
     r.ice40_lcs = pnr.output.lines().find_map(|l| {
         let t = l.split("ICESTORM_LC:").nth(1)?;
         let mut it = t.split('/');
@@ -206,7 +269,12 @@ pub fn synth_report(files: &[PathBuf], top: &str) -> Result<SynthReport, FlowErr
         "xilinx.ys",
         &format!("read_verilog -noautowire {src}\nsynth_xilinx -top {top} -flatten\ntee -o stat_xilinx.txt stat\n"),
     )?;
-    let run = run_tool(wd.path(), "xilinx.log", "yosys", &["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()])?;
+    let run = run_tool(
+        wd.path(),
+        "xilinx.log",
+        "yosys",
+        &["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()],
+    )?;
     if let Err(e) = run.check() {
         return Err(keep_err(wd, e));
     }

@@ -44,10 +44,15 @@ impl Port {
         if !(1..=32).contains(&width) {
             return Err(FlowError::BadPort {
                 port: name.to_string(),
-                msg: format!("width {width} out of range 1..=32 (split wider ports into several columns)"),
+                msg: format!(
+                    "width {width} out of range 1..=32 (split wider ports into several columns)"
+                ),
             });
         }
-        Ok(Port { name: name.to_string(), width })
+        Ok(Port {
+            name: name.to_string(),
+            width,
+        })
     }
 
     /// Number of hex digits of this port's column.
@@ -72,13 +77,21 @@ pub fn ports(list: &[(&str, u32)]) -> Result<Vec<Port>, FlowError> {
 
 fn check_row(ports: &[Port], vals: &[u32], what: &str) -> Result<(), FlowError> {
     if ports.len() != vals.len() {
-        return Err(FlowError::BadVectors(format!("{what}: {} values for {} ports", vals.len(), ports.len())));
+        return Err(FlowError::BadVectors(format!(
+            "{what}: {} values for {} ports",
+            vals.len(),
+            ports.len()
+        )));
     }
     for (p, &v) in ports.iter().zip(vals) {
         if v > p.max() {
             return Err(FlowError::BadPort {
                 port: p.name.clone(),
-                msg: format!("value {v:#x} does not fit in {} bits (max {:#x})", p.width, p.max()),
+                msg: format!(
+                    "value {v:#x} does not fit in {} bits (max {:#x})",
+                    p.width,
+                    p.max()
+                ),
             });
         }
     }
@@ -133,9 +146,15 @@ pub struct VectorWriter {
 
 impl VectorWriter {
     /// Creates (truncates) `path`.
-    pub fn create(path: &Path, inputs: &[Port], outputs: &[Port]) -> Result<VectorWriter, FlowError> {
+    pub fn create(
+        path: &Path,
+        inputs: &[Port],
+        outputs: &[Port],
+    ) -> Result<VectorWriter, FlowError> {
         if outputs.is_empty() {
-            return Err(FlowError::BadVectors("at least one output port is required".into()));
+            return Err(FlowError::BadVectors(
+                "at least one output port is required".into(),
+            ));
         }
         let f = File::create(path).map_err(io_err(path))?;
         Ok(VectorWriter {
@@ -167,7 +186,12 @@ impl VectorWriter {
     pub fn finish(mut self) -> Result<VectorFile, FlowError> {
         self.out.flush().map_err(io_err(&self.path))?;
         let path = self.path.canonicalize().map_err(io_err(&self.path))?;
-        Ok(VectorFile { path, inputs: self.inputs, outputs: self.outputs, cycles: self.cycles })
+        Ok(VectorFile {
+            path,
+            inputs: self.inputs,
+            outputs: self.outputs,
+            cycles: self.cycles,
+        })
     }
 }
 
@@ -187,7 +211,11 @@ impl VectorFile {
                     break;
                 }
                 vals[k] = u32::from_str_radix(tok, 16).map_err(|_| {
-                    FlowError::BadVectors(format!("{}: line {}: bad hex field `{tok}`", self.path.display(), cycle + 1))
+                    FlowError::BadVectors(format!(
+                        "{}: line {}: bad hex field `{tok}`",
+                        self.path.display(),
+                        cycle + 1
+                    ))
                 })?;
                 k += 1;
             }
@@ -227,7 +255,9 @@ impl Vectors {
     /// Empty vectors for the given ports.
     pub fn new(inputs: &[Port], outputs: &[Port]) -> Result<Vectors, FlowError> {
         if outputs.is_empty() {
-            return Err(FlowError::BadVectors("at least one output port is required".into()));
+            return Err(FlowError::BadVectors(
+                "at least one output port is required".into(),
+            ));
         }
         let mut offsets = Vec::new();
         let mut bit = 0u32;
@@ -294,25 +324,39 @@ impl Vectors {
             return None;
         }
         let n_in = self.inputs.len();
-        let all: Vec<u32> = self.ports().enumerate().map(|(k, p)| self.get(cycle, k, p.width)).collect();
+        let all: Vec<u32> = self
+            .ports()
+            .enumerate()
+            .map(|(k, p)| self.get(cycle, k, p.width))
+            .collect();
         Some((all[..n_in].to_vec(), all[n_in..].to_vec()))
     }
 
     /// Overwrites output `port` of cycle `cycle` (e.g. to plant a wrong expectation).
     pub fn set_output(&mut self, cycle: usize, port: &str, value: u32) -> Result<(), FlowError> {
-        let (ins, mut outs) = self
-            .row(cycle)
-            .ok_or_else(|| FlowError::BadArg { param: "cycle".into(), msg: format!("{cycle} >= {}", self.len()) })?;
-        let k = self.outputs.iter().position(|p| p.name == port).ok_or_else(|| FlowError::BadArg {
-            param: "port".into(),
-            msg: format!("`{port}` is not an output"),
+        let (ins, mut outs) = self.row(cycle).ok_or_else(|| FlowError::BadArg {
+            param: "cycle".into(),
+            msg: format!("{cycle} >= {}", self.len()),
         })?;
+        let k = self
+            .outputs
+            .iter()
+            .position(|p| p.name == port)
+            .ok_or_else(|| FlowError::BadArg {
+                param: "port".into(),
+                msg: format!("`{port}` is not an output"),
+            })?;
         outs[k] = value;
         check_row(&self.outputs, &outs, "outputs")?;
         let base = cycle * self.words;
-        self.rows[base..base + self.words].iter_mut().for_each(|w| *w = 0);
+        self.rows[base..base + self.words]
+            .iter_mut()
+            .for_each(|w| *w = 0);
         let tmp = std::mem::take(&mut self.rows);
-        let mut one = Vectors { rows: Vec::new(), ..self.clone() };
+        let mut one = Vectors {
+            rows: Vec::new(),
+            ..self.clone()
+        };
         one.push(&ins, &outs)?;
         self.rows = tmp;
         self.rows[base..base + self.words].copy_from_slice(&one.rows);
