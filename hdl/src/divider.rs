@@ -8,6 +8,8 @@
 //!        │  dv  (32) ◄─ divisor               r ≥ dv ? (rem = r−dv, q = q<<1|1)
 //!        └─ ovf ◄─ dividend[63:32] ≥ divisor          : (rem = r,    q = q<<1)
 //! ```
+//!
+//! The step uses one 34-bit subtractor `r − dv`: its borrow is `r < dv`.
 
 use rust_hdl::prelude::*;
 
@@ -47,6 +49,8 @@ pub struct Divider {
     r: Signal<Local, Bits<33>>,
     dv33: Signal<Local, Bits<33>>,
     quot_sh: Signal<Local, Bits<32>>,
+    diff: Signal<Local, Bits<34>>,
+    ge: Signal<Local, Bit>,
 }
 
 impl Divider {
@@ -75,6 +79,8 @@ impl Divider {
             r: Default::default(),
             dv33: Default::default(),
             quot_sh: Default::default(),
+            diff: Default::default(),
+            ge: Default::default(),
         }
     }
 }
@@ -100,6 +106,9 @@ impl Logic for Divider {
         self.r.next = self.rem_sh.val() | bit_cast::<33, 1>(self.lo.q.val().get_bits::<1>(31));
         self.dv33.next = bit_cast::<33, 32>(self.dv.q.val());
         self.quot_sh.next = self.quot.q.val() << 1;
+        // one 34-bit subtractor: its borrow is the comparison r < dv
+        self.diff.next = bit_cast::<34, 33>(self.r.val()) - bit_cast::<34, 33>(self.dv33.val());
+        self.ge.next = !self.diff.val().get_bit(33);
         // --- registers ---
         if self.rst.val() {
             self.rem.d.next = 0.into();
@@ -120,8 +129,8 @@ impl Logic for Divider {
             self.done_r.d.next = false;
             self.ovf.d.next = self.hi.val() >= self.divisor.val();
         } else if self.busy_r.q.val() {
-            if self.r.val() >= self.dv33.val() {
-                self.rem.d.next = self.r.val() - self.dv33.val();
+            if self.ge.val() {
+                self.rem.d.next = self.diff.val().get_bits::<33>(0);
                 self.quot.d.next = self.quot_sh.val() | 1;
             } else {
                 self.rem.d.next = self.r.val();

@@ -56,7 +56,7 @@ pub struct FaultUnit {
     overspeed_r: DFF<Bit>,
     quad_errors_r: DFF<Bits<32>>,
     armed_r: DFF<Bit>,
-    wd_count_r: DFF<Bits<32>>,
+    wd_next_r: DFF<Bits<32>>,
     wd_seen_r: DFF<Bit>,
     // ---- locals ----
     en: Signal<Local, Bit>,
@@ -93,7 +93,7 @@ impl FaultUnit {
             overspeed_r: Default::default(),
             quad_errors_r: Default::default(),
             armed_r: Default::default(),
-            wd_count_r: Default::default(),
+            wd_next_r: Default::default(),
             wd_seen_r: Default::default(),
             en: Default::default(),
             trip: Default::default(),
@@ -134,7 +134,7 @@ impl Logic for FaultUnit {
             overspeed_r,
             quad_errors_r,
             armed_r,
-            wd_count_r,
+            wd_next_r,
             wd_seen_r
         );
         // ---- outputs ----
@@ -149,16 +149,17 @@ impl Logic for FaultUnit {
         // ---- watchdog ----
         self.trip.next = false;
         if !self.en.val() | !self.watchdog.val().any() {
-            self.wd_count_r.d.next = 0.into();
+            self.wd_next_r.d.next = 1.into();
             self.wd_seen_r.d.next = true;
         } else if self.tick.val() {
             if self.wd_seen_r.q.val() | self.dac_code_wr.val() {
-                self.wd_count_r.d.next = 0.into();
-            } else if self.wd_count_r.q.val() >= self.watchdog.val() - 1 {
+                self.wd_next_r.d.next = 1.into();
+            } else if self.wd_next_r.q.val() >= self.watchdog.val() {
+                // wd_count >= watchdog - 1 (the register holds wd_count + 1)
                 self.trip.next = true;
-                self.wd_count_r.d.next = 0.into();
+                self.wd_next_r.d.next = 1.into();
             } else {
-                self.wd_count_r.d.next = self.wd_count_r.q.val() + 1;
+                self.wd_next_r.d.next = self.wd_next_r.q.val() + 1;
             }
             self.wd_seen_r.d.next = false;
         } else {
@@ -197,7 +198,7 @@ impl Logic for FaultUnit {
             self.overspeed_r.d.next = false;
             self.quad_errors_r.d.next = 0.into();
             self.armed_r.d.next = false;
-            self.wd_count_r.d.next = 0.into();
+            self.wd_next_r.d.next = 1.into();
             self.wd_seen_r.d.next = true;
         }
     }

@@ -1,13 +1,16 @@
 //! Velocity estimator (M and M/T, Q16.16 counts per period), the rust-hdl
-//! twin of [`jcservo_model::velocity`]; the exact rule, the timeline and the
-//! error bounds are documented there.
+//! twin of [`jcservo_model::velocity`]; the exact rule, the pipeline
+//! timeline and the error bounds are documented there.
 //!
 //! ```text
-//! capture ─► cap_*/prev_* regs ─► start_r ─► Divider (32 cycles) ─► done
-//!                                                                     │
-//!   M:   Δp<<16 (saturated)            ┐                              ▼
-//!   M/T: ±q, min(|V_MT|, q) or 0       ┴─ vel_mode ─► velocity_r, vmt, idle, ref
+//! capture ─► cap_*/prev_* ─► S1: dp, had_edge, de, dt ─► S2: |dp|, sign, divisor, V_M
+//!             st1 ─► st2 ─► st3 = start ─► Divider (32 cycles) ─► done
+//!                                                                   │ dn1
+//!   R1: mag = sat ? VEL_SAT : q ─► R2: vmt_mag < mag, idle ≥ P−1 ─► │ dn2: vmt_neg/mag, idle, ref
+//!                                                                   │ dn3: velocity_r (± vmt or V_M)
 //! ```
+//!
+//! Every register stage holds at most one adder or comparator.
 
 use rust_hdl::prelude::*;
 
@@ -51,46 +54,53 @@ pub struct VelocityEstimator {
     // parameters
     shift: Constant<Bits<8>>,
     standstill: Constant<Bits<32>>,
+    standstill_m1: Constant<Bits<32>>,
     count_mask: Constant<Bits<32>>,
     ovf_mask: Constant<Bits<32>>,
     vel_max: Constant<Bits<32>>,
     vel_min: Constant<Bits<32>>,
-    // registers
+    // capture registers
     cap_pos: DFF<Bits<32>>,
     cap_edge: DFF<Bits<32>>,
     cap_tick: DFF<Bits<32>>,
     cap_mode: DFF<Bit>,
     prev_pos: DFF<Bits<32>>,
     prev_edge: DFF<Bits<32>>,
-    start_r: DFF<Bit>,
-    vmt: DFF<Bits<32>>,
+    // strobes
+    st1: DFF<Bit>,
+    st2: DFF<Bit>,
+    st3: DFF<Bit>,
+    dn1: DFF<Bit>,
+    dn2: DFF<Bit>,
+    dn3: DFF<Bit>,
+    // operand stages
+    dp: DFF<Bits<32>>,
+    had_edge: DFF<Bit>,
+    de: DFF<Bits<32>>,
+    dt: DFF<Bits<32>>,
+    mag_dp: DFF<Bits<32>>,
+    dp_neg: DFF<Bit>,
+    divisor_r: DFF<Bits<32>>,
+    v_m: DFF<Bits<32>>,
+    edge_ovf: DFF<Bit>,
+    // result stages
+    mag: DFF<Bits<32>>,
+    lt: DFF<Bit>,
+    idle_hit: DFF<Bit>,
+    // M/T state
+    vmt_neg: DFF<Bit>,
+    vmt_mag: DFF<Bits<32>>,
     idle: DFF<Bits<32>>,
     ref_valid: DFF<Bit>,
     velocity_r: DFF<Bits<32>>,
     // combinational
-    dp: Signal<Local, Bits<32>>,
-    dp_neg: Signal<Local, Bit>,
-    had_edge: Signal<Local, Bit>,
-    mag_dp: Signal<Local, Bits<32>>,
-    num_ovf: Signal<Local, Bit>,
     num: Signal<Local, Bits<32>>,
     num64: Signal<Local, Bits<64>>,
     dp_hi: Signal<Local, Bits<17>>,
     dp_in_range: Signal<Local, Bit>,
-    v_m: Signal<Local, Bits<32>>,
-    sat: Signal<Local, Bit>,
-    mag: Signal<Local, Bits<32>>,
-    mt_edge: Signal<Local, Bits<32>>,
-    vmt_neg: Signal<Local, Bit>,
-    vmt_abs: Signal<Local, Bits<32>>,
-    vmt_min: Signal<Local, Bits<32>>,
-    decayed: Signal<Local, Bits<32>>,
-    idle1: Signal<Local, Bits<32>>,
-    vmt_new: Signal<Local, Bits<32>>,
-    idle_new: Signal<Local, Bits<32>>,
-    ref_new: Signal<Local, Bit>,
     mag_hi: Signal<Local, Bits<32>>,
-    edge_ovf: Signal<Local, Bit>,
+    sat: Signal<Local, Bit>,
+    vmt_signed: Signal<Local, Bits<32>>,
 }
 
 impl VelocityEstimator {
@@ -121,6 +131,7 @@ impl VelocityEstimator {
             div: Divider::new(),
             shift: Constant::new(((16 + sample_div.trailing_zeros()) as u64).into()),
             standstill: Constant::new((standstill_periods as u64).into()),
+            standstill_m1: Constant::new(((standstill_periods - 1) as u64).into()),
             count_mask: Constant::new(mask.into()),
             ovf_mask: Constant::new((!mask & 0xFFFF_FFFF).into()),
             vel_max: Constant::new((VEL_SAT as u64).into()),
@@ -131,34 +142,36 @@ impl VelocityEstimator {
             cap_mode: Default::default(),
             prev_pos: Default::default(),
             prev_edge: Default::default(),
-            start_r: Default::default(),
-            vmt: Default::default(),
+            st1: Default::default(),
+            st2: Default::default(),
+            st3: Default::default(),
+            dn1: Default::default(),
+            dn2: Default::default(),
+            dn3: Default::default(),
+            dp: Default::default(),
+            had_edge: Default::default(),
+            de: Default::default(),
+            dt: Default::default(),
+            mag_dp: Default::default(),
+            dp_neg: Default::default(),
+            divisor_r: Default::default(),
+            v_m: Default::default(),
+            edge_ovf: Default::default(),
+            mag: Default::default(),
+            lt: Default::default(),
+            idle_hit: Default::default(),
+            vmt_neg: Default::default(),
+            vmt_mag: Default::default(),
             idle: Default::default(),
             ref_valid: Default::default(),
             velocity_r: Default::default(),
-            dp: Default::default(),
-            dp_neg: Default::default(),
-            had_edge: Default::default(),
-            mag_dp: Default::default(),
-            num_ovf: Default::default(),
             num: Default::default(),
             num64: Default::default(),
             dp_hi: Default::default(),
             dp_in_range: Default::default(),
-            v_m: Default::default(),
-            sat: Default::default(),
-            mag: Default::default(),
-            mt_edge: Default::default(),
-            vmt_neg: Default::default(),
-            vmt_abs: Default::default(),
-            vmt_min: Default::default(),
-            decayed: Default::default(),
-            idle1: Default::default(),
-            vmt_new: Default::default(),
-            idle_new: Default::default(),
-            ref_new: Default::default(),
             mag_hi: Default::default(),
-            edge_ovf: Default::default(),
+            sat: Default::default(),
+            vmt_signed: Default::default(),
         })
     }
 }
@@ -167,98 +180,40 @@ impl Logic for VelocityEstimator {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, cap_pos, cap_edge, cap_tick, cap_mode, prev_pos, prev_edge, start_r, vmt,
-            idle, ref_valid, velocity_r
+            self, clock, cap_pos, cap_edge, cap_tick, cap_mode, prev_pos, prev_edge, st1, st2, st3,
+            dn1, dn2, dn3, dp, had_edge, de, dt, mag_dp, dp_neg, divisor_r, v_m, edge_ovf, mag, lt,
+            idle_hit, vmt_neg, vmt_mag, idle, ref_valid, velocity_r
         );
         // --- outputs ---
-        self.done.next = self.div.done.val();
+        self.done.next = self.dn3.q.val();
         self.velocity.next = self.velocity_r.q.val();
         self.cap_position.next = self.cap_pos.q.val();
         self.cap_edge_time.next = self.cap_edge.q.val();
         self.cap_tick_time.next = self.cap_tick.q.val();
 
-        // --- divider operands ---
-        self.dp.next = self.cap_pos.q.val() - self.prev_pos.q.val();
-        self.dp_neg.next = self.dp.val().get_bit(31);
-        self.had_edge.next = self.cap_edge.q.val() != self.prev_edge.q.val();
-        if self.dp_neg.val() {
-            self.mag_dp.next = !self.dp.val() + 1;
-        } else {
-            self.mag_dp.next = self.dp.val();
-        }
-        self.mag_hi.next = self.mag_dp.val() & self.ovf_mask.val();
-        self.num_ovf.next = self.mag_hi.val().any();
-        if self.had_edge.val() {
-            self.num.next = self.mag_dp.val() & self.count_mask.val();
-            self.div.divisor.next = self.cap_edge.q.val() - self.prev_edge.q.val();
+        // --- divider operands (an AND and a mux) ---
+        if self.had_edge.q.val() {
+            self.num.next = self.mag_dp.q.val() & self.count_mask.val();
         } else {
             self.num.next = 1.into();
-            self.div.divisor.next = self.cap_tick.q.val() - self.cap_edge.q.val();
         }
         self.num64.next = bit_cast::<64, 32>(self.num.val());
         self.div.dividend.next = self.num64.val() << self.shift.val();
-        self.div.start.next = self.start_r.q.val();
+        self.div.divisor.next = self.divisor_r.q.val();
+        self.div.start.next = self.st3.q.val();
         self.div.rst.next = self.rst.val();
         self.div.clock.next = self.clock.val();
 
-        // --- M: Δp << 16, saturated ---
-        self.dp_hi.next = self.dp.val().get_bits::<17>(15);
+        // --- combinational helpers ---
+        self.dp_hi.next = self.dp.q.val().get_bits::<17>(15);
         self.dp_in_range.next = self.dp_hi.val().all() || !self.dp_hi.val().any();
-        if self.dp_in_range.val() {
-            self.v_m.next = self.dp.val() << 16;
-        } else if self.dp_neg.val() {
-            self.v_m.next = self.vel_min.val();
-        } else {
-            self.v_m.next = self.vel_max.val();
-        }
-
-        // --- M/T magnitude, signs, decay ---
-        self.edge_ovf.next = self.had_edge.val() && self.num_ovf.val();
+        self.mag_hi.next = self.mag_dp.q.val() & self.ovf_mask.val();
         self.sat.next =
-            self.div.overflow.val() || self.div.quotient.val().get_bit(31) || self.edge_ovf.val();
-        if self.sat.val() {
-            self.mag.next = self.vel_max.val();
+            self.div.overflow.val() || self.div.quotient.val().get_bit(31) || self.edge_ovf.q.val();
+        if self.vmt_neg.q.val() {
+            self.vmt_signed.next = !self.vmt_mag.q.val() + 1;
         } else {
-            self.mag.next = self.div.quotient.val();
-        }
-        if self.dp_neg.val() {
-            self.mt_edge.next = !self.mag.val() + 1;
-        } else {
-            self.mt_edge.next = self.mag.val();
-        }
-        self.vmt_neg.next = self.vmt.q.val().get_bit(31);
-        if self.vmt_neg.val() {
-            self.vmt_abs.next = !self.vmt.q.val() + 1;
-        } else {
-            self.vmt_abs.next = self.vmt.q.val();
-        }
-        if self.vmt_abs.val() < self.mag.val() {
-            self.vmt_min.next = self.vmt_abs.val();
-        } else {
-            self.vmt_min.next = self.mag.val();
-        }
-        if self.vmt_neg.val() {
-            self.decayed.next = !self.vmt_min.val() + 1;
-        } else {
-            self.decayed.next = self.vmt_min.val();
-        }
-        self.idle1.next = self.idle.q.val() + 1;
-        if self.had_edge.val() {
-            self.idle_new.next = 0.into();
-            self.ref_new.next = true;
-            if self.ref_valid.q.val() {
-                self.vmt_new.next = self.mt_edge.val();
-            } else {
-                self.vmt_new.next = 0.into();
-            }
-        } else if self.idle1.val() >= self.standstill.val() {
-            self.idle_new.next = self.standstill.val();
-            self.ref_new.next = false;
-            self.vmt_new.next = 0.into();
-        } else {
-            self.idle_new.next = self.idle1.val();
-            self.ref_new.next = self.ref_valid.q.val();
-            self.vmt_new.next = self.decayed.val();
+            self.vmt_signed.next = self.vmt_mag.q.val();
         }
 
         // --- registers ---
@@ -269,22 +224,98 @@ impl Logic for VelocityEstimator {
             self.cap_mode.d.next = false;
             self.prev_pos.d.next = 0.into();
             self.prev_edge.d.next = 0.into();
-            self.start_r.d.next = false;
-            self.vmt.d.next = 0.into();
+            self.st1.d.next = false;
+            self.st2.d.next = false;
+            self.st3.d.next = false;
+            self.dn1.d.next = false;
+            self.dn2.d.next = false;
+            self.dn3.d.next = false;
+            self.dp.d.next = 0.into();
+            self.had_edge.d.next = false;
+            self.de.d.next = 0.into();
+            self.dt.d.next = 0.into();
+            self.mag_dp.d.next = 0.into();
+            self.dp_neg.d.next = false;
+            self.divisor_r.d.next = 0.into();
+            self.v_m.d.next = 0.into();
+            self.edge_ovf.d.next = false;
+            self.mag.d.next = 0.into();
+            self.lt.d.next = false;
+            self.idle_hit.d.next = false;
+            self.vmt_neg.d.next = false;
+            self.vmt_mag.d.next = 0.into();
             self.idle.d.next = 0.into();
             self.ref_valid.d.next = false;
             self.velocity_r.d.next = 0.into();
         } else {
-            if self.div.done.val() {
-                self.idle.d.next = self.idle_new.val();
-                self.ref_valid.d.next = self.ref_new.val();
-                self.vmt.d.next = self.vmt_new.val();
+            // publish (dn3): a negation and a mux
+            if self.dn3.q.val() {
                 if self.cap_mode.q.val() {
-                    self.velocity_r.d.next = self.vmt_new.val();
+                    self.velocity_r.d.next = self.vmt_signed.val();
                 } else {
-                    self.velocity_r.d.next = self.v_m.val();
+                    self.velocity_r.d.next = self.v_m.q.val();
                 }
             }
+            // M/T state update (dn2)
+            if self.dn2.q.val() {
+                if self.had_edge.q.val() {
+                    self.idle.d.next = 0.into();
+                    self.ref_valid.d.next = true;
+                    if self.ref_valid.q.val() {
+                        self.vmt_neg.d.next = self.dp_neg.q.val();
+                        self.vmt_mag.d.next = self.mag.q.val();
+                    } else {
+                        self.vmt_neg.d.next = false;
+                        self.vmt_mag.d.next = 0.into();
+                    }
+                } else if self.idle_hit.q.val() {
+                    self.idle.d.next = self.standstill.val();
+                    self.ref_valid.d.next = false;
+                    self.vmt_neg.d.next = false;
+                    self.vmt_mag.d.next = 0.into();
+                } else {
+                    self.idle.d.next = self.idle.q.val() + 1;
+                    if !self.lt.q.val() {
+                        self.vmt_mag.d.next = self.mag.q.val();
+                    }
+                }
+            }
+            // result stage R2: one comparator each
+            self.lt.d.next = self.vmt_mag.q.val() < self.mag.q.val();
+            self.idle_hit.d.next = self.idle.q.val() >= self.standstill_m1.val();
+            // result stage R1: saturation (a mux)
+            if self.sat.val() {
+                self.mag.d.next = self.vel_max.val();
+            } else {
+                self.mag.d.next = self.div.quotient.val();
+            }
+            // operand stage 3
+            self.edge_ovf.d.next = self.had_edge.q.val() && self.mag_hi.val().any();
+            // operand stage 2: one negation; M saturation (a mux)
+            self.dp_neg.d.next = self.dp.q.val().get_bit(31);
+            if self.dp.q.val().get_bit(31) {
+                self.mag_dp.d.next = !self.dp.q.val() + 1;
+            } else {
+                self.mag_dp.d.next = self.dp.q.val();
+            }
+            if self.had_edge.q.val() {
+                self.divisor_r.d.next = self.de.q.val();
+            } else {
+                self.divisor_r.d.next = self.dt.q.val();
+            }
+            if self.dp_in_range.val() {
+                self.v_m.d.next = self.dp.q.val() << 16;
+            } else if self.dp.q.val().get_bit(31) {
+                self.v_m.d.next = self.vel_min.val();
+            } else {
+                self.v_m.d.next = self.vel_max.val();
+            }
+            // operand stage 1: one subtractor / comparator each
+            self.dp.d.next = self.cap_pos.q.val() - self.prev_pos.q.val();
+            self.had_edge.d.next = self.cap_edge.q.val() != self.prev_edge.q.val();
+            self.de.d.next = self.cap_edge.q.val() - self.prev_edge.q.val();
+            self.dt.d.next = self.cap_tick.q.val() - self.cap_edge.q.val();
+            // capture
             if self.capture.val() {
                 self.prev_pos.d.next = self.cap_pos.q.val();
                 self.prev_edge.d.next = self.cap_edge.q.val();
@@ -293,7 +324,13 @@ impl Logic for VelocityEstimator {
                 self.cap_tick.d.next = self.now.val();
                 self.cap_mode.d.next = self.vel_mode.val();
             }
-            self.start_r.d.next = self.capture.val();
+            // strobes
+            self.dn3.d.next = self.dn2.q.val();
+            self.dn2.d.next = self.dn1.q.val();
+            self.dn1.d.next = self.div.done.val();
+            self.st3.d.next = self.st2.q.val();
+            self.st2.d.next = self.st1.q.val();
+            self.st1.d.next = self.capture.val();
         }
     }
 }

@@ -108,7 +108,7 @@ proptest! {
         for c in 0..5000 {
             let i = DacMasterIn {
                 rst: c < 2 || r() % 1000 < 2,
-                start: r() % 8 == 0,
+                start: r().is_multiple_of(8),
                 word: r() & 0xff_ffff,
             };
             let m = model.step(&i);

@@ -36,6 +36,12 @@
 //! Lowering WATCHDOG below the running count trips at the next silent tick
 //! (`>=`, never a wrap-around).
 //!
+//! Implementation (timing, issue 3): the register holds `wd_next =
+//! wd_count + 1` (1 after reset; `wd_count` ≤ 2³² − 2, so it never wraps),
+//! and the test is the single comparison `wd_next >= watchdog` — identical
+//! to `wd_count >= watchdog − 1` for `watchdog ≥ 1`, without a subtractor in
+//! front of the comparator.
+//!
 //! **CLEAR vs simultaneous events (race-free).** The `clear` pulse clears
 //! the state *before* this edge; the events of the same cycle are then
 //! applied to the cleared state, so an event coinciding with CLEAR is never
@@ -64,7 +70,8 @@
 //! falls in the same cycle as OUT_EN = 0 becomes visible, one cycle after a
 //! fault event (with FAULT).
 //!
-//! Reset: every register 0 except `wd_seen` = 1. [`FaultUnit::outputs`]
+//! Reset: every register 0 except `wd_seen` = 1 and `wd_next` = 1
+//! (`wd_count` = 0). [`FaultUnit::outputs`]
 //! depends on the input `out_en` (combinationally, through `drv_enable`)
 //! and on the registers.
 
@@ -129,7 +136,8 @@ pub struct FaultUnit {
     overspeed: bool,
     quad_errors: u32,
     armed: bool,
-    wd_count: u32,
+    /// `wd_count + 1` (see the module docs).
+    wd_next: u32,
     wd_seen: bool,
 }
 
@@ -165,6 +173,7 @@ impl FaultUnit {
         if i.rst {
             *self = FaultUnit {
                 wd_seen: true,
+                wd_next: 1,
                 ..FaultUnit::default()
             };
             return out;
@@ -172,16 +181,17 @@ impl FaultUnit {
         // ---- watchdog ----
         let mut trip = false;
         if !out.drv_enable || i.watchdog == 0 {
-            self.wd_count = 0;
+            self.wd_next = 1;
             self.wd_seen = true;
         } else if i.tick {
             if self.wd_seen || i.dac_code_wr {
-                self.wd_count = 0;
-            } else if self.wd_count >= i.watchdog - 1 {
+                self.wd_next = 1;
+            } else if self.wd_next >= i.watchdog {
+                // wd_count >= watchdog - 1
                 trip = true;
-                self.wd_count = 0;
+                self.wd_next = 1;
             } else {
-                self.wd_count += 1;
+                self.wd_next = self.wd_next.wrapping_add(1);
             }
             self.wd_seen = false;
         } else {
@@ -204,9 +214,10 @@ impl FaultUnit {
         out
     }
 
-    /// Silent sample periods counted so far by the watchdog.
+    /// Silent sample periods counted so far by the watchdog (`wd_next − 1`;
+    /// `u32::MAX` at power-up before the first reset).
     pub fn wd_count(&self) -> u32 {
-        self.wd_count
+        self.wd_next.wrapping_sub(1)
     }
 
     /// Watchdog: a write (or the arming) happened in the running period.

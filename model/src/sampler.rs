@@ -13,10 +13,10 @@
 //! # Timeline (S = sample_div, C = capture cycle, R = reset cycle)
 //!
 //! ```text
-//! cycle       R    R+1 ...  C=R+S  C+1 ... C+34   C+35  ...  C+35+irq-1  C+35+irq
+//! cycle       R    R+1 ...  C=R+S  C+1 ... C+39   C+40  ...  C+40+irq-1  C+40+irq
 //! capture   ______________|‾‾‾‾‾|______________________________________________
 //!                          latch position/edge_time/now/vel_mode
-//! divider   _____________________|‾start‾|‾‾busy 32 cycles‾‾|done|_____________
+//! estimator ____________________|‾‾ operands, divider, result stages ‾‾|done|___
 //! snap_*    ====== previous ============================|==== new (all five) ==
 //! tick      ____________________________________________|‾‾‾‾|_______________
 //! dsp_irq   ____________________________________________|‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾|_____
@@ -27,8 +27,9 @@
 //! * Capture k is the cycle `R + k·S` (k ≥ 1); `snap_tick_time` = `now` in
 //!   that cycle, so successive TICK_TIMEs differ by exactly S.
 //! * The five snapshot registers change together at the edge ending cycle
-//!   C+34 (`done`); `tick` is high in cycle C + 35 only — the first cycle
-//!   showing the new values ([`crate::velocity::PUBLISH_LATENCY`] = 35).
+//!   C+39 (the estimator's `done`); `tick` is high in cycle C + 40 only —
+//!   the first cycle showing the new values
+//!   ([`crate::velocity::PUBLISH_LATENCY`] = 40).
 //! * `snap_position`/`snap_edge_time` are `position`/`edge_time` at capture,
 //!   `snap_velocity` is the rule of [`crate::velocity`], `snap_sample_count`
 //!   counts ticks since reset (1 at the first tick, wrapping u32).
@@ -55,7 +56,8 @@ use crate::velocity::{VelocityEstimator, VelocityIn};
 // Parameters
 // ---------------------------------------------------------------------------
 
-/// Smallest allowed `sample_div` (the publish pipeline needs 35 cycles).
+/// Smallest allowed `sample_div` (the publish pipeline needs
+/// [`crate::velocity::PUBLISH_LATENCY`] = 40 cycles).
 pub const SAMPLE_DIV_MIN: u32 = 64;
 /// Largest allowed `sample_div`.
 pub const SAMPLE_DIV_MAX: u32 = 1 << 24;

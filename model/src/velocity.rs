@@ -3,19 +3,35 @@
 //!
 //! # Timeline (C = capture cycle, S = `sample_div` = 2^s)
 //!
+//! The arithmetic is pipelined so that every register stage holds at most
+//! one adder/comparator (issue 3: Fmax ≥ 90 MHz on an iCE40 HX8K). The
+//! operand and result stages are free-running registers computed from
+//! registers that are stable between captures; only the one-bit strobes
+//! below carry the timing.
+//!
 //! ```text
-//! cycle     C        C+1      C+2 ... C+33     C+34     C+35
-//! capture ‾‾|‾‾‾‾‾‾‾|_____________________________________________
-//!           latch P_k, E_k, T_k, vel_mode      (from the inputs in C)
-//! start     ________|‾‾‾‾‾‾‾|_____________________________________  divider
-//! busy      _________________|‾‾‾‾‾‾‾‾‾‾‾‾‾‾‾|____________________  32 cycles
-//! done      _________________________________|‾‾‾‾‾‾‾|____________  rule applied
-//! velocity  ======== V_{k-1} ========================|==== V_k =====
+//! cycle     C      C+1    C+2    C+3    C+4 .. C+35  C+36   C+37   C+38   C+39   C+40
+//! capture ‾‾|‾‾‾‾‾|____________________________________________________________________
+//!           latch P_k, E_k, T_k, vel_mode (inputs in C)
+//! stage 1   ______ Δp, had_edge, E_k−E_{k−1}, T_k−E_k (regs, valid from C+2)
+//! stage 2   _____________ |Δp|, sign, divisor, V_M (valid from C+3)
+//! start     ____________________|‾‾‾‾‾|____________________________________________  divider
+//! busy      __________________________|‾‾ 32 cycles ‾‾|________________________________
+//! div done  __________________________________________|‾‾‾‾‾|__________________________
+//! stage R1  ______________________________________________ m = saturated q (from C+37)
+//! stage R2  _____________________________________________________ |V_MT| < m (from C+38)
+//! update    ________________________________________________________|‾‾‾‾‾|____________  V_MT, idle, ref
+//! done      _______________________________________________________________|‾‾‾‾‾|_____  velocity reg
+//! velocity  ======== V_{k-1} ===================================================|= V_k =
 //! ```
 //!
-//! The result is published at the edge ending cycle C+34, i.e. it is visible
-//! from cycle C + [`PUBLISH_LATENCY`] = C+35. Captures must be at least
-//! `PUBLISH_LATENCY` cycles apart (the sampler guarantees S ≥ 64).
+//! The result is published at the edge ending cycle C+39 (`done`), i.e. it
+//! is visible from cycle C + [`PUBLISH_LATENCY`] = C+40
+//! (= [`OPERAND_STAGES`] + [`DIV_LATENCY`] + [`RESULT_STAGES`] + 1).
+//! Captures must be at least `PUBLISH_LATENCY` cycles apart (the sampler
+//! guarantees S ≥ 64).
+//!
+//! [`DIV_LATENCY`]: crate::divider::DIV_LATENCY
 //!
 //! # Exact rule
 //!
@@ -103,8 +119,16 @@ use crate::timer::SampleTimer;
 // Ports
 // ---------------------------------------------------------------------------
 
+/// Cycles from the capture cycle to the divider's `start` cycle (two operand
+/// register stages, then the start strobe).
+pub const OPERAND_STAGES: u32 = 3;
+
+/// Cycles from the divider's `done` cycle to the estimator's `done` cycle
+/// (saturation, comparison, state update).
+pub const RESULT_STAGES: u32 = 3;
+
 /// Cycles from the capture cycle to the first cycle showing the new velocity.
-pub const PUBLISH_LATENCY: u32 = crate::divider::DIV_LATENCY + 2;
+pub const PUBLISH_LATENCY: u32 = OPERAND_STAGES + crate::divider::DIV_LATENCY + RESULT_STAGES + 1;
 
 /// Largest M/T magnitude, Q16.16 bits (saturation value).
 pub const VEL_SAT: u32 = 0x7FFF_FFFF;
@@ -129,7 +153,7 @@ pub struct VelocityIn {
 /// Estimator outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct VelocityOut {
-    /// One-cycle pulse (cycle C+34): `velocity` and the sampler's snapshots
+    /// One-cycle pulse (cycle C+39): `velocity` and the sampler's snapshots
     /// take the new values at the end of this cycle.
     pub done: bool,
     /// Published velocity, Q16.16 counts per sample period (register).
@@ -152,14 +176,39 @@ pub struct VelocityEstimator {
     shift: u32,
     standstill: u32,
     mag_bits: u32,
+    // capture registers
     cap_pos: u32,
     cap_edge: u32,
     cap_tick: u32,
     cap_mode: bool,
     prev_pos: u32,
     prev_edge: u32,
-    start: bool,
-    vmt: I16F16,
+    // strobes: capture delayed by 1, 2, 3 (= divider start) cycles
+    st1: bool,
+    st2: bool,
+    st3: bool,
+    // operand stage 1 (free-running)
+    dp: u32,
+    had_edge: bool,
+    de: u32,
+    dt: u32,
+    // operand stage 2 (free-running)
+    mag_dp: u32,
+    dp_neg: bool,
+    divisor: u32,
+    v_m: I16F16,
+    // operand stage 3 (free-running)
+    edge_ovf: bool,
+    // result stages (free-running) and strobes: divider done delayed 1, 2, 3
+    mag: u32,
+    lt: bool,
+    idle_hit: bool,
+    dn1: bool,
+    dn2: bool,
+    dn3: bool,
+    // M/T state (sign and magnitude of V_MT)
+    vmt_neg: bool,
+    vmt_mag: u32,
     idle: u32,
     ref_valid: bool,
     velocity: I16F16,
@@ -185,48 +234,67 @@ impl VelocityEstimator {
         SampleTimer::new(sample_div)?;
         check_standstill_periods(sample_div, standstill_periods)?;
         check_vel_count_bits(sample_div, vel_count_bits)?;
-        Ok(VelocityEstimator {
-            shift: 16 + sample_div.trailing_zeros(),
-            standstill: standstill_periods,
-            mag_bits: vel_count_bits - 1,
+        Ok(VelocityEstimator::zeroed(
+            16 + sample_div.trailing_zeros(),
+            standstill_periods,
+            vel_count_bits - 1,
+            Divider::new(),
+        ))
+    }
+
+    /// Every register 0 (power-up and reset state).
+    fn zeroed(shift: u32, standstill: u32, mag_bits: u32, div: Divider) -> VelocityEstimator {
+        VelocityEstimator {
+            shift,
+            standstill,
+            mag_bits,
             cap_pos: 0,
             cap_edge: 0,
             cap_tick: 0,
             cap_mode: false,
             prev_pos: 0,
             prev_edge: 0,
-            start: false,
-            vmt: I16F16::ZERO,
+            st1: false,
+            st2: false,
+            st3: false,
+            dp: 0,
+            had_edge: false,
+            de: 0,
+            dt: 0,
+            mag_dp: 0,
+            dp_neg: false,
+            divisor: 0,
+            v_m: I16F16::ZERO,
+            edge_ovf: false,
+            mag: 0,
+            lt: false,
+            idle_hit: false,
+            dn1: false,
+            dn2: false,
+            dn3: false,
+            vmt_neg: false,
+            vmt_mag: 0,
             idle: 0,
             ref_valid: false,
             velocity: I16F16::ZERO,
-            div: Divider::new(),
-        })
+            div,
+        }
     }
 
     /// Outputs during this cycle, then one rising clock edge.
     #[inline]
     pub fn step(&mut self, i: &VelocityIn) -> VelocityOut {
-        // --- combinational: operands and the divider ---
-        let dp = self.cap_pos.wrapping_sub(self.prev_pos) as i32;
-        let had_edge = self.cap_edge != self.prev_edge;
-        let mag_dp = dp.unsigned_abs();
-        let num_ovf = (mag_dp >> self.mag_bits) != 0;
-        let n = if had_edge { mag_dp } else { 1 };
+        // --- combinational: divider operands (an AND and a mux) ---
+        let n = if self.had_edge { self.mag_dp } else { 1 };
         let n = n & ((1u32 << self.mag_bits) - 1);
-        let divisor = if had_edge {
-            self.cap_edge.wrapping_sub(self.prev_edge)
-        } else {
-            self.cap_tick.wrapping_sub(self.cap_edge)
-        };
         let d = self.div.step(&DividerIn {
             rst: i.rst,
-            start: self.start,
+            start: self.st3,
             dividend: (n as u64) << self.shift,
-            divisor,
+            divisor: self.divisor,
         });
         let out = VelocityOut {
-            done: d.done,
+            done: self.dn3,
             velocity: self.velocity,
             cap_position: self.cap_pos,
             cap_edge_time: self.cap_edge,
@@ -235,61 +303,70 @@ impl VelocityEstimator {
 
         // --- registers ---
         if i.rst {
-            let (shift, standstill, mag_bits) = (self.shift, self.standstill, self.mag_bits);
-            *self = VelocityEstimator {
-                shift,
-                standstill,
-                mag_bits,
-                cap_pos: 0,
-                cap_edge: 0,
-                cap_tick: 0,
-                cap_mode: false,
-                prev_pos: 0,
-                prev_edge: 0,
-                start: false,
-                vmt: I16F16::ZERO,
-                idle: 0,
-                ref_valid: false,
-                velocity: I16F16::ZERO,
-                div: std::mem::take(&mut self.div),
-            };
+            let div = std::mem::take(&mut self.div);
+            *self = VelocityEstimator::zeroed(self.shift, self.standstill, self.mag_bits, div);
             return out;
         }
-        if d.done {
-            let sat = d.overflow || (had_edge && num_ovf) || d.quotient > VEL_SAT;
-            let m = if sat { VEL_SAT } else { d.quotient };
-            let v_m = if dp > 32767 {
-                I16F16::MAX
-            } else if dp < -32768 {
-                I16F16::MIN
+        // result stage R2 (from the present registers): one comparator each
+        let lt = self.vmt_mag < self.mag;
+        let idle_hit = self.idle >= self.standstill - 1;
+        // publish (dn3): one negation and a mux
+        if self.dn3 {
+            self.velocity = if self.cap_mode {
+                signed(self.vmt_neg, self.vmt_mag)
             } else {
-                I16F16::from_bits(dp << 16)
+                self.v_m
             };
-            let vmt = if had_edge {
-                self.idle = 0;
-                let v = if self.ref_valid {
-                    signed(dp < 0, m)
-                } else {
-                    I16F16::ZERO
-                };
-                self.ref_valid = true;
-                v
-            } else {
-                let idle = self.idle + 1;
-                if idle >= self.standstill {
-                    self.idle = self.standstill;
-                    self.ref_valid = false;
-                    I16F16::ZERO
-                } else {
-                    self.idle = idle;
-                    let neg = self.vmt < 0;
-                    let old = self.vmt.to_bits().unsigned_abs();
-                    signed(neg, old.min(m))
-                }
-            };
-            self.vmt = vmt;
-            self.velocity = if self.cap_mode { vmt } else { v_m };
         }
+        // M/T state update (dn2), from the result stages
+        if self.dn2 {
+            if self.had_edge {
+                self.idle = 0;
+                if self.ref_valid {
+                    self.vmt_neg = self.dp_neg;
+                    self.vmt_mag = self.mag;
+                } else {
+                    self.vmt_neg = false;
+                    self.vmt_mag = 0;
+                }
+                self.ref_valid = true;
+            } else if self.idle_hit {
+                self.idle = self.standstill;
+                self.ref_valid = false;
+                self.vmt_neg = false;
+                self.vmt_mag = 0;
+            } else {
+                self.idle += 1;
+                if !self.lt {
+                    self.vmt_mag = self.mag;
+                }
+            }
+        }
+        self.lt = lt;
+        self.idle_hit = idle_hit;
+        // result stage R1: saturation (a mux)
+        let sat = d.overflow || d.quotient > VEL_SAT || self.edge_ovf;
+        self.mag = if sat { VEL_SAT } else { d.quotient };
+        // operand stage 3
+        self.edge_ovf = self.had_edge && (self.mag_dp >> self.mag_bits) != 0;
+        // operand stage 2: one negation; M saturation (a mux)
+        let dps = self.dp as i32;
+        self.mag_dp = dps.unsigned_abs();
+        self.dp_neg = dps < 0;
+        self.divisor = if self.had_edge { self.de } else { self.dt };
+        self.v_m = if dps > 32767 {
+            I16F16::MAX
+        } else if dps < -32768 {
+            I16F16::MIN
+        } else {
+            I16F16::from_bits(dps << 16)
+        };
+        // operand stage 1: one subtractor / comparator each
+        self.dp = self.cap_pos.wrapping_sub(self.prev_pos);
+        self.had_edge = self.cap_edge != self.prev_edge;
+        self.de = self.cap_edge.wrapping_sub(self.prev_edge);
+        self.dt = self.cap_tick.wrapping_sub(self.cap_edge);
+        // capture
         if i.capture {
             self.prev_pos = self.cap_pos;
             self.prev_edge = self.cap_edge;
@@ -298,13 +375,19 @@ impl VelocityEstimator {
             self.cap_tick = i.now;
             self.cap_mode = i.vel_mode;
         }
-        self.start = i.capture;
+        // strobes
+        self.dn3 = self.dn2;
+        self.dn2 = self.dn1;
+        self.dn1 = d.done;
+        self.st3 = self.st2;
+        self.st2 = self.st1;
+        self.st1 = i.capture;
         out
     }
 
     /// Last M/T value (register), for traces.
     pub fn mt_velocity(&self) -> I16F16 {
-        self.vmt
+        signed(self.vmt_neg, self.vmt_mag)
     }
 
     /// Consecutive windows without an edge (saturating), for traces.

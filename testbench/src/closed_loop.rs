@@ -41,7 +41,7 @@ use jcservo_dsp::jctoc::Jctoc;
 use jcservo_dsp::output::Output;
 use jcservo_dsp::params::{self, JctocParams, Model, ParamError, PdParams, Toc2Params};
 use jcservo_dsp::pd::Pd;
-use jcservo_dsp::sensor::{self, MtEstimator, PositionUnwrapper, Snapshot};
+use jcservo_dsp::sensor::{self, MtEstimator, PositionUnwrapper, Snapshot, StateEstimator};
 use jcservo_dsp::toc2::Toc2;
 use serde::Serialize;
 
@@ -113,6 +113,28 @@ pub enum SensorConfig {
     /// count limit cycle at k = 1024 (the bang-bang terminal law against the
     /// estimate's lag at low speed).
     QuantisedMt,
+    /// [`SensorConfig::QuantisedM`]'s registers read through the DSP-side
+    /// [`StateEstimator`] (observer of the plant model with the applied
+    /// voltage as input, triple pole at −ω_o, default
+    /// [`StateEstimator::DEFAULT_BANDWIDTH`]): the law and the observer see
+    /// θ̂, θ̂̇.  The estimator is driven by the count's cell centre
+    /// (count + ½)·2π/2¹⁸ only; the VELOCITY register is not needed.
+    QuantisedMEstimated,
+    /// [`SensorConfig::QuantisedMt`]'s registers read through the same
+    /// [`StateEstimator`].  It uses the position only, so with an ideal
+    /// encoder it behaves as [`SensorConfig::QuantisedMEstimated`]; the M/T
+    /// estimate is still computed (as firmware would, for monitoring).
+    QuantisedMtEstimated,
+}
+
+impl SensorConfig {
+    /// Does this sensor read through the DSP-side state estimator?
+    pub fn estimated(self) -> bool {
+        matches!(
+            self,
+            SensorConfig::QuantisedMEstimated | SensorConfig::QuantisedMtEstimated
+        )
+    }
 }
 
 /// A closed-loop run.
@@ -361,6 +383,13 @@ pub fn run_with_progress(
     let mut edge_time: u32 = 0;
     let mut last_count: Option<i64> = None;
     let clock = params::CLOCK_HZ as f64;
+    let mut est = if cfg.sensor.estimated() {
+        Some(StateEstimator::new(m, StateEstimator::DEFAULT_BANDWIDTH)?)
+    } else {
+        None
+    };
+    let half_count = (0.5 * RAD_PER_COUNT) as f32;
+    let mut u_prev = 0.0f32;
     for i in 0..n {
         let t = i as f64 * cfg.ts;
         let (th, w) = (plant.theta(), plant.omega());
@@ -369,7 +398,7 @@ pub fn run_with_progress(
                 theta: th as f32,
                 omega: w as f32,
             },
-            SensorConfig::QuantisedM => {
+            SensorConfig::QuantisedM | SensorConfig::QuantisedMEstimated => {
                 // counts relative to the start, as the FPGA counts from reset
                 let c = (th / RAD_PER_COUNT).floor() as i64 - counts0;
                 let reg = c as i32; // POSITION register (wraps)
@@ -382,7 +411,7 @@ pub fn run_with_progress(
                     omega: sensor::velocity_q16_to_rad_s(vel_reg, m.ts),
                 }
             }
-            SensorConfig::QuantisedMt => {
+            SensorConfig::QuantisedMt | SensorConfig::QuantisedMtEstimated => {
                 let c = (th / RAD_PER_COUNT).floor() as i64 - counts0;
                 let tick = (t * clock).round() as u64 as u32;
                 if let Some(lc) = last_count {
@@ -412,7 +441,19 @@ pub fn run_with_progress(
                 }
             }
         };
+        let meas = match est.as_mut() {
+            Some(e) => {
+                // cell centre of the count: θ0 + (count + ½)·q
+                let (th_hat, w_hat) = e.update(meas.theta + half_count, u_prev);
+                Measurement {
+                    theta: th_hat,
+                    omega: w_hat,
+                }
+            }
+            None => meas,
+        };
         let o = ctl.step(&meas, cfg.r as f32);
+        u_prev = o.u;
         let iv = plant.advance(o.u as f64, &dfn);
         tr.t.push(t);
         tr.r.push(cfg.r);

@@ -121,6 +121,9 @@ pub const READ_STROBE: u32 = 5;
 /// Cycle of the strobe (1-based) at which the DSP latches read data.
 pub const READ_LATCH: u32 = 4;
 
+/// A per-cycle observer: (absolute cycle, inputs, outputs, core).
+pub type CycleHook = Box<dyn FnMut(u64, &CoreIn, &CoreOut, &JcservoCore)>;
+
 /// The core, its encoder input and DAC receiver, driven cycle by cycle by
 /// a bus-functional C6713.
 pub struct Dsp<F: FnMut(u64) -> f64> {
@@ -139,7 +142,7 @@ pub struct Dsp<F: FnMut(u64) -> f64> {
     /// Raw encoder override: `Some((a, b))` replaces the angle's quadrature.
     pub force_ab: Option<(bool, bool)>,
     /// Optional per-cycle observer (for traces).
-    pub on_cycle: Option<Box<dyn FnMut(u64, &CoreIn, &CoreOut, &JcservoCore)>>,
+    pub on_cycle: Option<CycleHook>,
 }
 
 impl<F: FnMut(u64) -> f64> Dsp<F> {

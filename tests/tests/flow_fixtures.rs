@@ -361,3 +361,38 @@ fn missing_tool_is_an_error_not_a_skip() {
         "{e}"
     );
 }
+
+/// Parsers of tool output, on hand-written excerpts in the tools' formats:
+/// the *last* timing report counts (nextpnr prints a pre-route estimate
+/// first), the smallest clock wins, stat counts come from the last module.
+#[test]
+fn synthesis_log_parsers() {
+    use jcservo_hdl::flow::synth::{parse_critical_path, parse_fmax, parse_stat};
+    let log = "Info: Max frequency for clock 'clk$glb': 150.00 MHz (PASS at 90.00 MHz)\n\
+               Info: Routing..\n\
+               Info: Critical path report for clock 'clk$glb' (posedge -> posedge):\n\
+               Info:  0.5  0.5  Source u_a.cnt_q_SB_DFF_Q_DFFLC.O\n\
+               Info:  0.5 10.1  Setup u_b.sum_q_SB_DFFESR_Q_DFFLC.I0\n\
+               Info: 4.0 ns logic, 6.1 ns routing\n\
+               Info: Critical path report for cross-domain path 'posedge clk' -> '<async>':\n\
+               Info:  0.5  0.5  Source u_z.x_SB_LUT4_O_LC.O\n\
+               Info: 1.0 ns logic, 2.0 ns routing\n\
+               Info: Max frequency for clock 'clk$glb': 99.01 MHz (PASS at 90.00 MHz)\n\
+               Info: Max frequency for clock 'slow': 95.50 MHz (PASS at 90.00 MHz)\n\
+               Info:\n";
+    assert_eq!(parse_fmax(log), Some(95.5));
+    assert_eq!(parse_fmax("no timing here"), None);
+    assert_eq!(
+        parse_critical_path(log),
+        Some((
+            "u_a.cnt_q".into(),
+            "u_b.sum_q".into(),
+            "4.0 ns logic, 6.1 ns routing".into()
+        ))
+    );
+    let stat = "=== sub ===\n   Number of cells: 3\n     SB_LUT4 3\n\n=== top ===\n\n   Number of cells:  9\n     SB_CARRY 2\n     SB_DFFESR 4\n     SB_DFF 1\n     SB_LUT4 2\n";
+    let c = parse_stat(stat);
+    assert_eq!(c.get("SB_LUT4"), Some(&2));
+    assert_eq!(c.get("SB_DFFESR"), Some(&4));
+    assert_eq!(c.len(), 4);
+}

@@ -17,10 +17,17 @@
 //!   values, and `-set-init-zero` makes the base case of the fallback proof
 //!   start from all-zero state). No reset assumption is needed: `rst` is an
 //!   ordinary, unconstrained input, so the proof covers resets at any cycle.
-//! - `equiv_induct` is an induction over *all* states in which the matched
-//!   nets agree, which is stronger than reachability from 0; the fallback
-//!   `sat -tempinduct` proves the miter's asserts by temporal induction from
-//!   the all-zero state.
+//! - Strategy 1 is an induction: `equiv_simple`/`equiv_induct` show that
+//!   whenever the matched points (outputs, and registers/nets of the same
+//!   name — the emitters give both languages identical names) agree for 8
+//!   cycles they agree forever. With the identical all-zero power-up state
+//!   of both designs as base this covers *all* input sequences, resets at
+//!   any cycle included. (Points proven by `equiv_simple` need only that
+//!   base; for points left to `equiv_induct`, agreement over the first 8
+//!   cycles is not proven here — the vector simulations from power-up check
+//!   it.) The fallback `sat -tempinduct` proves the
+//!   miter's asserts by temporal induction from the all-zero state (up to
+//!   10 steps), useful when names do not match.
 //! - A failure is [`FlowError::NotEquivalent`] with the log; a proof is an
 //!   [`EquivReport`] naming the method that succeeded.
 //! - GHDL lower-cases VHDL names: the VHDL entity `TOP` is the module

@@ -17,6 +17,18 @@
 //! nextpnr-ice40) in a fresh work directory under `<workspace>/target/flow/`.
 //! A missing tool is a [`FlowError::ToolMissing`], never a silent skip.
 //!
+//! Typical use (see `tests/tests/core_hdl.rs`):
+//!
+//! ```text
+//!   let d     = flow::emitted::design_ports(&verilog)?;          // ports from the emitter
+//!   let files = flow::emitted::write_files(&verilog, dir)?;      // compile order kept
+//!   let vec   = VectorWriter::create(path, &d.inputs, &d.outputs)? … .finish()?;
+//!   let bench = flow::Bench::verilator(&files, &d)?;             // build once …
+//!   assert_eq!(bench.run(&vec)?.outcome, SimOutcome::Pass { cycles });  // … run many
+//!   flow::prove_equivalent(&files, &vhdl_files, &d.top)?;
+//!   println!("{}", flow::synth_report(&files, &d.top)?);
+//! ```
+//!
 //! Submodules:
 //! - [`emitted`]: writing an emitted design and deriving its bench interface;
 //! - [`vectors`]: per-cycle input/output records and their hex file format;

@@ -170,13 +170,13 @@ pub fn parse_critical_path(log: &str) -> Option<(String, String, String)> {
     let from = name_after(" Source ")?;
     let to = block
         .lines()
-        .filter_map(|l| l.split(" Setup ").nth(1))
-        .last()
+        .rev()
+        .find_map(|l| l.split(" Setup ").nth(1))
         .map(|r| cut(r.split_whitespace().next().unwrap_or("")))?;
     let delay = block
         .lines()
-        .filter(|l| l.contains("ns logic,"))
-        .last()?
+        .rev()
+        .find(|l| l.contains("ns logic,"))?
         .trim_start_matches("Info: ")
         .trim()
         .to_string();
