@@ -76,6 +76,111 @@ pub enum Mode {
     Final = 2,
     /// On the final curve, inside Ω: ρ = −sgn(S).
     Omega = 3,
+    /// At the target (opt-in [`Terminal`] mode): the linear law
+    /// ν = −(λ_t⁴·∫e1 + 4λ_t³·e1 + 6λ_t²·e2 + 4λ_t·e3).
+    Terminal = 4,
+}
+
+/// The opt-in terminal mode: at the target the bang-bang law hands over to a
+/// linear law, so sensor quantisation noise cannot keep re-triggering
+/// full-jerk switching.
+///
+/// # Rules
+/// * Enter when |e1| ≤ `e1_in`, |e2| ≤ `e2_in` and |e3| ≤ `e3_in`; leave
+///   (back to the switching law) when |e1| > `e1_out` or |e2| > `e2_out`
+///   (hysteresis: `*_out` ≥ `*_in`).
+/// * Inside: ν = −(λ_t⁴·I + 4λ_t³·e1 + 6λ_t²·e2 + 4λ_t·e3), clamped to
+///   ±k, with I = ∫e1 dt from 0 at entry — the error dynamics become a
+///   quadruple pole at −λ_t.  The integral is what breaks stiction: without
+///   it the law's static stiffness (e3 = −λ_t²·e1/3 for a triple pole) needs
+///   ≈ 100 counts of error to push 0.05 V of Coulomb friction, and a plant
+///   that stops a few counts off would wait for the DC-IDOB's slow ramp.
+///   z integrates ν as always, so u* stays continuous at both hand-overs;
+///   z̄ = z + ν·Ts/2.
+/// * [`Terminal::for_encoder`] sizes the bands to a 2¹⁸-count encoder read
+///   through [`crate::sensor::StateEstimator`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Terminal {
+    /// Triple pole of the linear law, 1/s.
+    pub lambda_t: f32,
+    /// Entry band on |e1|, rad.
+    pub e1_in: f32,
+    /// Entry band on |e2|, rad/s.
+    pub e2_in: f32,
+    /// Entry band on |e3|, rad/s².
+    pub e3_in: f32,
+    /// Exit band on |e1|, rad (≥ `e1_in`).
+    pub e1_out: f32,
+    /// Exit band on |e2|, rad/s (≥ `e2_in`).
+    pub e2_out: f32,
+}
+
+impl Terminal {
+    /// Checked constructor: every value finite and > 0, exits ≥ entries.
+    pub fn new(
+        lambda_t: f32,
+        (e1_in, e2_in, e3_in): (f32, f32, f32),
+        (e1_out, e2_out): (f32, f32),
+    ) -> Result<Self, ParamError> {
+        let pos = |name: &'static str, v: f32| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(ParamError {
+                    name,
+                    rule: "finite and > 0",
+                    got: v,
+                })
+            }
+        };
+        let t = Self {
+            lambda_t: pos("lambda_t (terminal pole)", lambda_t)?,
+            e1_in: pos("e1_in (terminal entry band)", e1_in)?,
+            e2_in: pos("e2_in (terminal entry band)", e2_in)?,
+            e3_in: pos("e3_in (terminal entry band)", e3_in)?,
+            e1_out: pos("e1_out (terminal exit band)", e1_out)?,
+            e2_out: pos("e2_out (terminal exit band)", e2_out)?,
+        };
+        if t.e1_out < t.e1_in {
+            return Err(ParamError {
+                name: "e1_out (terminal exit band)",
+                rule: ">= e1_in",
+                got: t.e1_out,
+            });
+        }
+        if t.e2_out < t.e2_in {
+            return Err(ParamError {
+                name: "e2_out (terminal exit band)",
+                rule: ">= e2_in",
+                got: t.e2_out,
+            });
+        }
+        Ok(t)
+    }
+
+    /// Bands for a 2¹⁸-count encoder read through the state estimator at
+    /// its default bandwidth (velocity noise ≈ 1.4e-3 rad/s):
+    /// λ_t = 100 s⁻¹ (half the estimator's 200), enter within 1 count,
+    /// 0.01 rad/s (7× the velocity noise) and 2 rad/s²; leave beyond 3 counts
+    /// or 0.05 rad/s (the estimate's position noise is a fraction of a
+    /// count, so noise alone does not cross the 2-count hysteresis).
+    ///
+    /// Measured on the nominal plant (r = 2, k = 512..2048): the dither left
+    /// in u drops from ≤ 0.026 V to 0.0033 V.  With 0.05 V Coulomb friction
+    /// and the IDOB it is worse than the switching law alone (stick-slip
+    /// hunting of ≈ 3 counts: the linear law and the observer ramp slowly
+    /// through the stiction band), which is why it is opt-in.
+    pub fn for_encoder() -> Self {
+        let q = crate::sensor::RAD_PER_COUNT;
+        Self {
+            lambda_t: 100.0,
+            e1_in: 1.0 * q,
+            e2_in: 0.01,
+            e3_in: 2.0,
+            e1_out: 3.0 * q,
+            e2_out: 0.05,
+        }
+    }
 }
 
 /// A reference trajectory sample: r, ṙ, r̈.
@@ -138,6 +243,9 @@ pub struct Jctoc {
     om2: f32,
     om3: f32,
     last: JctocTrace,
+    terminal: Option<Terminal>,
+    in_terminal: bool,
+    int_e1: f32,
 }
 
 // ---------------------------------------------------------------------------
@@ -196,7 +304,21 @@ impl Jctoc {
             om2: k * Q * Q / (2.0 * l * l),
             om3: k * Q / l,
             last: JctocTrace::default(),
+            terminal: None,
+            in_terminal: false,
+            int_e1: 0.0,
         }
+    }
+
+    /// The same law with the opt-in terminal mode (see [`Terminal`]).
+    pub fn with_terminal(mut self, t: Terminal) -> Self {
+        self.terminal = Some(t);
+        self
+    }
+
+    /// The terminal mode, if enabled.
+    pub fn terminal(&self) -> Option<&Terminal> {
+        self.terminal.as_ref()
     }
 
     /// Checked constructor from raw numbers.
@@ -220,6 +342,8 @@ impl Jctoc {
     /// Back to rest (z = 0).
     pub fn reset(&mut self) {
         self.z = 0.0;
+        self.in_terminal = false;
+        self.int_e1 = 0.0;
         self.last = JctocTrace::default();
     }
 
@@ -271,6 +395,46 @@ impl Jctoc {
         let e2 = r.rd - omega;
         let z0 = self.z;
 
+        // --- terminal mode (opt-in): hysteresis, then the linear law ---
+        if let Some(t) = self.terminal {
+            let (a1, a2) = (libm::fabsf(e1), libm::fabsf(e2));
+            let was = self.in_terminal;
+            self.in_terminal = if was {
+                a1 <= t.e1_out && a2 <= t.e2_out
+            } else {
+                a1 <= t.e1_in && a2 <= t.e2_in && libm::fabsf(z0) <= t.e3_in
+            };
+            if self.in_terminal {
+                if !was {
+                    self.int_e1 = 0.0;
+                }
+                self.int_e1 += e1 * ts;
+                let lt = t.lambda_t;
+                let l2 = lt * lt;
+                let lin =
+                    -(l2 * l2 * self.int_e1 + 4.0 * l2 * lt * e1 + 6.0 * l2 * e2 + 4.0 * lt * z0);
+                let nu = lin.clamp(-k, k);
+                let z1 = z0 + nu * ts;
+                let z_bar = z0 + 0.5 * nu * ts;
+                self.z = z1;
+                let l = self.p.lambda;
+                self.last = JctocTrace {
+                    e1,
+                    e2,
+                    e3: z0,
+                    big_e1: big_e1(e2, z0, k),
+                    big_e2: big_e2(z0, k),
+                    s: z0 + 2.0 * l * e2 + l * l * e1,
+                    rho: nu / k,
+                    nu,
+                    z: z1,
+                    z_bar,
+                    mode: Mode::Terminal,
+                };
+                return (self.m.a * omega + r.rdd - z_bar) / self.m.b;
+            }
+        }
+
         // --- plan: integrate the continuous law over the coming sample ---
         let (mut x1, mut x2, mut x3) = (e1, e2, z0);
         let mut sum_rho = 0.0f32; // Σ ρ_i
@@ -319,6 +483,7 @@ impl Jctoc {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::TS;
 
     fn law(k: f32) -> Jctoc {
         Jctoc::new(JctocParams::new(k, 10.0).unwrap(), Model::nominal())
@@ -349,6 +514,68 @@ mod tests {
         let u = j.step(2.0, 0.0, &Reference::step(2.0));
         assert_eq!(u, 0.0);
         assert_eq!(j.z(), 0.0);
+    }
+
+    #[test]
+    fn terminal_mode_hysteresis_continuity_and_linear_law() {
+        let t = Terminal::for_encoder();
+        let mut j = law(1024.0).with_terminal(t);
+        let q = crate::sensor::RAD_PER_COUNT;
+        // at rest half a count short of the target: inside the entry box
+        let u0 = j.step(2.0 - 0.5 * q, 0.0, &Reference::step(2.0));
+        assert_eq!(j.trace().mode, Mode::Terminal);
+        // ν = −λ_t³·4·e1 − λ_t⁴·Ts·e1 (I = e1·Ts after the first sample)
+        let e1 = j.trace().e1; // 0.5 count up to the f32 rounding of 2 − θ
+        assert!((e1 - 0.5 * q).abs() < 0.02 * q);
+        let lt = 100.0f32;
+        let want = -(lt.powi(4) * e1 * TS + 4.0 * lt.powi(3) * e1);
+        assert!(
+            (j.trace().nu - want).abs() < 1e-3 * want.abs(),
+            "{} vs {want}",
+            j.trace().nu
+        );
+        // u* = −z̄/b with z̄ = ν·Ts/2: continuous (tiny) at entry
+        assert!((u0 + want * TS / 2.0 / 180.5).abs() < 1e-7);
+        // 2 counts off: beyond the entry band but inside the exit band → stays
+        j.step(2.0 - 2.0 * q, 0.0, &Reference::step(2.0));
+        assert_eq!(j.trace().mode, Mode::Terminal);
+        // 4 counts off: leaves, the switching law decides again
+        let z_before = j.z();
+        j.step(2.0 - 4.0 * q, 0.0, &Reference::step(2.0));
+        assert_ne!(j.trace().mode, Mode::Terminal);
+        // z (hence u*) never jumps: it moves by at most k·Ts
+        assert!((j.z() - z_before).abs() <= 1024.0 * TS * 1.0001);
+        // 2 counts off again: not re-entered (entry needs 1 count)
+        j.step(2.0 - 2.0 * q, 0.0, &Reference::step(2.0));
+        assert_ne!(j.trace().mode, Mode::Terminal);
+    }
+
+    #[test]
+    fn terminal_bands_are_validated() {
+        extern crate std;
+        use std::string::ToString;
+        assert_eq!(
+            Terminal::new(100.0, (1.0, 1.0, 1.0), (0.5, 1.0))
+                .unwrap_err()
+                .to_string(),
+            "e1_out (terminal exit band) must be >= e1_in, got 0.5"
+        );
+        assert_eq!(
+            Terminal::new(f32::NAN, (1.0, 1.0, 1.0), (1.0, 1.0))
+                .unwrap_err()
+                .to_string(),
+            "lambda_t (terminal pole) must be finite and > 0, got NaN"
+        );
+        assert!(Terminal::new(100.0, (1.0, 1.0, 0.0), (1.0, 1.0)).is_err());
+        assert!(Terminal::new(100.0, (1.0, 1.0, 1.0), (1.0, 0.5)).is_err());
+        assert!(Terminal::new(100.0, (1.0, 1.0, 1.0), (2.0, 2.0)).is_ok());
+    }
+
+    #[test]
+    fn without_terminal_mode_never_reported() {
+        let mut j = law(1024.0);
+        j.step(2.0 - 1e-6, 0.0, &Reference::step(2.0));
+        assert_ne!(j.trace().mode, Mode::Terminal);
     }
 
     #[test]

@@ -4,7 +4,12 @@
 //!  POSITION (i32, wraps) ──► PositionUnwrapper ──► i64 counts ──► θ = counts·2π/2¹⁸ rad
 //!  VELOCITY (Q16.16 counts/period) ──────────────► θ̇ = v/65536 · (2π/2¹⁸) / Ts rad/s
 //!  (POSITION, EDGE_TIME, TICK_TIME) ──► MtEstimator ──► θ̇ (DSP-side M/T)
+//!  (θ of the count's cell centre, applied u) ──► StateEstimator ──► θ̂, θ̂̇
 //! ```
+//!
+//! The raw registers are too coarse for the JCTOC's terminal approach (one
+//! count per period of M-method velocity is 0.264 rad/s); a drive feeds its
+//! law from [`StateEstimator`], an observer of the plant model (see there).
 //!
 //! # Unwrapping
 //! Successive POSITION reads differ by far less than 2³¹ counts per period
@@ -348,6 +353,7 @@ fn solve3(a: &[[f64; 3]; 3], y: [f64; 3]) -> [f64; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::{NOMINAL_A, NOMINAL_B};
 
     #[test]
     fn unwraps_across_the_32_bit_wrap() {
@@ -404,6 +410,106 @@ mod tests {
             tick_time: tick.wrapping_add(9_100_000),
         });
         assert_eq!(v3, 0.0);
+    }
+
+    // --- state estimator ---
+
+    fn est(w: f32) -> StateEstimator {
+        StateEstimator::new(Model::nominal(), w).unwrap()
+    }
+
+    #[test]
+    fn estimator_error_poles_are_the_requested_triple_pole() {
+        // char. polynomial of (I − L·C)·M must be (z − p)³, p = e^{−ω_o·Ts}:
+        // trace 3p, sum of principal 2×2 minors 3p², determinant p³.
+        let e = est(200.0);
+        let (ts, a, b) = (TS as f64, NOMINAL_A as f64, NOMINAL_B as f64);
+        let f12 = (1.0 - (-a * ts).exp()) / a;
+        let mm = [
+            [1.0, f12, b * (ts - f12) / a],
+            [0.0, (-a * ts).exp(), b * f12],
+            [0.0, 0.0, 1.0],
+        ];
+        let l = e.gain();
+        let mut x = [[0.0f64; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                x[i][j] = mm[i][j] - l[i] as f64 * mm[0][j];
+            }
+        }
+        let p = (-200.0 * ts).exp();
+        let tr = x[0][0] + x[1][1] + x[2][2];
+        let m2 = x[0][0] * x[1][1] - x[0][1] * x[1][0] + x[0][0] * x[2][2] - x[0][2] * x[2][0]
+            + x[1][1] * x[2][2]
+            - x[1][2] * x[2][1];
+        let det = x[0][0] * (x[1][1] * x[2][2] - x[1][2] * x[2][1])
+            - x[0][1] * (x[1][0] * x[2][2] - x[1][2] * x[2][0])
+            + x[0][2] * (x[1][0] * x[2][1] - x[1][1] * x[2][0]);
+        assert!((tr - 3.0 * p).abs() < 1e-5, "trace {tr} vs {}", 3.0 * p);
+        assert!((m2 - 3.0 * p * p).abs() < 1e-4, "minors {m2}");
+        assert!((det - p * p * p).abs() < 1e-4, "det {det}");
+    }
+
+    #[test]
+    fn estimator_recovers_velocity_and_an_input_disturbance_from_counts() {
+        // plant θ̈ = −aθ̇ + b(u + d) with u = 0.02 V, d = −0.05 V (so it
+        // decelerates from 3 rad/s), read as 2¹⁸ counts (cell centre);
+        // after 0.1 s (20 time constants of ω_o = 200) the estimate is within
+        // a few count-noise levels of the truth.
+        let mut e = est(200.0);
+        let (a, b, ts) = (NOMINAL_A as f64, NOMINAL_B as f64, TS as f64);
+        let (u, d) = (0.02f64, -0.05f64);
+        let (mut th, mut w) = (0.3f64, 3.0f64);
+        let q = RAD_PER_COUNT as f64;
+        // first tick: at rest is assumed, so there is an initial transient
+        let mut out = (0.0, 0.0);
+        for _ in 0..1100 {
+            let y = ((th / q).floor() + 0.5) * q;
+            out = e.update(y as f32, u as f32);
+            // exact enough: 64 Euler sub-steps of the plant
+            for _ in 0..64 {
+                let h = ts / 64.0;
+                let acc = -a * w + b * (u + d);
+                th += w * h + 0.5 * acc * h * h;
+                w += acc * h;
+            }
+        }
+        // `out` refers to the state before the last plant advance
+        let acc = -a * w + b * (u + d);
+        let w_prev = w - acc * ts;
+        assert!(
+            (out.1 as f64 - w_prev).abs() < 0.02,
+            "ω̂ {} vs {w_prev}",
+            out.1
+        );
+        let dd = e.state()[2] as f64;
+        assert!((dd - d).abs() < 0.005, "δ̂ {dd} vs {d}");
+    }
+
+    #[test]
+    fn estimator_bandwidth_is_validated() {
+        use std::string::ToString;
+        extern crate std;
+        let e = StateEstimator::new(Model::nominal(), 0.0).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "estimator bandwidth (observer pole) must be finite, > 0 and <= 1/Ts rad/s, got 0"
+        );
+        assert!(StateEstimator::new(Model::nominal(), f32::NAN).is_err());
+        assert!(StateEstimator::new(Model::nominal(), 1.1 / TS).is_err());
+        assert!(StateEstimator::new(Model::nominal(), 0.9 / TS).is_ok());
+    }
+
+    #[test]
+    fn estimator_passes_non_finite_input_through_without_corrupting_state() {
+        let mut e = est(200.0);
+        e.update(1.0, 0.0);
+        let s0 = e.state();
+        let (th, w) = e.update(f32::NAN, 0.0);
+        assert!(th.is_nan() && w.is_nan());
+        assert_eq!(e.state(), s0);
+        let (th, _) = e.update(1.0, 0.0);
+        assert!((th - 1.0).abs() < 1e-6);
     }
 
     proptest::proptest! {

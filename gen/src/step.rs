@@ -97,8 +97,12 @@ pub enum ControllerKind {
 pub enum SensorKind {
     /// θ and θ̇ exactly (rounded to f32).
     Ideal,
-    /// 2¹⁸ counts/rev and the Q16.16 M-method velocity register.
+    /// 2¹⁸ counts/rev through the DSP-side state estimator (plant-model
+    /// observer fed by the quantised POSITION and the applied voltage).
     Quantised,
+    /// 2¹⁸ counts/rev and the raw Q16.16 M-method VELOCITY register, no
+    /// estimator (shows the quantisation limit cycle).
+    QuantisedRaw,
 }
 
 /// `jcservo step` arguments.
@@ -448,7 +452,8 @@ pub fn build_config(a: &StepArgs) -> Result<LoopConfig, StepError> {
         disturbance: dist.d,
         sensor: match a.sensor {
             SensorKind::Ideal => SensorConfig::Ideal,
-            SensorKind::Quantised => SensorConfig::QuantisedM,
+            SensorKind::Quantised => SensorConfig::QuantisedMEstimated,
+            SensorKind::QuantisedRaw => SensorConfig::QuantisedM,
         },
         r: a.rf,
         duration,
@@ -920,6 +925,7 @@ pub fn run_step(args: &StepArgs) -> Result<(), StepError> {
         sensor: match args.sensor {
             SensorKind::Ideal => "ideal",
             SensorKind::Quantised => "quantised",
+            SensorKind::QuantisedRaw => "quantised-raw",
         },
         model_a: cfg.model_a,
         model_b: cfg.model_b,

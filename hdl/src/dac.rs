@@ -105,17 +105,19 @@ impl Logic for DacMaster {
             }
         } else if self.hcnt.q.val() == self.hmax.val() {
             self.hcnt.d.next = 0.into();
-            if self.half_inc.val() == 50 {
+            // decisions on `half` itself (half + 1 == 50 <=> half == 49, ...),
+            // so that no adder precedes the wide shift-register enable
+            if self.half.q.val() == 49 {
                 self.active.d.next = false;
                 self.half.d.next = 0.into();
             } else {
                 self.half.d.next = self.half_inc.val();
-                if self.half_inc.val() == 48 {
+                if self.half.q.val() == 47 {
                     self.sync.d.next = false;
                     self.sclk_low.d.next = false;
                     self.sdin.d.next = false;
-                } else if self.half_inc.val() < 48 {
-                    if self.half_inc.val().get_bit(0) {
+                } else if self.half.q.val() < 47 {
+                    if !self.half.q.val().get_bit(0) {
                         self.sclk_low.d.next = true;
                     } else {
                         self.sclk_low.d.next = false;
@@ -175,11 +177,14 @@ pub struct DacControl {
     pend_code: DFF<Bits<16>>,
     en_prev: DFF<Bit>,
     // ---- locals ----
-    code17: Signal<Local, Bits<17>>,
     limit17: Signal<Local, Bits<17>>,
     hi17: Signal<Local, Bits<17>>,
     lo17: Signal<Local, Bits<17>>,
     clamped: Signal<Local, Bits<16>>,
+    code_lo: Signal<Local, Bits<16>>,
+    code_lo_inv: Signal<Local, Bits<16>>,
+    above: Signal<Local, Bit>,
+    below: Signal<Local, Bit>,
     // ---- parameters ----
     ctrl_frame: Constant<Bits<24>>,
     mid_frame: Constant<Bits<24>>,
@@ -211,11 +216,14 @@ impl DacControl {
             pend: Default::default(),
             pend_code: Default::default(),
             en_prev: Default::default(),
-            code17: Default::default(),
             limit17: Default::default(),
             hi17: Default::default(),
             lo17: Default::default(),
             clamped: Default::default(),
+            code_lo: Default::default(),
+            code_lo_inv: Default::default(),
+            above: Default::default(),
+            below: Default::default(),
             ctrl_frame: frame(regs::DAC_CMD_CONTROL, ctrl_word),
             mid_frame: frame(regs::DAC_CMD_WRITE_UPDATE, regs::DAC_MIDSCALE),
             cmd_update: frame(regs::DAC_CMD_WRITE_UPDATE, 0),
@@ -241,14 +249,22 @@ impl Logic for DacControl {
         self.dac_sync_n.next = self.master.dac_sync_n.val();
         self.dac_sdin.next = self.master.dac_sdin.val();
         self.busy.next = self.master.busy.val() | self.pend.q.val() | (self.init.q.val() != 2);
-        // ---- clamp: |code - 0x8000| <= limit ----
-        self.code17.next = bit_cast::<17, 16>(self.dac_code.val());
+        // ---- clamp: |code - 0x8000| <= limit, one comparator per bound ----
+        // code > 0x8000 + limit  <=>  code[15] & (code[14:0] > limit)
+        // code + limit < 0x8000  <=>  !code[15] & (limit <= 0x7FFF - code[14:0]),
+        // where 0x7FFF - code[14:0] is the complement of code[14:0]
+        self.code_lo.next = bit_cast::<16, 15>(self.dac_code.val().get_bits::<15>(0));
+        self.code_lo_inv.next = bit_cast::<16, 15>(!self.dac_code.val().get_bits::<15>(0));
+        self.above.next =
+            self.dac_code.val().get_bit(15) & (self.code_lo.val() > self.dac_limit.val());
+        self.below.next =
+            !self.dac_code.val().get_bit(15) & (self.dac_limit.val() <= self.code_lo_inv.val());
         self.limit17.next = bit_cast::<17, 16>(self.dac_limit.val());
         self.hi17.next = self.midscale17.val() + self.limit17.val();
         self.lo17.next = self.midscale17.val() - self.limit17.val();
-        if self.code17.val() > self.hi17.val() {
+        if self.above.val() {
             self.clamped.next = self.hi17.val().get_bits::<16>(0);
-        } else if self.code17.val() + self.limit17.val() < self.midscale17.val() {
+        } else if self.below.val() {
             self.clamped.next = self.lo17.val().get_bits::<16>(0);
         } else {
             self.clamped.next = self.dac_code.val();

@@ -9,7 +9,9 @@
 //!        └─ ovf ◄─ dividend[63:32] ≥ divisor          : (rem = r,    q = q<<1)
 //! ```
 //!
-//! The step uses one 34-bit subtractor `r − dv`: its borrow is `r < dv`.
+//! The step computes `r − dv` as a carry-select subtractor (low 16 bits;
+//! high 17 bits with and without the low borrow, selected by it): no carry
+//! chain is longer than 18 bits; the final borrow is `r < dv`.
 
 use rust_hdl::prelude::*;
 
@@ -49,8 +51,13 @@ pub struct Divider {
     r: Signal<Local, Bits<33>>,
     dv33: Signal<Local, Bits<33>>,
     quot_sh: Signal<Local, Bits<32>>,
-    diff: Signal<Local, Bits<34>>,
+    lo_d: Signal<Local, Bits<17>>,
+    hi0: Signal<Local, Bits<18>>,
+    hi1: Signal<Local, Bits<18>>,
+    hi_d: Signal<Local, Bits<18>>,
     ge: Signal<Local, Bit>,
+    diff_hi: Signal<Local, Bits<33>>,
+    diff_lo: Signal<Local, Bits<33>>,
 }
 
 impl Divider {
@@ -79,8 +86,13 @@ impl Divider {
             r: Default::default(),
             dv33: Default::default(),
             quot_sh: Default::default(),
-            diff: Default::default(),
+            lo_d: Default::default(),
+            hi0: Default::default(),
+            hi1: Default::default(),
+            hi_d: Default::default(),
             ge: Default::default(),
+            diff_hi: Default::default(),
+            diff_lo: Default::default(),
         }
     }
 }
@@ -106,9 +118,23 @@ impl Logic for Divider {
         self.r.next = self.rem_sh.val() | bit_cast::<33, 1>(self.lo.q.val().get_bits::<1>(31));
         self.dv33.next = bit_cast::<33, 32>(self.dv.q.val());
         self.quot_sh.next = self.quot.q.val() << 1;
-        // one 34-bit subtractor: its borrow is the comparison r < dv
-        self.diff.next = bit_cast::<34, 33>(self.r.val()) - bit_cast::<34, 33>(self.dv33.val());
-        self.ge.next = !self.diff.val().get_bit(33);
+        // r − dv as a carry-select subtractor (short carry chains): the low
+        // 16 bits once, the high 17 bits with and without the low borrow;
+        // the final borrow is the comparison r < dv
+        self.lo_d.next = bit_cast::<17, 16>(self.r.val().get_bits::<16>(0))
+            - bit_cast::<17, 16>(self.dv33.val().get_bits::<16>(0));
+        self.hi0.next = bit_cast::<18, 17>(self.r.val().get_bits::<17>(16))
+            - bit_cast::<18, 17>(self.dv33.val().get_bits::<17>(16));
+        self.hi1.next = bit_cast::<18, 17>(self.r.val().get_bits::<17>(16))
+            + !bit_cast::<18, 17>(self.dv33.val().get_bits::<17>(16));
+        if self.lo_d.val().get_bit(16) {
+            self.hi_d.next = self.hi1.val();
+        } else {
+            self.hi_d.next = self.hi0.val();
+        }
+        self.ge.next = !self.hi_d.val().get_bit(17);
+        self.diff_hi.next = bit_cast::<33, 17>(self.hi_d.val().get_bits::<17>(0)) << 16;
+        self.diff_lo.next = bit_cast::<33, 16>(self.lo_d.val().get_bits::<16>(0));
         // --- registers ---
         if self.rst.val() {
             self.rem.d.next = 0.into();
@@ -130,7 +156,7 @@ impl Logic for Divider {
             self.ovf.d.next = self.hi.val() >= self.divisor.val();
         } else if self.busy_r.q.val() {
             if self.ge.val() {
-                self.rem.d.next = self.diff.val().get_bits::<33>(0);
+                self.rem.d.next = self.diff_hi.val() | self.diff_lo.val();
                 self.quot.d.next = self.quot_sh.val() | 1;
             } else {
                 self.rem.d.next = self.r.val();

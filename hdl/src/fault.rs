@@ -3,7 +3,8 @@
 //!
 //! Twin of `jcservo_model::fault::FaultUnit`; the exact rules (watchdog
 //! silent periods, CLEAR vs simultaneous events, re-arming) are in the
-//! model's module docs.
+//! model's module docs (including the registered WATCHDOG and the
+//! one-cycle-ahead trip comparison `wd_due`).
 
 use rust_hdl::prelude::*;
 
@@ -57,12 +58,31 @@ pub struct FaultUnit {
     quad_errors_r: DFF<Bits<32>>,
     armed_r: DFF<Bit>,
     wd_next_r: DFF<Bits<32>>,
+    wd_next2_r: DFF<Bits<32>>,
+    wd_q_r: DFF<Bits<32>>,
+    wd_qnz_r: DFF<Bit>,
+    wd_due_r: DFF<Bit>,
     wd_seen_r: DFF<Bit>,
     // ---- locals ----
     en: Signal<Local, Bit>,
     trip: Signal<Local, Bit>,
     fault_next: Signal<Local, Bit>,
     qe_base: Signal<Local, Bits<32>>,
+    one_ge: Signal<Local, Bit>,
+    inc_ge: Signal<Local, Bit>,
+    same_ge: Signal<Local, Bit>,
+    w_hi: Signal<Local, Bits<16>>,
+    w_lo: Signal<Local, Bits<16>>,
+    i_hi: Signal<Local, Bits<16>>,
+    i_lo: Signal<Local, Bits<16>>,
+    s_hi: Signal<Local, Bits<16>>,
+    s_lo: Signal<Local, Bits<16>>,
+    i_hgt: Signal<Local, Bit>,
+    i_heq: Signal<Local, Bit>,
+    i_lge: Signal<Local, Bit>,
+    s_hgt: Signal<Local, Bit>,
+    s_heq: Signal<Local, Bit>,
+    s_lge: Signal<Local, Bit>,
 }
 
 impl FaultUnit {
@@ -94,6 +114,25 @@ impl FaultUnit {
             quad_errors_r: Default::default(),
             armed_r: Default::default(),
             wd_next_r: Default::default(),
+            wd_next2_r: Default::default(),
+            wd_q_r: Default::default(),
+            wd_qnz_r: Default::default(),
+            wd_due_r: Default::default(),
+            one_ge: Default::default(),
+            inc_ge: Default::default(),
+            same_ge: Default::default(),
+            w_hi: Default::default(),
+            w_lo: Default::default(),
+            i_hi: Default::default(),
+            i_lo: Default::default(),
+            s_hi: Default::default(),
+            s_lo: Default::default(),
+            i_hgt: Default::default(),
+            i_heq: Default::default(),
+            i_lge: Default::default(),
+            s_hgt: Default::default(),
+            s_heq: Default::default(),
+            s_lge: Default::default(),
             wd_seen_r: Default::default(),
             en: Default::default(),
             trip: Default::default(),
@@ -135,6 +174,10 @@ impl Logic for FaultUnit {
             quad_errors_r,
             armed_r,
             wd_next_r,
+            wd_next2_r,
+            wd_q_r,
+            wd_qnz_r,
+            wd_due_r,
             wd_seen_r
         );
         // ---- outputs ----
@@ -146,23 +189,52 @@ impl Logic for FaultUnit {
         self.quad_errors.next = self.quad_errors_r.q.val();
         self.drv_enable.next = self.en.val();
         self.armed.next = self.armed_r.q.val();
-        // ---- watchdog ----
+        // ---- watchdog (against the registered WATCHDOG wd_q_r) ----
+        // next cycle's `wd_next >= wd_q` for each possible next wd_next:
+        // 1, wd_next + 1 (= wd_next2_r) or unchanged; one comparator each
+        self.one_ge.next = !self.watchdog.val().get_bits::<31>(1).any();
+        // (a >= w split into 16-bit halves: a_hi > w_hi | a_hi == w_hi & a_lo >= w_lo)
+        self.w_hi.next = self.watchdog.val().get_bits::<16>(16);
+        self.w_lo.next = self.watchdog.val().get_bits::<16>(0);
+        self.i_hi.next = self.wd_next2_r.q.val().get_bits::<16>(16);
+        self.i_lo.next = self.wd_next2_r.q.val().get_bits::<16>(0);
+        self.s_hi.next = self.wd_next_r.q.val().get_bits::<16>(16);
+        self.s_lo.next = self.wd_next_r.q.val().get_bits::<16>(0);
+        self.i_hgt.next = self.i_hi.val() > self.w_hi.val();
+        self.i_heq.next = self.i_hi.val() == self.w_hi.val();
+        self.i_lge.next = self.i_lo.val() >= self.w_lo.val();
+        self.s_hgt.next = self.s_hi.val() > self.w_hi.val();
+        self.s_heq.next = self.s_hi.val() == self.w_hi.val();
+        self.s_lge.next = self.s_lo.val() >= self.w_lo.val();
+        self.inc_ge.next = self.i_hgt.val() | (self.i_heq.val() & self.i_lge.val());
+        self.same_ge.next = self.s_hgt.val() | (self.s_heq.val() & self.s_lge.val());
+        self.wd_q_r.d.next = self.watchdog.val();
+        self.wd_qnz_r.d.next = self.watchdog.val().any();
         self.trip.next = false;
-        if !self.en.val() | !self.watchdog.val().any() {
+        if !self.en.val() | !self.wd_qnz_r.q.val() {
             self.wd_next_r.d.next = 1.into();
+            self.wd_next2_r.d.next = 2.into();
+            self.wd_due_r.d.next = self.one_ge.val();
             self.wd_seen_r.d.next = true;
         } else if self.tick.val() {
             if self.wd_seen_r.q.val() | self.dac_code_wr.val() {
                 self.wd_next_r.d.next = 1.into();
-            } else if self.wd_next_r.q.val() >= self.watchdog.val() {
-                // wd_count >= watchdog - 1 (the register holds wd_count + 1)
+                self.wd_next2_r.d.next = 2.into();
+                self.wd_due_r.d.next = self.one_ge.val();
+            } else if self.wd_due_r.q.val() {
+                // wd_count >= watchdog - 1 (wd_next_r holds wd_count + 1)
                 self.trip.next = true;
                 self.wd_next_r.d.next = 1.into();
+                self.wd_next2_r.d.next = 2.into();
+                self.wd_due_r.d.next = self.one_ge.val();
             } else {
-                self.wd_next_r.d.next = self.wd_next_r.q.val() + 1;
+                self.wd_next_r.d.next = self.wd_next2_r.q.val();
+                self.wd_next2_r.d.next = self.wd_next2_r.q.val() + 1;
+                self.wd_due_r.d.next = self.inc_ge.val();
             }
             self.wd_seen_r.d.next = false;
         } else {
+            self.wd_due_r.d.next = self.same_ge.val();
             self.wd_seen_r.d.next = self.wd_seen_r.q.val() | self.dac_code_wr.val();
         }
         // ---- clear, then this cycle's events ----
@@ -199,6 +271,10 @@ impl Logic for FaultUnit {
             self.quad_errors_r.d.next = 0.into();
             self.armed_r.d.next = false;
             self.wd_next_r.d.next = 1.into();
+            self.wd_next2_r.d.next = 2.into();
+            self.wd_q_r.d.next = 0.into();
+            self.wd_qnz_r.d.next = false;
+            self.wd_due_r.d.next = false;
             self.wd_seen_r.d.next = true;
         }
     }

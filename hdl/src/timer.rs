@@ -1,6 +1,7 @@
 //! Sample timer, the rust-hdl twin of [`jcservo_model::timer`]: `capture`
 //! is high in the cycle `count == sample_div − 1`; `count` wraps to 0 there
-//! and after reset.
+//! and after reset. `capture` comes from the register `cap_r`, computed one
+//! cycle ahead (`count == sample_div − 2`), as in the model.
 
 use rust_hdl::prelude::*;
 
@@ -18,8 +19,8 @@ pub struct SampleTimer {
     /// One-cycle pulse closing a sample window.
     pub capture: Signal<Out, Bit>,
     count: DFF<Bits<24>>,
-    last: Constant<Bits<24>>,
-    cap: Signal<Local, Bit>,
+    cap_r: DFF<Bit>,
+    last_m1: Constant<Bits<24>>,
 }
 
 impl SampleTimer {
@@ -31,8 +32,8 @@ impl SampleTimer {
             rst: Default::default(),
             capture: Default::default(),
             count: Default::default(),
-            last: Constant::new(((sample_div - 1) as u64).into()),
-            cap: Default::default(),
+            cap_r: Default::default(),
+            last_m1: Constant::new(((sample_div - 2) as u64).into()),
         })
     }
 }
@@ -40,13 +41,14 @@ impl SampleTimer {
 impl Logic for SampleTimer {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, count);
-        self.cap.next = self.count.q.val() == self.last.val();
-        self.capture.next = self.cap.val();
-        if self.rst.val() || self.cap.val() {
+        dff_setup!(self, clock, count, cap_r);
+        self.capture.next = self.cap_r.q.val();
+        if self.rst.val() || self.cap_r.q.val() {
             self.count.d.next = 0.into();
+            self.cap_r.d.next = false;
         } else {
             self.count.d.next = self.count.q.val() + 1;
+            self.cap_r.d.next = self.count.q.val() == self.last_m1.val();
         }
     }
 }

@@ -6,8 +6,8 @@
 //! capture ─► cap_*/prev_* ─► S1: dp, had_edge, de, dt ─► S2: |dp|, sign, divisor, V_M
 //!             st1 ─► st2 ─► st3 = start ─► Divider (32 cycles) ─► done
 //!                                                                   │ dn1
-//!   R1: mag = sat ? VEL_SAT : q ─► R2: vmt_mag < mag, idle ≥ P−1 ─► │ dn2: vmt_neg/mag, idle, ref
-//!                                                                   │ dn3: velocity_r (± vmt or V_M)
+//!   R1: mag = sat ? VEL_SAT : q ─► R2: vmt_mag < mag, idle ≥ P−1,  │ dn2: vmt_neg/mag/sig, idle, ref
+//!                                      −mag, −vmt_mag              │ dn3: velocity_r (vmt_sig or V_M)
 //! ```
 //!
 //! Every register stage holds at most one adder or comparator.
@@ -87,9 +87,12 @@ pub struct VelocityEstimator {
     mag: DFF<Bits<32>>,
     lt: DFF<Bit>,
     idle_hit: DFF<Bit>,
+    neg_mag: DFF<Bits<32>>,
+    neg_vmt: DFF<Bits<32>>,
     // M/T state
     vmt_neg: DFF<Bit>,
     vmt_mag: DFF<Bits<32>>,
+    vmt_sig: DFF<Bits<32>>,
     idle: DFF<Bits<32>>,
     ref_valid: DFF<Bit>,
     velocity_r: DFF<Bits<32>>,
@@ -100,7 +103,6 @@ pub struct VelocityEstimator {
     dp_in_range: Signal<Local, Bit>,
     mag_hi: Signal<Local, Bits<32>>,
     sat: Signal<Local, Bit>,
-    vmt_signed: Signal<Local, Bits<32>>,
 }
 
 impl VelocityEstimator {
@@ -160,8 +162,11 @@ impl VelocityEstimator {
             mag: Default::default(),
             lt: Default::default(),
             idle_hit: Default::default(),
+            neg_mag: Default::default(),
+            neg_vmt: Default::default(),
             vmt_neg: Default::default(),
             vmt_mag: Default::default(),
+            vmt_sig: Default::default(),
             idle: Default::default(),
             ref_valid: Default::default(),
             velocity_r: Default::default(),
@@ -171,7 +176,6 @@ impl VelocityEstimator {
             dp_in_range: Default::default(),
             mag_hi: Default::default(),
             sat: Default::default(),
-            vmt_signed: Default::default(),
         })
     }
 }
@@ -182,7 +186,7 @@ impl Logic for VelocityEstimator {
         dff_setup!(
             self, clock, cap_pos, cap_edge, cap_tick, cap_mode, prev_pos, prev_edge, st1, st2, st3,
             dn1, dn2, dn3, dp, had_edge, de, dt, mag_dp, dp_neg, divisor_r, v_m, edge_ovf, mag, lt,
-            idle_hit, vmt_neg, vmt_mag, idle, ref_valid, velocity_r
+            idle_hit, neg_mag, neg_vmt, vmt_neg, vmt_mag, vmt_sig, idle, ref_valid, velocity_r
         );
         // --- outputs ---
         self.done.next = self.dn3.q.val();
@@ -210,11 +214,6 @@ impl Logic for VelocityEstimator {
         self.mag_hi.next = self.mag_dp.q.val() & self.ovf_mask.val();
         self.sat.next =
             self.div.overflow.val() || self.div.quotient.val().get_bit(31) || self.edge_ovf.q.val();
-        if self.vmt_neg.q.val() {
-            self.vmt_signed.next = !self.vmt_mag.q.val() + 1;
-        } else {
-            self.vmt_signed.next = self.vmt_mag.q.val();
-        }
 
         // --- registers ---
         if self.rst.val() {
@@ -242,16 +241,19 @@ impl Logic for VelocityEstimator {
             self.mag.d.next = 0.into();
             self.lt.d.next = false;
             self.idle_hit.d.next = false;
+            self.neg_mag.d.next = 0.into();
+            self.neg_vmt.d.next = 0.into();
             self.vmt_neg.d.next = false;
             self.vmt_mag.d.next = 0.into();
+            self.vmt_sig.d.next = 0.into();
             self.idle.d.next = 0.into();
             self.ref_valid.d.next = false;
             self.velocity_r.d.next = 0.into();
         } else {
-            // publish (dn3): a negation and a mux
+            // publish (dn3): a mux
             if self.dn3.q.val() {
                 if self.cap_mode.q.val() {
-                    self.velocity_r.d.next = self.vmt_signed.val();
+                    self.velocity_r.d.next = self.vmt_sig.q.val();
                 } else {
                     self.velocity_r.d.next = self.v_m.q.val();
                 }
@@ -264,25 +266,45 @@ impl Logic for VelocityEstimator {
                     if self.ref_valid.q.val() {
                         self.vmt_neg.d.next = self.dp_neg.q.val();
                         self.vmt_mag.d.next = self.mag.q.val();
+                        if self.dp_neg.q.val() {
+                            self.vmt_sig.d.next = self.neg_mag.q.val();
+                        } else {
+                            self.vmt_sig.d.next = self.mag.q.val();
+                        }
                     } else {
                         self.vmt_neg.d.next = false;
                         self.vmt_mag.d.next = 0.into();
+                        self.vmt_sig.d.next = 0.into();
                     }
                 } else if self.idle_hit.q.val() {
                     self.idle.d.next = self.standstill.val();
                     self.ref_valid.d.next = false;
                     self.vmt_neg.d.next = false;
                     self.vmt_mag.d.next = 0.into();
+                    self.vmt_sig.d.next = 0.into();
                 } else {
                     self.idle.d.next = self.idle.q.val() + 1;
-                    if !self.lt.q.val() {
+                    if self.lt.q.val() {
+                        if self.vmt_neg.q.val() {
+                            self.vmt_sig.d.next = self.neg_vmt.q.val();
+                        } else {
+                            self.vmt_sig.d.next = self.vmt_mag.q.val();
+                        }
+                    } else {
                         self.vmt_mag.d.next = self.mag.q.val();
+                        if self.vmt_neg.q.val() {
+                            self.vmt_sig.d.next = self.neg_mag.q.val();
+                        } else {
+                            self.vmt_sig.d.next = self.mag.q.val();
+                        }
                     }
                 }
             }
             // result stage R2: one comparator each
             self.lt.d.next = self.vmt_mag.q.val() < self.mag.q.val();
             self.idle_hit.d.next = self.idle.q.val() >= self.standstill_m1.val();
+            self.neg_mag.d.next = !self.mag.q.val() + 1;
+            self.neg_vmt.d.next = !self.vmt_mag.q.val() + 1;
             // result stage R1: saturation (a mux)
             if self.sat.val() {
                 self.mag.d.next = self.vel_max.val();

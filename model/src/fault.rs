@@ -36,11 +36,21 @@
 //! Lowering WATCHDOG below the running count trips at the next silent tick
 //! (`>=`, never a wrap-around).
 //!
-//! Implementation (timing, issue 3): the register holds `wd_next =
-//! wd_count + 1` (1 after reset; `wd_count` ≤ 2³² − 2, so it never wraps),
-//! and the test is the single comparison `wd_next >= watchdog` — identical
-//! to `wd_count >= watchdog − 1` for `watchdog ≥ 1`, without a subtractor in
-//! front of the comparator.
+//! **WATCHDOG is registered** (timing, issue 3): the rules above use
+//! `watchdog` = the WATCHDOG input *of the previous cycle* (register
+//! `wd_q`, 0 after reset), i.e. a WATCHDOG write takes effect in the fault
+//! unit one cycle after it is visible on the input. This lets the trip
+//! comparison be computed one cycle ahead:
+//!
+//! * the count is held as `wd_next = wd_count + 1` (1 after reset;
+//!   `wd_count` ≤ 2³² − 2, so it never wraps), and
+//! * the register `wd_due` holds `wd_next >= wd_q` for the present cycle,
+//!   computed on the previous edge from the value `wd_next` takes there and
+//!   the WATCHDOG input (which `wd_q` takes there). `wd_next >= wd_q` is
+//!   `wd_count >= watchdog − 1` for `watchdog ≥ 1`.
+//!
+//! After reset `wd_due` is 0 for one cycle; no trip can happen then (the
+//! output is not armed).
 //!
 //! **CLEAR vs simultaneous events (race-free).** The `clear` pulse clears
 //! the state *before* this edge; the events of the same cycle are then
@@ -139,6 +149,10 @@ pub struct FaultUnit {
     /// `wd_count + 1` (see the module docs).
     wd_next: u32,
     wd_seen: bool,
+    /// WATCHDOG of the previous cycle.
+    wd_q: u32,
+    /// `wd_next >= wd_q` (valid from the second cycle after reset).
+    wd_due: bool,
 }
 
 impl FaultUnit {
@@ -178,15 +192,15 @@ impl FaultUnit {
             };
             return out;
         }
-        // ---- watchdog ----
+        // ---- watchdog (against the registered WATCHDOG `wd_q`) ----
         let mut trip = false;
-        if !out.drv_enable || i.watchdog == 0 {
+        if !out.drv_enable || self.wd_q == 0 {
             self.wd_next = 1;
             self.wd_seen = true;
         } else if i.tick {
             if self.wd_seen || i.dac_code_wr {
                 self.wd_next = 1;
-            } else if self.wd_next >= i.watchdog {
+            } else if self.wd_due {
                 // wd_count >= watchdog - 1
                 trip = true;
                 self.wd_next = 1;
@@ -197,6 +211,9 @@ impl FaultUnit {
         } else {
             self.wd_seen |= i.dac_code_wr;
         }
+        // the comparison for the next cycle, against the next `wd_q`
+        self.wd_due = u64::from(self.wd_next) >= u64::from(i.watchdog);
+        self.wd_q = i.watchdog;
         // ---- clear, then this cycle's events ----
         let fault_next = (self.fault && !i.clear) || trip || (i.qerr && i.qerr_fault);
         self.fault = fault_next;

@@ -10,6 +10,11 @@
 //! (S = `sample_div`); `capture = (count == S−1)`, a function of the
 //! register only. The first capture is therefore the `S`-th cycle after the
 //! reset cycle, and captures are exactly `S` cycles apart.
+//!
+//! Timing (issue 3): `capture` is a register (`cap`) computed one cycle
+//! ahead, `cap ← !rst & !cap & (count == S−2)`, so that the wide-fanout
+//! capture strobe comes straight from a flip-flop; it equals
+//! `count == S−1` in every cycle (both are 0 at power-up).
 
 use crate::sampler::{check_sample_div, SamplerParamError};
 
@@ -40,6 +45,7 @@ pub struct SampleTimerOut {
 pub struct SampleTimer {
     last: u32,
     count: u32,
+    cap: bool,
 }
 
 impl SampleTimer {
@@ -49,20 +55,22 @@ impl SampleTimer {
         Ok(SampleTimer {
             last: sample_div - 1,
             count: 0,
+            cap: false,
         })
     }
 
     /// Outputs during this cycle, then one rising clock edge.
     #[inline]
     pub fn step(&mut self, i: &SampleTimerIn) -> SampleTimerOut {
-        let capture = self.count == self.last;
+        let capture = self.cap;
+        self.cap = !i.rst && !capture && self.count + 1 == self.last;
         self.count = if i.rst || capture { 0 } else { self.count + 1 };
         SampleTimerOut { capture }
     }
 
     /// The `capture` output this cycle will show (a function of the register).
     pub fn capture(&self) -> bool {
-        self.count == self.last
+        self.cap
     }
 
     /// The counter register, for traces.

@@ -19,7 +19,7 @@
 //! busy      __________________________|‾‾ 32 cycles ‾‾|________________________________
 //! div done  __________________________________________|‾‾‾‾‾|__________________________
 //! stage R1  ______________________________________________ m = saturated q (from C+37)
-//! stage R2  _____________________________________________________ |V_MT| < m (from C+38)
+//! stage R2  ______________________________ |V_MT| < m, −m, −|V_MT| (from C+38)
 //! update    ________________________________________________________|‾‾‾‾‾|____________  V_MT, idle, ref
 //! done      _______________________________________________________________|‾‾‾‾‾|_____  velocity reg
 //! velocity  ======== V_{k-1} ===================================================|= V_k =
@@ -203,23 +203,26 @@ pub struct VelocityEstimator {
     mag: u32,
     lt: bool,
     idle_hit: bool,
+    neg_mag: u32,
+    neg_vmt: u32,
     dn1: bool,
     dn2: bool,
     dn3: bool,
     // M/T state (sign and magnitude of V_MT)
     vmt_neg: bool,
     vmt_mag: u32,
+    vmt_sig: I16F16,
     idle: u32,
     ref_valid: bool,
     velocity: I16F16,
     div: Divider,
 }
 
-/// Applies a sign to a magnitude ≤ 2³¹ − 1.
+/// `neg ? neg_value : value` as Q16.16 bits (a mux; `neg_value` is the
+/// precomputed two's complement of `value`, a magnitude ≤ 2³¹ − 1).
 #[inline]
-fn signed(neg: bool, mag: u32) -> I16F16 {
-    let m = mag as i32;
-    I16F16::from_bits(if neg { m.wrapping_neg() } else { m })
+fn pick(neg: bool, value: u32, neg_value: u32) -> I16F16 {
+    I16F16::from_bits(if neg { neg_value } else { value } as i32)
 }
 
 impl VelocityEstimator {
@@ -269,11 +272,14 @@ impl VelocityEstimator {
             mag: 0,
             lt: false,
             idle_hit: false,
+            neg_mag: 0,
+            neg_vmt: 0,
             dn1: false,
             dn2: false,
             dn3: false,
             vmt_neg: false,
             vmt_mag: 0,
+            vmt_sig: I16F16::ZERO,
             idle: 0,
             ref_valid: false,
             velocity: I16F16::ZERO,
@@ -310,10 +316,12 @@ impl VelocityEstimator {
         // result stage R2 (from the present registers): one comparator each
         let lt = self.vmt_mag < self.mag;
         let idle_hit = self.idle >= self.standstill - 1;
-        // publish (dn3): one negation and a mux
+        let neg_mag = self.mag.wrapping_neg();
+        let neg_vmt = self.vmt_mag.wrapping_neg();
+        // publish (dn3): a mux
         if self.dn3 {
             self.velocity = if self.cap_mode {
-                signed(self.vmt_neg, self.vmt_mag)
+                self.vmt_sig
             } else {
                 self.v_m
             };
@@ -325,9 +333,11 @@ impl VelocityEstimator {
                 if self.ref_valid {
                     self.vmt_neg = self.dp_neg;
                     self.vmt_mag = self.mag;
+                    self.vmt_sig = pick(self.dp_neg, self.mag, self.neg_mag);
                 } else {
                     self.vmt_neg = false;
                     self.vmt_mag = 0;
+                    self.vmt_sig = I16F16::ZERO;
                 }
                 self.ref_valid = true;
             } else if self.idle_hit {
@@ -335,15 +345,21 @@ impl VelocityEstimator {
                 self.ref_valid = false;
                 self.vmt_neg = false;
                 self.vmt_mag = 0;
+                self.vmt_sig = I16F16::ZERO;
             } else {
                 self.idle += 1;
-                if !self.lt {
+                if self.lt {
+                    self.vmt_sig = pick(self.vmt_neg, self.vmt_mag, self.neg_vmt);
+                } else {
                     self.vmt_mag = self.mag;
+                    self.vmt_sig = pick(self.vmt_neg, self.mag, self.neg_mag);
                 }
             }
         }
         self.lt = lt;
         self.idle_hit = idle_hit;
+        self.neg_mag = neg_mag;
+        self.neg_vmt = neg_vmt;
         // result stage R1: saturation (a mux)
         let sat = d.overflow || d.quotient > VEL_SAT || self.edge_ovf;
         self.mag = if sat { VEL_SAT } else { d.quotient };
@@ -387,7 +403,7 @@ impl VelocityEstimator {
 
     /// Last M/T value (register), for traces.
     pub fn mt_velocity(&self) -> I16F16 {
-        signed(self.vmt_neg, self.vmt_mag)
+        self.vmt_sig
     }
 
     /// Consecutive windows without an edge (saturating), for traces.

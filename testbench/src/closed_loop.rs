@@ -37,7 +37,7 @@
 
 use jcservo_dsp::controller::{Controller, Law, Measurement};
 use jcservo_dsp::dob::{Dob, DobError, DobSpec};
-use jcservo_dsp::jctoc::Jctoc;
+use jcservo_dsp::jctoc::{Jctoc, Terminal};
 use jcservo_dsp::output::Output;
 use jcservo_dsp::params::{self, JctocParams, Model, ParamError, PdParams, Toc2Params};
 use jcservo_dsp::pd::Pd;
@@ -102,7 +102,8 @@ pub enum SensorConfig {
     /// from the Q16.16 M-method register ((P_k − P_k−1) << 16).  Its
     /// resolution is one count per period (0.264 rad/s): the JCTOC's final
     /// approach then limit-cycles by hundreds of counts (measured ≈ ±600 at
-    /// k = 1024); prefer [`SensorConfig::QuantisedMt`] for JCTOC runs.
+    /// k = 1024); a drive reads it through the DSP-side estimator,
+    /// [`SensorConfig::QuantisedMEstimated`].
     QuantisedM,
     /// 2¹⁸ counts/rev as above, velocity by the DSP-side M/T estimate from
     /// (POSITION, EDGE_TIME, TICK_TIME).  EDGE_TIME is modelled from the
@@ -119,6 +120,10 @@ pub enum SensorConfig {
     /// [`StateEstimator::DEFAULT_BANDWIDTH`]): the law and the observer see
     /// θ̂, θ̂̇.  The estimator is driven by the count's cell centre
     /// (count + ½)·2π/2¹⁸ only; the VELOCITY register is not needed.
+    /// Measured (r = 2, k = 512..2048, nominal plant): |e1| ≤ 0.6 count from
+    /// 1.3·t_f on, switching within 0.3 samples of ideal, a sub-count
+    /// dither of ≤ 0.03 V left in u (the bang-bang law on the estimate);
+    /// [`run_with_terminal`] removes most of that dither.
     QuantisedMEstimated,
     /// [`SensorConfig::QuantisedMt`]'s registers read through the same
     /// [`StateEstimator`].  It uses the position only, so with an ideal
@@ -248,7 +253,7 @@ pub struct Trace {
     pub big_e2: Vec<f64>,
     /// JCTOC S.
     pub s: Vec<f64>,
-    /// JCTOC mode 0..=3 (see `jcservo_dsp::jctoc::Mode`).
+    /// JCTOC mode 0..=4 (see `jcservo_dsp::jctoc::Mode`).
     pub mode: Vec<f64>,
     /// DSP output fault latched (0/1).
     pub fault: Vec<f64>,
@@ -303,16 +308,22 @@ pub fn run(cfg: &LoopConfig) -> Result<Trace, LoopError> {
     run_with_progress(cfg, &mut |_| {})
 }
 
-fn build_law(cfg: &LoopConfig, m: Model) -> Result<Law, LoopError> {
+fn build_law(cfg: &LoopConfig, m: Model, terminal: Option<Terminal>) -> Result<Law, LoopError> {
     Ok(match cfg.law {
         LawConfig::Jctoc {
             k,
             lambda,
             substeps,
-        } => Law::Jctoc(Jctoc::new(
-            JctocParams::with_substeps(k as f32, lambda as f32, substeps)?,
-            m,
-        )),
+        } => {
+            let j = Jctoc::new(
+                JctocParams::with_substeps(k as f32, lambda as f32, substeps)?,
+                m,
+            );
+            Law::Jctoc(match terminal {
+                Some(t) => j.with_terminal(t),
+                None => j,
+            })
+        }
         LawConfig::Pd { omega } => Law::Pd(Pd::new(PdParams::new(omega as f32)?, m)),
         LawConfig::Toc2 { k_so } => Law::Toc2(Toc2::new(Toc2Params::new(k_so as f32)?, m)),
     })
@@ -322,6 +333,20 @@ fn build_law(cfg: &LoopConfig, m: Model) -> Result<Law, LoopError> {
 /// (0..=1) about every 1 % of the run.
 pub fn run_with_progress(
     cfg: &LoopConfig,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Trace, LoopError> {
+    run_inner(cfg, None, progress)
+}
+
+/// Run a configuration whose JCTOC law has the opt-in terminal hand-over
+/// ([`jcservo_dsp::jctoc::Terminal`]); other laws ignore it.
+pub fn run_with_terminal(cfg: &LoopConfig, terminal: Terminal) -> Result<Trace, LoopError> {
+    run_inner(cfg, Some(terminal), &mut |_| {})
+}
+
+fn run_inner(
+    cfg: &LoopConfig,
+    terminal: Option<Terminal>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Trace, LoopError> {
     // --- checks ---
@@ -335,7 +360,7 @@ pub fn run_with_progress(
     }
     cfg.disturbance.validate().map_err(LoopError::Config)?;
     let mut plant = Plant::new(&cfg.plant, cfg.ts).map_err(LoopError::Config)?;
-    let law = build_law(cfg, m)?;
+    let law = build_law(cfg, m, terminal)?;
     let obs: Option<Dob> = match &cfg.observer {
         Some(spec) => Some(Dob::new(spec, m.a, m.b, m.ts).map_err(LoopError::Dob)?),
         None => None,
