@@ -237,3 +237,66 @@ pub fn status_word(f: &FaultUnitOut, d: &DacOut) -> u32 {
         | b(f.overspeed_sticky, regs::STATUS_OVERSPEED)
         | b(f.fault, regs::STATUS_FAULT)
 }
+
+// ---------------------------------------------------------------------------
+// VCD trace columns
+// ---------------------------------------------------------------------------
+
+/// The signals of a core VCD trace: every port and the key internal state
+/// (name, width), in the order of [`trace_values`].
+pub const TRACE_SIGNALS: &[(&str, u32)] = &[
+    ("rst", 1),
+    ("enc_a", 1),
+    ("enc_b", 1),
+    ("emif_ce_n", 1),
+    ("emif_aoe_n", 1),
+    ("emif_are_n", 1),
+    ("emif_awe_n", 1),
+    ("emif_ea", 5),
+    ("emif_ed_in", 32),
+    ("emif_ed_out", 32),
+    ("emif_ed_oe", 1),
+    ("dac_sclk", 1),
+    ("dac_sync_n", 1),
+    ("dac_sdin", 1),
+    ("dsp_irq", 1),
+    ("drv_enable", 1),
+    ("position", 32),
+    ("now", 32),
+    ("edge_time", 32),
+    ("tick", 1),
+    ("snap_velocity", 32),
+    ("status", 32),
+    ("quad_errors", 32),
+    ("fault", 1),
+];
+
+/// One row of a core trace ([`TRACE_SIGNALS`] order) for a stepped cycle.
+pub fn trace_values(i: &CoreIn, o: &CoreOut, p: &CoreProbe) -> [u64; 24] {
+    [
+        i.rst as u64,
+        i.enc_a as u64,
+        i.enc_b as u64,
+        i.emif_ce_n as u64,
+        i.emif_aoe_n as u64,
+        i.emif_are_n as u64,
+        i.emif_awe_n as u64,
+        u64::from(i.emif_ea),
+        u64::from(i.emif_ed_in),
+        u64::from(o.emif_ed_out),
+        o.emif_ed_oe as u64,
+        o.dac_sclk as u64,
+        o.dac_sync_n as u64,
+        o.dac_sdin as u64,
+        o.dsp_irq as u64,
+        o.drv_enable as u64,
+        u64::from(p.encoder.position),
+        u64::from(p.encoder.now),
+        u64::from(p.encoder.edge_time),
+        p.sampler.tick as u64,
+        u64::from(p.sampler.snap_velocity.to_bits() as u32),
+        u64::from(p.status),
+        u64::from(p.fault.quad_errors),
+        p.fault.fault as u64,
+    ]
+}

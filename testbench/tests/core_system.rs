@@ -6,63 +6,16 @@
 use std::f64::consts::TAU;
 
 use jcservo_model::config::{CoreConfig, COUNTS_PER_REV};
+use jcservo_model::core::{trace_values, TRACE_SIGNALS};
 use jcservo_model::regs::*;
 use jcservo_model::trace::Trace;
 use jcservo_testbench::fpga::{encoder_count, Dsp};
 
-const SIGNALS: &[(&str, u32)] = &[
-    ("rst", 1),
-    ("enc_a", 1),
-    ("enc_b", 1),
-    ("emif_ce_n", 1),
-    ("emif_are_n", 1),
-    ("emif_awe_n", 1),
-    ("emif_ea", 5),
-    ("emif_ed_in", 32),
-    ("emif_ed_out", 32),
-    ("emif_ed_oe", 1),
-    ("dac_sclk", 1),
-    ("dac_sync_n", 1),
-    ("dac_sdin", 1),
-    ("dsp_irq", 1),
-    ("drv_enable", 1),
-    ("position", 32),
-    ("now", 32),
-    ("tick", 1),
-    ("snap_velocity", 32),
-    ("status", 32),
-    ("quad_errors", 32),
-];
-
 /// Attaches a VCD trace named `name` to `dsp`.
 fn trace<F: FnMut(u64) -> f64>(dsp: &mut Dsp<F>, name: &str) {
-    let mut t = Trace::create(name, SIGNALS).unwrap();
+    let mut t = Trace::create(name, TRACE_SIGNALS).unwrap();
     dsp.on_cycle = Some(Box::new(move |_, i, o, core| {
-        let p = core.probe();
-        t.sample(&[
-            i.rst as u64,
-            i.enc_a as u64,
-            i.enc_b as u64,
-            i.emif_ce_n as u64,
-            i.emif_are_n as u64,
-            i.emif_awe_n as u64,
-            u64::from(i.emif_ea),
-            u64::from(i.emif_ed_in),
-            u64::from(o.emif_ed_out),
-            o.emif_ed_oe as u64,
-            o.dac_sclk as u64,
-            o.dac_sync_n as u64,
-            o.dac_sdin as u64,
-            o.dsp_irq as u64,
-            o.drv_enable as u64,
-            u64::from(p.encoder.position),
-            u64::from(p.encoder.now),
-            p.sampler.tick as u64,
-            u64::from(p.sampler.snap_velocity.to_bits() as u32),
-            u64::from(p.status),
-            u64::from(p.fault.quad_errors),
-        ])
-        .unwrap();
+        t.sample(&trace_values(i, o, core.probe())).unwrap();
     }));
 }
 

@@ -12,24 +12,11 @@
 use jcservo_hdl::core::JcservoCore as HdlCore;
 use jcservo_hdl::harness::Harness;
 use jcservo_model::config::CoreConfig;
-use jcservo_model::core::{CoreIn, CoreOut, JcservoCore};
+use jcservo_model::core::{trace_values, CoreOut, JcservoCore, TRACE_SIGNALS};
 use jcservo_model::trace::Trace;
-use jcservo_tests::stimulus::{CoreStim, StimConfig, Stimulus};
+use jcservo_tests::core_io::{core_in, stim_config};
+use jcservo_tests::stimulus::Stimulus;
 use proptest::prelude::*;
-
-fn core_in(s: &CoreStim) -> CoreIn {
-    CoreIn {
-        rst: s.rst,
-        enc_a: s.enc_a,
-        enc_b: s.enc_b,
-        emif_ce_n: s.emif_ce_n,
-        emif_aoe_n: s.emif_aoe_n,
-        emif_are_n: s.emif_are_n,
-        emif_awe_n: s.emif_awe_n,
-        emif_ea: s.emif_ea,
-        emif_ed_in: s.emif_ed_in,
-    }
-}
 
 fn hdl_out(c: &HdlCore) -> CoreOut {
     CoreOut {
@@ -57,43 +44,13 @@ fn diff(m: &CoreOut, h: &CoreOut) -> Option<(&'static str, u32, u32)> {
     ports.into_iter().find(|(_, a, b)| a != b)
 }
 
-const TRACE_SIGNALS: &[(&str, u32)] = &[
-    ("rst", 1),
-    ("enc_a", 1),
-    ("enc_b", 1),
-    ("emif_ce_n", 1),
-    ("emif_are_n", 1),
-    ("emif_awe_n", 1),
-    ("emif_ea", 5),
-    ("emif_ed_in", 32),
-    ("emif_ed_out", 32),
-    ("emif_ed_oe", 1),
-    ("dac_sclk", 1),
-    ("dac_sync_n", 1),
-    ("dac_sdin", 1),
-    ("dsp_irq", 1),
-    ("drv_enable", 1),
-    ("position", 32),
-    ("tick", 1),
-    ("snap_velocity", 32),
-    ("status", 32),
-    ("quad_errors", 32),
-];
-
 /// Runs model and rust-hdl side by side; returns the number of cycles and
 /// of cycles where the two cores' outputs were exercised (DAC frames,
 /// reads with output enable, irq), or the first mismatch.
 fn run(cfg: &CoreConfig, seed: u64, cycles: u64, trace: Option<&str>) -> Result<[u64; 4], String> {
     let mut model = JcservoCore::new(cfg).unwrap();
     let mut hdl = Harness::new(HdlCore::new(cfg).unwrap());
-    let stim = Stimulus::new(
-        seed,
-        StimConfig {
-            filter_len: u32::from(cfg.filter_len),
-            min_edge_cycles: cfg.min_edge_spacing_cycles(),
-            sample_div: cfg.sample_div,
-        },
-    );
+    let stim = Stimulus::new(seed, stim_config(cfg));
     let mut tr = trace.map(|n| Trace::create(n, TRACE_SIGNALS).unwrap());
     let mut seen = [0u64; 4];
     for (c, s) in stim.take(cycles as usize).enumerate() {
@@ -123,30 +80,7 @@ fn run(cfg: &CoreConfig, seed: u64, cycles: u64, trace: Option<&str>) -> Result<
         seen[2] += m.dsp_irq as u64;
         seen[3] += m.drv_enable as u64;
         if let Some(t) = tr.as_mut() {
-            let p = model.probe();
-            t.sample(&[
-                i.rst as u64,
-                i.enc_a as u64,
-                i.enc_b as u64,
-                i.emif_ce_n as u64,
-                i.emif_are_n as u64,
-                i.emif_awe_n as u64,
-                u64::from(i.emif_ea),
-                u64::from(i.emif_ed_in),
-                u64::from(m.emif_ed_out),
-                m.emif_ed_oe as u64,
-                m.dac_sclk as u64,
-                m.dac_sync_n as u64,
-                m.dac_sdin as u64,
-                m.dsp_irq as u64,
-                m.drv_enable as u64,
-                u64::from(p.encoder.position),
-                p.sampler.tick as u64,
-                u64::from(p.sampler.snap_velocity.to_bits() as u32),
-                u64::from(p.status),
-                u64::from(p.fault.quad_errors),
-            ])
-            .unwrap();
+            t.sample(&trace_values(&i, &m, model.probe())).unwrap();
         }
     }
     if let Some(t) = tr {
