@@ -481,23 +481,14 @@ pub fn default_duration(law: &LawConfig, r: f64, disturbed: bool) -> f64 {
 // Figures
 // ---------------------------------------------------------------------------
 
-/// What `summary.json` reports (SI units; `None` → `null`).
+/// What `summary.json` reports (SI units; `None` → `null`): the motion
+/// figures of [`Summary`] (t_s1, t_s2, t_f, settling_2pct, max_abs_u_star,
+/// overshoot, max_abs_jerk) flattened beside the indices.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Figures {
-    /// First reversal of the commanded jerk, s.
-    pub t_s1: Option<f64>,
-    /// Second reversal of the commanded jerk, s.
-    pub t_s2: Option<f64>,
-    /// From when |e1| stays within one encoder count, s.
-    pub t_f: Option<f64>,
-    /// 2 % settling time, s.
-    pub settling_2pct: Option<f64>,
-    /// max |u*|, V.
-    pub max_abs_u_star: Option<f64>,
-    /// Overshoot past the target, rad (≥ 0).
-    pub overshoot: Option<f64>,
-    /// Max plant jerk, rad/s³.
-    pub max_abs_jerk: Option<f64>,
+    /// Motion figures.
+    #[serde(flatten)]
+    pub motion: Summary,
     /// ∫ t·e1² dt, rad²·s².
     pub itse: Option<f64>,
     /// ∫ t·|e1| dt, rad·s².
@@ -516,19 +507,21 @@ fn finite(v: Option<f64>) -> Option<f64> {
     v.filter(|x| x.is_finite())
 }
 
-/// Computes every figure of a trace.
+/// Computes every figure of a trace; a non-finite figure becomes `None`.
 pub fn figures(tr: &Trace) -> Figures {
     let s = Summary::of(tr);
     let nonempty = tr.len() >= 2;
     let ci = |w: f64| finite(indices::chattering_index(&tr.t, &tr.u, w, tr.ts));
     Figures {
-        t_s1: finite(s.t_s1),
-        t_s2: finite(s.t_s2),
-        t_f: finite(s.t_f),
-        settling_2pct: finite(s.settling_2pct),
-        max_abs_u_star: finite(s.max_abs_u_star),
-        overshoot: finite(s.overshoot),
-        max_abs_jerk: finite(s.max_abs_jerk),
+        motion: Summary {
+            t_s1: finite(s.t_s1),
+            t_s2: finite(s.t_s2),
+            t_f: finite(s.t_f),
+            settling_2pct: finite(s.settling_2pct),
+            max_abs_u_star: finite(s.max_abs_u_star),
+            overshoot: finite(s.overshoot),
+            max_abs_jerk: finite(s.max_abs_jerk),
+        },
         itse: finite(nonempty.then(|| indices::itse(&tr.t, &tr.e1))),
         itae: finite(nonempty.then(|| indices::itae(&tr.t, &tr.e1))),
         ci_500: ci(500.0),
