@@ -2,7 +2,8 @@
 # The whole jcservo test suite, from a fresh machine.
 #   1. installs the HDL tools it needs (Debian packages) if any is missing,
 #   2. checks formatting, lints with clippy (-D warnings) and builds the docs,
-#   3. runs every test (model, rust-hdl, Icarus, Verilator, GHDL, Yosys, nextpnr).
+#   3. runs every test (model, rust-hdl, Icarus, Verilator, GHDL, Yosys),
+#   4. synthesises the core (Yosys + nextpnr) and fails if Fmax < 90 MHz.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,3 +30,5 @@ echo "== cargo doc"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 echo "== cargo test"
 cargo test --workspace
+echo "== jcservo synth (iCE40 HX8K at 90 MHz, Xilinx counts; fails below 90 MHz)"
+cargo run --quiet --bin jcservo -- synth

@@ -266,14 +266,21 @@ fn counter_lints_and_matches_rust_hdl() {
     // An off-by-one width (7-bit next-state register) must be caught.
     let mut m = v.clone();
     let top = m.files.last_mut().unwrap();
-    assert!(top.contents.contains("reg [7:0] cnt_d;"), "{}", top.contents);
+    assert!(
+        top.contents.contains("reg [7:0] cnt_d;"),
+        "{}",
+        top.contents
+    );
     top.contents = top.contents.replace("reg [7:0] cnt_d;", "reg [6:0] cnt_d;");
     let d = dir("counter_mutant");
     check::write(&d, &m).unwrap();
     std::fs::write(d.join("vectors.hex"), vec.hex()).unwrap();
     std::fs::write(d.join("tb.v"), emit::tb::verilog(&m, &vec).unwrap()).unwrap();
     let err = check::iverilog_run(&d, &m, "tb.v").expect_err("the mutant must fail");
-    assert!(err.msg.contains("MISMATCH cycle") && err.msg.contains("port count"), "{err}");
+    assert!(
+        err.msg.contains("MISMATCH cycle") && err.msg.contains("port count"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -76,10 +76,11 @@ fn snapshot_coherent(name: &str, sample_div: u32, vel_mode: bool) {
                 cy.out.snap_edge_time, et,
                 "{name}: EDGE_TIME at TICK_TIME {t}"
             );
-            // the capture-to-publish pipeline is well inside the period
+            // the documented capture-to-publish latency, well inside the period
             let lat = cy.input.now - t;
             assert!(
-                (1..=50).contains(&lat),
+                lat == jcservo_model::velocity::PUBLISH_LATENCY
+                    && lat < jcservo_model::sampler::SAMPLE_DIV_MIN,
                 "{name}: publish {lat} cycles after capture"
             );
         }

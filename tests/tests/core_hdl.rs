@@ -120,25 +120,3 @@ fn core_mutant_is_caught() {
         }
     }
 }
-
-/// Synthesis figures of the core (printed); the issue requires the routed
-/// iCE40 HX8K design to reach at least 90 MHz.
-///
-/// Ignored for now: on 2026-12-13 the routed core reached 29.6 MHz; the
-/// critical path is the sampler's M/T velocity arithmetic in one cycle
-/// (`u_sampler.u_est.prev_pos_q` → `dp` → `num` → `vmt_abs` → `vmt_new` →
-/// `vmt_q`, 33.8 ns). Run with `--ignored` once that path is pipelined.
-#[test]
-#[ignore = "core Fmax 29.6 MHz < 90 MHz: sampler M/T velocity path needs pipelining"]
-fn core_synthesis_meets_90_mhz_on_hx8k() {
-    let (v, x) = emit_core(&CoreConfig::default()).unwrap();
-    let wd = WorkDir::new("core-synth").unwrap();
-    let (vf, _) = write_core(&v, &x, wd.path()).unwrap();
-    let r = flow::synth_report(&vf, &v.top).unwrap();
-    println!("{r}");
-    assert!(
-        r.ice40_luts > 0 && r.ice40_ffs > 0 && r.xilinx_luts > 0 && r.xilinx_ffs > 0,
-        "{r}"
-    );
-    assert!(r.meets_timing(), "Fmax {:.2} MHz < 90 MHz\n{r}", r.fmax_mhz);
-}
