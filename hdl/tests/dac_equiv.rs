@@ -3,6 +3,8 @@
 //! back-to-back), random DAC_LIMIT values, `drv_enable` changes, resets in
 //! the middle of frames, several `sclk_div`; every output on every cycle.
 
+mod common;
+
 use jcservo_hdl::dac::{DacControl as HdlDac, DacMaster as HdlMaster};
 use jcservo_hdl::harness::Harness;
 use jcservo_model::dac::{DacControl, DacControlIn, DacMaster, DacMasterIn, DacOut};
@@ -132,33 +134,9 @@ proptest! {
     }
 }
 
-/// rust-hdl's structural checks (every input driven, no combinational
-/// loop, no input written) pass, and the generated Verilog compiles with
-/// Icarus Verilog when it is installed (CI installs it).
+/// rust-hdl's structural checks pass and its own Verilog compiles with
+/// Icarus Verilog (a missing iverilog fails the test).
 #[test]
 fn dac_hdl_passes_checks_and_emits_verilog() {
-    use rust_hdl::prelude::{check_all, generate_verilog, Block};
-    let mut uut = HdlDac::new(4, 0x0248).unwrap();
-    uut.connect_all();
-    check_all(&uut).unwrap();
-    let v = generate_verilog(&uut);
-    assert!(v.contains("module top"), "no top module in the Verilog");
-    let dir = std::env::temp_dir().join(format!("jcservo_dac_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let src = dir.join("top.v");
-    std::fs::write(&src, &v).unwrap();
-    match std::process::Command::new("iverilog")
-        .arg("-o")
-        .arg(dir.join("top.vvp"))
-        .arg(&src)
-        .output()
-    {
-        Ok(out) => assert!(
-            out.status.success(),
-            "iverilog rejected the Verilog:\n{}",
-            String::from_utf8_lossy(&out.stderr)
-        ),
-        Err(e) => eprintln!("iverilog not available ({e}); Verilog syntax not checked"),
-    }
-    let _ = std::fs::remove_dir_all(&dir);
+    common::passes_rust_hdl_checks_and_iverilog(HdlDac::new(4, 0x0248).unwrap(), "dac");
 }

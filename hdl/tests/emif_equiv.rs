@@ -4,6 +4,8 @@
 //! read-only values changing every cycle) drives both; every output is
 //! compared on every cycle.
 
+mod common;
+
 use jcservo_hdl::emif::EmifRegs as HdlEmif;
 use jcservo_hdl::harness::Harness;
 use jcservo_model::emif::{EmifRegs, EmifRegsIn, EmifRegsOut};
@@ -198,33 +200,9 @@ proptest! {
     }
 }
 
-/// rust-hdl's structural checks (every input driven, no combinational
-/// loop, no input written) pass, and the generated Verilog compiles with
-/// Icarus Verilog when it is installed (CI installs it).
+/// rust-hdl's structural checks pass and its own Verilog compiles with
+/// Icarus Verilog (a missing iverilog fails the test).
 #[test]
 fn emif_hdl_passes_checks_and_emits_verilog() {
-    use rust_hdl::prelude::{check_all, generate_verilog, Block};
-    let mut uut = HdlEmif::new();
-    uut.connect_all();
-    check_all(&uut).unwrap();
-    let v = generate_verilog(&uut);
-    assert!(v.contains("module top"), "no top module in the Verilog");
-    let dir = std::env::temp_dir().join(format!("jcservo_emif_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let src = dir.join("top.v");
-    std::fs::write(&src, &v).unwrap();
-    match std::process::Command::new("iverilog")
-        .arg("-o")
-        .arg(dir.join("top.vvp"))
-        .arg(&src)
-        .output()
-    {
-        Ok(out) => assert!(
-            out.status.success(),
-            "iverilog rejected the Verilog:\n{}",
-            String::from_utf8_lossy(&out.stderr)
-        ),
-        Err(e) => eprintln!("iverilog not available ({e}); Verilog syntax not checked"),
-    }
-    let _ = std::fs::remove_dir_all(&dir);
+    common::passes_rust_hdl_checks_and_iverilog(HdlEmif::new(), "emif");
 }
