@@ -5,6 +5,9 @@
 //! reads), random qerr/overspeed pulses, sample ticks and resets. Every
 //! output of the three blocks is compared on every cycle.
 
+#[path = "common/emif_io.rs"]
+mod emif_io;
+
 use jcservo_hdl::dac::DacControl as HdlDac;
 use jcservo_hdl::emif::EmifRegs as HdlEmif;
 use jcservo_hdl::fault::FaultUnit as HdlFault;
@@ -87,22 +90,6 @@ fn emif_in(x: &Ext, f: &FaultUnitOut, d: &DacOut) -> EmifRegsIn {
 // HDL side: three harnesses stepped in dependency order
 // ---------------------------------------------------------------------------
 
-fn hdl_emif_out(b: &HdlEmif) -> EmifRegsOut {
-    EmifRegsOut {
-        emif_ed_out: b.emif_ed_out.val().to_u32(),
-        emif_ed_oe: b.emif_ed_oe.val(),
-        out_en: b.out_en.val(),
-        vel_mode: b.vel_mode.val(),
-        qerr_fault: b.qerr_fault.val(),
-        dac_code: b.dac_code.val().to_u16(),
-        dac_limit: b.dac_limit.val().to_u16(),
-        watchdog: b.watchdog.val().to_u32(),
-        dac_code_wr: b.dac_code_wr.val(),
-        clear: b.clear.val(),
-        control_wr: b.control_wr.val(),
-    }
-}
-
 struct HdlPath {
     emif: Harness<HdlEmif>,
     fault: Harness<HdlFault>,
@@ -113,7 +100,7 @@ impl HdlPath {
     /// One cycle; returns the outputs during it.
     fn step(&mut self, x: &Ext) -> (EmifRegsOut, FaultUnitOut, DacOut) {
         // EmifRegs and DacControl outputs are registers: valid before the step
-        let e = hdl_emif_out(&self.emif.uut);
+        let e = emif_io::get(&self.emif.uut);
         let fi = fault_in(x, &e);
         let f = self.fault.step(
             |b| {
@@ -155,26 +142,7 @@ impl HdlPath {
             },
         );
         let ei = emif_in(x, &f, &d);
-        let e2 = self.emif.step(
-            |b| {
-                b.rst.next = ei.rst;
-                b.emif_ce_n.next = ei.emif_ce_n;
-                b.emif_aoe_n.next = ei.emif_aoe_n;
-                b.emif_are_n.next = ei.emif_are_n;
-                b.emif_awe_n.next = ei.emif_awe_n;
-                b.emif_ea.next = (ei.emif_ea as u64 & 0x1f).into();
-                b.emif_ed_in.next = (ei.emif_ed_in as u64).into();
-                b.status.next = (ei.status as u64).into();
-                b.position.next = (ei.position as u64).into();
-                b.velocity.next = (ei.velocity as u64).into();
-                b.sample_count.next = (ei.sample_count as u64).into();
-                b.quad_errors.next = (ei.quad_errors as u64).into();
-                b.edge_time.next = (ei.edge_time as u64).into();
-                b.tick_time.next = (ei.tick_time as u64).into();
-                b.config_word.next = (ei.config_word as u64).into();
-            },
-            hdl_emif_out,
-        );
+        let e2 = self.emif.step(|b| emif_io::set(b, &ei), emif_io::get);
         assert_eq!(e, e2, "EmifRegs outputs must not depend on its inputs");
         (e, f, d)
     }

@@ -5,45 +5,14 @@
 //! compared on every cycle.
 
 mod common;
+#[path = "common/emif_io.rs"]
+mod emif_io;
 
+use emif_io::{get, set};
 use jcservo_hdl::emif::EmifRegs as HdlEmif;
 use jcservo_hdl::harness::Harness;
 use jcservo_model::emif::{EmifRegs, EmifRegsIn, EmifRegsOut};
 use proptest::prelude::*;
-
-fn set(b: &mut HdlEmif, i: &EmifRegsIn) {
-    b.rst.next = i.rst;
-    b.emif_ce_n.next = i.emif_ce_n;
-    b.emif_aoe_n.next = i.emif_aoe_n;
-    b.emif_are_n.next = i.emif_are_n;
-    b.emif_awe_n.next = i.emif_awe_n;
-    b.emif_ea.next = (i.emif_ea as u64 & 0x1f).into();
-    b.emif_ed_in.next = (i.emif_ed_in as u64).into();
-    b.status.next = (i.status as u64).into();
-    b.position.next = (i.position as u64).into();
-    b.velocity.next = (i.velocity as u64).into();
-    b.sample_count.next = (i.sample_count as u64).into();
-    b.quad_errors.next = (i.quad_errors as u64).into();
-    b.edge_time.next = (i.edge_time as u64).into();
-    b.tick_time.next = (i.tick_time as u64).into();
-    b.config_word.next = (i.config_word as u64).into();
-}
-
-fn get(b: &HdlEmif) -> EmifRegsOut {
-    EmifRegsOut {
-        emif_ed_out: b.emif_ed_out.val().to_u32(),
-        emif_ed_oe: b.emif_ed_oe.val(),
-        out_en: b.out_en.val(),
-        vel_mode: b.vel_mode.val(),
-        qerr_fault: b.qerr_fault.val(),
-        dac_code: b.dac_code.val().to_u16(),
-        dac_limit: b.dac_limit.val().to_u16(),
-        watchdog: b.watchdog.val().to_u32(),
-        dac_code_wr: b.dac_code_wr.val(),
-        clear: b.clear.val(),
-        control_wr: b.control_wr.val(),
-    }
-}
 
 /// Field-by-field comparison naming the first differing port.
 fn diff(m: &EmifRegsOut, h: &EmifRegsOut) -> Option<String> {
