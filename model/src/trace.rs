@@ -3,9 +3,9 @@
 //! [`Trace::create`] opens `target/vcd/<name>.vcd` (under the workspace
 //! root) — written to `<name>.vcd.tmp` and renamed into place by
 //! [`Trace::finish`] (or on drop), so a reader never sees a half-written file.
-//! One timestamp per clock cycle (timescale: the 90 MHz period rounded to
-//! 11 ns is *not* used; each cycle is 1 ns so that the time axis reads as the
-//! cycle number). Only changed values are written.
+//! One timestamp per clock cycle, with a 1 ns timescale, so the time axis
+//! reads as the cycle number (not as real time at 90 MHz). Only changed
+//! values are written.
 //!
 //! ```text
 //! let mut t = Trace::create("quad_glitches", &[("enc_a", 1), ("position", 32)])?;
