@@ -1,4 +1,4 @@
-//! Register documentation generated from `jcservo_model::regs`: a Markdown
+//! Register documentation generated from `jcservo_regs`: a Markdown
 //! register map and the C header `jcservo_regs.h`.
 //!
 //! Both are pure functions of the register table and the generator config,
@@ -7,7 +7,7 @@
 use std::fmt::Write as _;
 
 use jcservo_model::config::CoreConfig;
-use jcservo_model::regs::{self, Register, Reset, REGISTERS};
+use jcservo_regs::{self as regs, Register, Reset, REGISTERS};
 
 /// Generator name and version for file headers.
 pub fn generator_id() -> String {

@@ -11,7 +11,7 @@
 //! ```
 
 use jcservo_model::config::{ConfigError, CoreConfig};
-use jcservo_model::regs;
+use jcservo_regs as regs;
 use rust_hdl::prelude::*;
 
 use crate::dac::DacControl;

@@ -7,7 +7,7 @@
 //! docs. Parameters are validated by `jcservo_model::dac::check_sclk_div`.
 
 use jcservo_model::dac::{check_sclk_div, DacParamError};
-use jcservo_model::regs;
+use jcservo_regs as regs;
 use rust_hdl::prelude::*;
 
 use crate::harness::Clocked;

@@ -2,9 +2,9 @@
 //!
 //! Twin of `jcservo_model::emif::EmifRegs` (same ports, same cycle
 //! behaviour); the timing diagrams and the exact read/write rules are in the
-//! model's module docs. Register layout from `jcservo_model::regs`.
+//! model's module docs. Register layout from `jcservo_regs`.
 
-use jcservo_model::regs;
+use jcservo_regs as regs;
 use rust_hdl::prelude::*;
 
 use crate::harness::Clocked;

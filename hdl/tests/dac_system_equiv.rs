@@ -15,7 +15,7 @@ use jcservo_hdl::harness::Harness;
 use jcservo_model::dac::{DacControl, DacControlIn, DacOut};
 use jcservo_model::emif::{EmifRegs, EmifRegsIn, EmifRegsOut};
 use jcservo_model::fault::{FaultUnit, FaultUnitIn, FaultUnitOut};
-use jcservo_model::regs;
+use jcservo_regs as regs;
 use proptest::prelude::*;
 
 /// External inputs of the path for one cycle.

@@ -9,12 +9,15 @@
 //! the inputs) and then advances every register by one rising edge of `clk`.
 //! Reset is synchronous and active high (`rst` is an ordinary input).
 //!
-//! This crate also holds what every other layer shares: the validated
-//! generator configuration ([`config`]) and the register map ([`regs`]), the
-//! single source of truth for the HDL, the docs and the C header.
+//! This crate also holds the validated generator configuration ([`config`])
+//! that every other layer shares, and re-exports the register map — the
+//! single source of truth for the HDL, the docs and the C header, which lives
+//! in its own `no_std` crate `jcservo-regs` — as [`regs`], so
+//! `jcservo_model::regs::X` keeps working.
 
 pub mod config;
-pub mod regs;
+/// The register map (the `jcservo-regs` crate), re-exported.
+pub use jcservo_regs as regs;
 pub mod trace;
 
 pub mod dac;

@@ -15,7 +15,7 @@ use std::f64::consts::TAU;
 
 use jcservo_model::config::{CoreConfig, COUNTS_PER_REV};
 use jcservo_model::core::{CoreIn, CoreOut, JcservoCore};
-use jcservo_model::regs;
+use jcservo_regs as regs;
 
 // ---------------------------------------------------------------------------
 // Encoder

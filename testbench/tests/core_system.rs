@@ -7,8 +7,8 @@ use std::f64::consts::TAU;
 
 use jcservo_model::config::{CoreConfig, COUNTS_PER_REV};
 use jcservo_model::core::{trace_values, TRACE_SIGNALS};
-use jcservo_model::regs::*;
 use jcservo_model::trace::Trace;
+use jcservo_regs::*;
 use jcservo_testbench::fpga::{encoder_count, Dsp};
 
 /// Attaches a VCD trace named `name` to `dsp`.

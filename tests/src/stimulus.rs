@@ -19,7 +19,7 @@
 //! (overspeed, down to half the spacing).
 
 use crate::Rng;
-use jcservo_model::regs;
+use jcservo_regs as regs;
 
 /// One cycle of core inputs (SPEC §2 names).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

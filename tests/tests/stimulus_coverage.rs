@@ -7,7 +7,7 @@
 //! (mid-frame).
 
 use jcservo_model::config::CoreConfig;
-use jcservo_model::regs;
+use jcservo_regs as regs;
 use jcservo_tests::stimulus::{StimConfig, Stimulus};
 
 const CYCLES: usize = 2_000_000;

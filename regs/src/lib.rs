@@ -1,9 +1,24 @@
+//! # jcservo-regs
+//!
 //! The register map of `jcservo_core` — the single source of truth.
 //!
-//! SPEC §2 defines the contract; this module writes it down once, as Rust
+//! SPEC §2 defines the contract; this crate writes it down once, as Rust
 //! constants and as a table ([`REGISTERS`]) built from those constants. The
-//! model, the rust-hdl description, the generated HDL, the Markdown register
-//! map and the C header `jcservo_regs.h` all read it from here.
+//! model (`jcservo-model`, which re-exports it as `jcservo_model::regs`), the
+//! rust-hdl description and the generated HDL (`jcservo-hdl`), the Markdown
+//! register map and the C header `jcservo_regs.h` (`jcservo-gen`) and the DSP
+//! control law (`jcservo-dsp`) all read it from here.
+//!
+//! The crate is `#![no_std]` with no dependencies, so the `no_std` DSP crate
+//! can use it without pulling in the model:
+//!
+//! ```text
+//!                    jcservo-regs (no_std)
+//!        ┌──────────┬──────┴─────┬───────────┬───────────┐
+//!    jcservo-model  jcservo-hdl  jcservo-gen  jcservo-dsp  tests, testbench
+//!   (re-exports as
+//!    model::regs)
+//! ```
 //!
 //! ```text
 //!  word  name          acc  content
@@ -21,6 +36,8 @@
 //!  0x0B  EDGE_TIME     RO   u32 cycle stamp of the last counted edge, snapshot
 //!  0x0C  TICK_TIME     RO   u32 cycle stamp of the tick, snapshot
 //! ```
+
+#![no_std]
 
 // ---------------------------------------------------------------------------
 // Addresses (EMIF word addresses, `emif_ea[4:0]`)
@@ -395,6 +412,8 @@ pub fn by_name(name: &str) -> Option<&'static Register> {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
+
     use super::*;
 
     /// The table against SPEC §2, written from the SPEC text.
