@@ -38,6 +38,9 @@ pub trait Observer {
     /// Once per sample: measured θ (rad), θ̇ (rad/s) and the voltage actually
     /// applied over the previous sample; returns d̂ (V) for this sample.
     fn step(&mut self, theta: f32, omega: f32, u_applied_prev: f32) -> f32;
+    /// The position frame moved: every later θ is smaller by `dtheta` rad.
+    /// Observers that hold no position need nothing.
+    fn shift(&mut self, _dtheta: f32) {}
 }
 
 /// No observer: d̂ = 0.
@@ -63,6 +66,11 @@ impl<O: Observer> Observer for Option<O> {
             None => 0.0,
         }
     }
+    fn shift(&mut self, dtheta: f32) {
+        if let Some(o) = self {
+            o.shift(dtheta)
+        }
+    }
 }
 
 impl Observer for crate::dob::Dob {
@@ -71,6 +79,9 @@ impl Observer for crate::dob::Dob {
     }
     fn step(&mut self, theta: f32, omega: f32, u: f32) -> f32 {
         crate::dob::Dob::step(self, theta, omega, u)
+    }
+    fn shift(&mut self, dtheta: f32) {
+        crate::dob::Dob::shift(self, dtheta)
     }
 }
 
@@ -172,6 +183,28 @@ impl<O: Observer> Controller<O> {
         self.obs.reset();
         self.out.reset();
         self.u_prev = 0.0;
+    }
+
+    /// The position frame moved by `dtheta` rad (see
+    /// [`crate::position::Frame::follow`]): passed to the observer.
+    pub fn shift(&mut self, dtheta: f32) {
+        if dtheta != 0.0 {
+            self.obs.shift(dtheta);
+        }
+    }
+
+    /// Overrides the voltage the observer will be told was applied over the
+    /// period that just ended (default: what the last sample returned).
+    /// Firmware whose DAC updates a delay δ after the tick passes the
+    /// period's true mean, ((Ts − δ)·u_{k−1} + δ·u_{k−2})/Ts, so the DOB's
+    /// ∫u_a dt is exact.
+    pub fn set_applied_prev(&mut self, u: f32) {
+        self.u_prev = u;
+    }
+
+    /// The voltage the last sample applied (0 on fault).
+    pub fn applied_prev(&self) -> f32 {
+        self.u_prev
     }
 
     /// One sample for a step reference r (rad).

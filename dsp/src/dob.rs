@@ -951,6 +951,13 @@ impl Dob {
         dhat
     }
 
+    /// The position frame moved: every later θ is smaller by `dtheta` rad
+    /// ([`crate::position::Frame::follow`]). Shifts the stored last input so
+    /// the integral form sees no step.
+    pub fn shift(&mut self, dtheta: f32) {
+        self.y_prev -= self.a_over_b * dtheta;
+    }
+
     /// The spec it was built from.
     pub fn spec(&self) -> &DobSpec {
         &self.spec

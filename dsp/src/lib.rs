@@ -18,17 +18,27 @@
 //! | [`pd`] | PD by pole placement |
 //! | [`toc2`] | second-order TOC (identification experiment) |
 //! | [`dob`] | DC-IDOB disturbance observers |
+//! | [`frontend`] | registers (or an ideal sensor) → what the law and observer see |
 //! | [`sensor`] | POSITION unwrapping, Q16.16 velocity, DSP-side M/T |
 //! | [`output`] | volts → DAC code, clamp, latched NaN fault |
+//! | [`position`] | positions as i64 counts + fraction, the law's small frame |
+//! | [`bus`] | the firmware's register bus (EMIF on the DSP, a bus-functional master in co-simulation) |
+//! | [`firmware`] | register-level firmware: start-up, sample interrupt, faults, re-arm |
+//! | [`monitor`] | plausibility of the measured motion (lost encoder channel) |
 //! | [`controller`] | one `step` per sample combining the above |
 #![no_std]
 
+pub mod bus;
 pub mod controller;
 pub mod dob;
+pub mod firmware;
+pub mod frontend;
 pub mod jctoc;
+pub mod monitor;
 pub mod output;
 pub mod params;
 pub mod pd;
+pub mod position;
 pub mod sensor;
 pub mod toc2;
 

@@ -285,6 +285,12 @@ impl StateEstimator {
         self.started = false;
     }
 
+    /// The position frame moved: later measurements are smaller by `dtheta`
+    /// rad ([`crate::position::Frame::follow`]); θ̂ moves with them.
+    pub fn shift(&mut self, dtheta: f32) {
+        self.x[0] -= dtheta;
+    }
+
     /// Estimated θ (rad), θ̇ (rad/s) and δ (V) after the last update.
     pub fn state(&self) -> [f32; 3] {
         self.x

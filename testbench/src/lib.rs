@@ -5,3 +5,4 @@ pub mod disturbance;
 pub mod fpga;
 pub mod indices;
 pub mod plant;
+pub mod reference;

@@ -112,7 +112,7 @@ fn bad_parameters_give_named_errors() {
     cfg.duration = -1.0;
     assert_eq!(
         run(&cfg).unwrap_err().to_string(),
-        "duration must be finite and in (0, 1000] s, got -1"
+        "duration must be finite and in (0, 3600] s, got -1"
     );
     cfg.duration = 0.1;
     cfg.plant.coulomb = -0.1;

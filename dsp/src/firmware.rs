@@ -1,0 +1,372 @@
+//! The register-level DSP firmware: start-up, the sample interrupt, faults.
+//!
+//! This is the code a user ports to the C6713 (or any MCU with a memory-mapped
+//! bus): it talks to the FPGA only through [`Bus`] and the addresses of
+//! `jcservo_regs`, and runs the control law of [`crate::controller`].
+//!
+//! ```text
+//!  start():   read ID (must be "JCSV") → write DAC_LIMIT, WATCHDOG → write CONTROL
+//!             (OUT_EN | VEL_MODE | QERR_FAULT)
+//!
+//!  dsp_irq ──► on_irq():
+//!     sample()   read POSITION, VELOCITY, STATUS, EDGE_TIME, TICK_TIME
+//!     compute()  STATUS.FAULT? → Faulted(core cause), CONTROL ← 0 (stop driving)
+//!                frontend (unwrap, Q16.16, M/T, estimator) → law + observer → code
+//!                law NaN / implausible motion → Faulted, DAC_CODE ← midscale, CONTROL ← 0
+//!     actuate()  write DAC_CODE (or the fault writes)
+//!
+//!  rearm():   CONTROL ← CLEAR, then CONTROL ← OUT_EN | … (the core's re-arm sequence);
+//!             law, observer, front end and monitor restart from rest
+//! ```
+//!
+//! # Timing
+//! On the DSP the three phases run back to back in the interrupt handler. A
+//! co-simulation calls them one by one so the bus accesses take their cycles
+//! and the computation its time between them. The DAC output changes a delay
+//! δ after the tick (interrupt latency + reads + computation + the SPI frame);
+//! [`FirmwareConfig::actuation_delay`] tells the firmware δ, so that the
+//! voltage it reports to the observer and the estimator as applied over the
+//! last period is the period's true mean, ((Ts − δ)·u_{k−1} + δ·u_{k−2})/Ts.
+//!
+//! # Faults (what the firmware records and does)
+//! | cause | seen as | action |
+//! |---|---|---|
+//! | core fault (watchdog, illegal transition with QERR_FAULT) | STATUS.FAULT | stop writing DAC_CODE, CONTROL ← 0 |
+//! | law or observer produced a non-finite value | controller output fault | DAC_CODE ← midscale, CONTROL ← 0 |
+//! | motion implausible for the applied voltage (lost encoder channel) | [`Monitor`] | DAC_CODE ← midscale, CONTROL ← 0 |
+//! | wrong ID at start-up | [`Firmware::start`] error | nothing enabled |
+//!
+//! A fault stays until [`Firmware::rearm`].
+
+use jcservo_regs as regs;
+
+use crate::bus::Bus;
+use crate::controller::{ControlOutput, Controller, Measurement, Observer};
+use crate::frontend::{Frontend, RegSample, Sensed};
+use crate::jctoc::Reference;
+use crate::monitor::Monitor;
+use crate::output::{code_to_volts, MIDSCALE};
+use crate::position::Counts;
+
+/// The FPGA's velocity method (CONTROL.VEL_MODE).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VelMode {
+    /// M-method: counts per period.
+    M,
+    /// M/T: counts over the time between edges.
+    #[default]
+    Mt,
+}
+
+/// Firmware settings (beside the law, the observer and the front end).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FirmwareConfig {
+    /// CONTROL.VEL_MODE.
+    pub vel_mode: VelMode,
+    /// CONTROL.QERR_FAULT: an illegal transition latches the core's fault.
+    pub qerr_fault: bool,
+    /// DAC_LIMIT, codes from midscale.
+    pub dac_limit: u16,
+    /// WATCHDOG, sample periods (0 disables).
+    pub watchdog: u32,
+    /// Expected delay from the tick to the DAC update, s (0 ≤ δ < Ts).
+    pub actuation_delay: f32,
+}
+
+impl Default for FirmwareConfig {
+    fn default() -> Self {
+        Self {
+            vel_mode: VelMode::Mt,
+            qerr_fault: false,
+            dac_limit: regs::DAC_LIMIT_RESET,
+            watchdog: regs::WATCHDOG_RESET,
+            actuation_delay: 0.0,
+        }
+    }
+}
+
+/// Why the firmware stopped driving.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultCause {
+    /// The core latched FAULT; the STATUS word read.
+    Core {
+        /// STATUS at the time.
+        status: u32,
+    },
+    /// The law or the observer produced a non-finite value.
+    Law,
+    /// The measured motion does not fit the applied voltage.
+    Implausible,
+}
+
+/// Firmware state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    /// Before [`Firmware::start`].
+    Idle,
+    /// Driving.
+    Running,
+    /// Stopped by a fault, until [`Firmware::rearm`].
+    Faulted(FaultCause),
+}
+
+/// Why [`Firmware::start`] refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StartError {
+    /// ID did not read "JCSV".
+    WrongId(u32),
+}
+
+impl core::fmt::Display for StartError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StartError::WrongId(id) => write!(
+                f,
+                "FPGA ID register reads {id:#010x}, expected {:#010x} (\"JCSV\")",
+                regs::ID_VALUE
+            ),
+        }
+    }
+}
+
+/// Bus writes one sample asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Command {
+    /// DAC_CODE to write.
+    pub dac_code: Option<u16>,
+    /// CONTROL to write after it.
+    pub control: Option<u32>,
+}
+
+/// What one sample computed (for traces).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    /// The registers read.
+    pub regs: RegSample,
+    /// What the front end made of them.
+    pub sensed: Sensed,
+    /// The reference in the law's frame, rad.
+    pub r_rel: f32,
+    /// The controller's output.
+    pub out: ControlOutput,
+    /// The voltage reported as applied over the previous period, V.
+    pub u_applied_prev: f32,
+    /// The writes.
+    pub cmd: Command,
+}
+
+/// The firmware.
+#[derive(Debug, Clone)]
+pub struct Firmware<O: Observer> {
+    cfg: FirmwareConfig,
+    ctl: Controller<O>,
+    fe: Frontend,
+    mon: Option<Monitor>,
+    state: State,
+    u_last: f32,
+    u_before: f32,
+    frames: u32,
+    inject_nan: bool,
+}
+
+impl<O: Observer> Firmware<O> {
+    /// Firmware around a controller, a front end and an optional monitor.
+    pub fn new(
+        cfg: FirmwareConfig,
+        ctl: Controller<O>,
+        fe: Frontend,
+        mon: Option<Monitor>,
+    ) -> Self {
+        Self {
+            cfg,
+            ctl,
+            fe,
+            mon,
+            state: State::Idle,
+            u_last: 0.0,
+            u_before: 0.0,
+            frames: 0,
+            inject_nan: false,
+        }
+    }
+
+    /// Settings.
+    pub fn config(&self) -> &FirmwareConfig {
+        &self.cfg
+    }
+
+    /// The state.
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller<O> {
+        &self.ctl
+    }
+
+    /// The front end.
+    pub fn frontend(&self) -> &Frontend {
+        &self.fe
+    }
+
+    /// DAC_CODE writes so far.
+    pub fn codes_written(&self) -> u32 {
+        self.frames
+    }
+
+    /// The CONTROL word that arms the output.
+    pub fn control_word(&self) -> u32 {
+        let mut c = regs::CONTROL_OUT_EN;
+        if self.cfg.vel_mode == VelMode::Mt {
+            c |= regs::CONTROL_VEL_MODE;
+        }
+        if self.cfg.qerr_fault {
+            c |= regs::CONTROL_QERR_FAULT;
+        }
+        c
+    }
+
+    /// Fault injection for tests: the next sample's measurement is NaN.
+    pub fn inject_nan(&mut self) {
+        self.inject_nan = true;
+    }
+
+    /// Start-up: check ID, set the limits, arm the output.
+    pub fn start<B: Bus>(&mut self, bus: &mut B) -> Result<(), StartError> {
+        let id = bus.read(regs::ADDR_ID);
+        if id != regs::ID_VALUE {
+            return Err(StartError::WrongId(id));
+        }
+        bus.write(regs::ADDR_DAC_LIMIT, u32::from(self.cfg.dac_limit));
+        bus.write(regs::ADDR_WATCHDOG, self.cfg.watchdog);
+        bus.write(regs::ADDR_CONTROL, self.control_word());
+        self.state = State::Running;
+        Ok(())
+    }
+
+    /// The core's re-arm sequence (CLEAR, then OUT_EN) and a fresh start of
+    /// the law, the observer, the front end and the monitor.
+    pub fn rearm<B: Bus>(&mut self, bus: &mut B) {
+        bus.write(regs::ADDR_CONTROL, regs::CONTROL_CLEAR);
+        bus.write(regs::ADDR_CONTROL, self.control_word());
+        self.ctl.reset();
+        self.fe.restart();
+        if let Some(m) = self.mon.as_mut() {
+            m.reset();
+        }
+        self.u_last = 0.0;
+        self.u_before = 0.0;
+        self.state = State::Running;
+    }
+
+    /// Interrupt phase 1: read the snapshot.
+    pub fn sample<B: Bus>(&mut self, bus: &mut B) -> RegSample {
+        RegSample {
+            position: bus.read(regs::ADDR_POSITION) as i32,
+            velocity: bus.read(regs::ADDR_VELOCITY) as i32,
+            status: bus.read(regs::ADDR_STATUS),
+            edge_time: bus.read(regs::ADDR_EDGE_TIME),
+            tick_time: bus.read(regs::ADDR_TICK_TIME),
+        }
+    }
+
+    /// The voltage the plant got over the period that just ended.
+    fn applied_mean(&self) -> f32 {
+        let ts = crate::params::TS;
+        let d = self.cfg.actuation_delay.clamp(0.0, ts);
+        ((ts - d) * self.u_last + d * self.u_before) / ts
+    }
+
+    /// Interrupt phase 2: from registers to the writes. `target` is the
+    /// absolute reference position, `rd`/`rdd` its derivatives.
+    pub fn compute(&mut self, regs_read: &RegSample, target: Counts, rd: f32, rdd: f32) -> Sample {
+        let u_prev = self.applied_mean();
+        let mut s = Sample {
+            regs: *regs_read,
+            u_applied_prev: u_prev,
+            ..Sample::default()
+        };
+        if self.state != State::Running {
+            return s;
+        }
+        if regs_read.status & regs::STATUS_FAULT != 0 {
+            self.stop(FaultCause::Core {
+                status: regs_read.status,
+            });
+            s.cmd.control = Some(0);
+            return s;
+        }
+        let mut sensed = self.fe.from_registers(regs_read, u_prev);
+        self.ctl.shift(sensed.shift);
+        if let Some(m) = self.mon.as_mut() {
+            m.shift(sensed.shift);
+        }
+        if core::mem::take(&mut self.inject_nan) {
+            sensed.theta = f32::NAN;
+        }
+        s.sensed = sensed;
+        s.r_rel = self.fe.reference(target);
+        self.ctl.set_applied_prev(u_prev);
+        let out = self.ctl.step_ref(
+            &Measurement {
+                theta: sensed.theta,
+                omega: sensed.omega,
+            },
+            &Reference {
+                r: s.r_rel,
+                rd,
+                rdd,
+            },
+        );
+        s.out = out;
+        let implausible = match self.mon.as_mut() {
+            Some(m) if !out.fault => {
+                let raw = self.fe.frame().to_rel(sensed.position);
+                m.update(raw, sensed.omega, u_prev)
+            }
+            _ => false,
+        };
+        if out.fault || implausible {
+            self.stop(if out.fault {
+                FaultCause::Law
+            } else {
+                FaultCause::Implausible
+            });
+            s.cmd = Command {
+                dac_code: Some(MIDSCALE),
+                control: Some(0),
+            };
+            return s;
+        }
+        self.u_before = self.u_last;
+        self.u_last = code_to_volts(out.code);
+        s.cmd.dac_code = Some(out.code);
+        s
+    }
+
+    fn stop(&mut self, why: FaultCause) {
+        self.state = State::Faulted(why);
+        self.u_before = self.u_last;
+        self.u_last = 0.0;
+    }
+
+    /// Interrupt phase 3: the writes.
+    pub fn actuate<B: Bus>(&mut self, bus: &mut B, cmd: &Command) {
+        if let Some(code) = cmd.dac_code {
+            bus.write(regs::ADDR_DAC_CODE, u32::from(code));
+            self.frames += 1;
+        }
+        if let Some(c) = cmd.control {
+            bus.write(regs::ADDR_CONTROL, c);
+        }
+    }
+
+    /// The whole interrupt handler, as the DSP runs it.
+    pub fn on_irq<B: Bus>(&mut self, bus: &mut B, target: Counts, rd: f32, rdd: f32) -> Sample {
+        let r = self.sample(bus);
+        let s = self.compute(&r, target, rd, rdd);
+        self.actuate(bus, &s.cmd);
+        s
+    }
+}
