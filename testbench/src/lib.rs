@@ -1,6 +1,7 @@
 //! Plant, encoder and DAC physics, the closed loop and the thesis experiments.
 
 pub mod closed_loop;
+pub mod cosim;
 pub mod disturbance;
 pub mod fpga;
 pub mod indices;

@@ -1,0 +1,26 @@
+//! Physics for the cycle-level co-simulation through the FPGA core at its
+//! clock: an event-driven plant, the encoder A/B it produces, and the
+//! encoder's faults.
+//!
+//! ```text
+//!            DAC frames → v (driver + disturbance)
+//!                 │
+//!   ┌─────────────▼───────────── Motion ─────────────────────────┐
+//!   │ EventPlant: θ̈ = −a_t θ̇ + b(v − F_c sgn θ̇), closed form,     │
+//!   │             exact Coulomb stops                            │
+//!   │      │ θ(t)                                                │
+//!   │ EncoderSim: first cycle with t_c ≥ crossing, per channel    │
+//!   │      │ ideal A/B                                           │
+//!   │ overlay: glitch bursts (XOR), stuck channels (override)    │
+//!   └──────┼─────────────────────────────────────────────────────┘
+//!          ▼ ab(c)  → JcservoCore enc_a / enc_b, cycle c
+//! ```
+//!
+//! Nothing here steps in time: the plant changes only when its input does
+//! (or at a Coulomb stop), and the encoder computes the cycle of its next
+//! edge, so an idle cycle costs an integer compare.  See [`plant`],
+//! [`encoder`] and [`motion`] for the rules.
+
+pub mod encoder;
+pub mod motion;
+pub mod plant;

@@ -1,0 +1,239 @@
+//! [`Motion`]: the plant, its encoder and the encoder's faults behind one
+//! cycle-indexed interface — the only physics the co-simulation loop calls.
+//!
+//! ```text
+//!   set_input(c, v) ──► EventPlant ──θ(t)──► EncoderSim ──ideal A/B──► overlay ──► ab(c)
+//!                          │                  (next change)            glitches ⊕
+//!   state(c) ◄─────────────┘                                           stuck override
+//! ```
+//!
+//! # Rules
+//! * Cycle c is the instant t_c = c/f_clk of the plant's clock (cycle 0 =
+//!   t = 0); every call takes a cycle that never decreases from call to call
+//!   (equal cycles are fine, e.g. `set_input(c, ..)` then `ab(c)`).
+//! * An input set in cycle c applies from t_c on; θ is continuous there, so
+//!   `ab(c)` is the same before and after.
+//! * `ab(c)` is cached until the next cycle at which the ideal encoder or a
+//!   fault can change ([`Motion::next_event`]): in between a call is two
+//!   integer compares.
+//! * Faults overlay the ideal A/B: glitch bursts invert (XOR), then stuck
+//!   channels override; [`StuckLevel::Hold`] freezes the level the ideal
+//!   A/B with glitches showed in the fault's start cycle.
+
+use super::encoder::{
+    check_clock, Channel, EncoderConfig, EncoderSim, GlitchBurst, StuckChannel, StuckLevel,
+};
+use super::plant::EventPlant;
+use crate::plant::PlantConfig;
+
+/// Plant + encoder + fault overlay, addressed by FPGA clock cycle.
+#[derive(Debug, Clone)]
+pub struct Motion {
+    plant: EventPlant,
+    enc: EncoderSim,
+    glitches: Vec<GlitchBurst>,
+    stuck: Vec<StuckChannel>,
+    /// Captured levels of `Hold` faults (by index in `stuck`).
+    held: Vec<Option<bool>>,
+    /// Indices of `Hold` faults not yet captured, latest start first.
+    pending: Vec<usize>,
+    dt: f64,
+    last: u64,
+    /// Cycle up to which (exclusive) `out` stays valid.
+    next_slow: u64,
+    /// Next cycle at which the fault overlay changes.
+    fault_next: u64,
+    out: (bool, bool),
+}
+
+fn glitch_xor(glitches: &[GlitchBurst], ch: Channel, c: u64) -> bool {
+    let mut x = false;
+    for g in glitches.iter().filter(|g| g.channel == ch && c >= g.start) {
+        let period = u64::from(g.width) + u64::from(g.gap);
+        let off = c - g.start;
+        if off / period < u64::from(g.pulses) && off % period < u64::from(g.width) {
+            x = !x;
+        }
+    }
+    x
+}
+
+/// First cycle > c at which any glitch or stuck fault starts or ends.
+fn faults_next(glitches: &[GlitchBurst], stuck: &[StuckChannel], c: u64) -> u64 {
+    let mut next = u64::MAX;
+    for g in glitches {
+        let period = u64::from(g.width) + u64::from(g.gap);
+        let cand = if c < g.start {
+            Some(g.start)
+        } else {
+            let off = c - g.start;
+            let k = off / period;
+            if k >= u64::from(g.pulses) {
+                None
+            } else if off % period < u64::from(g.width) {
+                Some(g.start + k * period + u64::from(g.width))
+            } else if k + 1 < u64::from(g.pulses) {
+                Some(g.start + (k + 1) * period)
+            } else {
+                None
+            }
+        };
+        next = next.min(cand.unwrap_or(u64::MAX));
+    }
+    for s in stuck {
+        if c < s.start {
+            next = next.min(s.start);
+        } else if let Some(e) = s.end.filter(|&e| c < e) {
+            next = next.min(e);
+        }
+    }
+    next
+}
+
+impl Motion {
+    /// A plant from `plant` at t = 0 (input 0) with the encoder `enc`
+    /// sampled at `clock_hz`; its A/B start as `fpga::quadrature(theta0)`.
+    pub fn new(plant: &PlantConfig, enc: &EncoderConfig, clock_hz: f64) -> Result<Self, String> {
+        check_clock(clock_hz)?;
+        enc.validate()?;
+        let p = EventPlant::new(plant)?;
+        let e = EncoderSim::new(enc.phase_error, clock_hz, &p, 0)?;
+        let mut pending: Vec<usize> = (0..enc.stuck.len())
+            .filter(|&i| enc.stuck[i].level == StuckLevel::Hold)
+            .collect();
+        pending.sort_by_key(|&i| std::cmp::Reverse(enc.stuck[i].start));
+        let mut m = Self {
+            plant: p,
+            enc: e,
+            glitches: enc.glitches.clone(),
+            stuck: enc.stuck.clone(),
+            held: vec![None; enc.stuck.len()],
+            pending,
+            dt: 1.0 / clock_hz,
+            last: 0,
+            next_slow: 0,
+            fault_next: 0,
+            out: (false, false),
+        };
+        m.advance("new", 0);
+        m.refresh(0);
+        Ok(m)
+    }
+
+    /// The plant (its clock is at the last cycle that moved it).
+    pub fn plant(&self) -> &EventPlant {
+        &self.plant
+    }
+
+    /// Cycle c's instant c/f_clk, s.
+    pub fn cycle_time(&self, c: u64) -> f64 {
+        c as f64 * self.dt
+    }
+
+    /// Moves encoder, fault captures and plant to cycle c.
+    fn advance(&mut self, what: &str, c: u64) {
+        assert!(
+            c >= self.last,
+            "Motion::{what}: cycle must be >= the last cycle seen ({}), got {c}",
+            self.last
+        );
+        while let Some(&i) = self.pending.last() {
+            let s = self.stuck[i];
+            if s.start > c {
+                break;
+            }
+            self.enc.advance(&self.plant, s.start);
+            let (a, b) = self.enc.levels();
+            let ideal = if s.channel == Channel::A { a } else { b };
+            self.held[i] = Some(ideal ^ glitch_xor(&self.glitches, s.channel, s.start));
+            self.pending.pop();
+        }
+        self.enc.advance(&self.plant, c);
+        self.plant.advance_to(self.cycle_time(c));
+        self.last = c;
+    }
+
+    /// Recomputes the overlaid A/B for cycle c and how long they hold.
+    fn refresh(&mut self, c: u64) {
+        let (ia, ib) = self.enc.levels();
+        let mut a = ia ^ glitch_xor(&self.glitches, Channel::A, c);
+        let mut b = ib ^ glitch_xor(&self.glitches, Channel::B, c);
+        for (i, s) in self.stuck.iter().enumerate() {
+            if c >= s.start && !matches!(s.end, Some(e) if c >= e) {
+                let lv = match s.level {
+                    StuckLevel::Low => false,
+                    StuckLevel::High => true,
+                    StuckLevel::Hold => self.held[i].expect("captured at start"),
+                };
+                match s.channel {
+                    Channel::A => a = lv,
+                    Channel::B => b = lv,
+                }
+            }
+        }
+        self.out = (a, b);
+        self.fault_next = faults_next(&self.glitches, &self.stuck, c);
+        let capture = self
+            .pending
+            .last()
+            .map_or(u64::MAX, |&i| self.stuck[i].start);
+        self.next_slow = self.enc.next_change().min(self.fault_next).min(capture);
+    }
+
+    /// A/B levels the FPGA samples in cycle `c`.
+    ///
+    /// # Panics
+    /// If c is below the last cycle seen by any call.
+    pub fn ab(&mut self, c: u64) -> (bool, bool) {
+        if c < self.next_slow {
+            assert!(
+                c >= self.last,
+                "Motion::ab: cycle must be >= the last cycle seen ({}), got {c}",
+                self.last
+            );
+            self.last = c;
+            return self.out;
+        }
+        self.advance("ab", c);
+        self.refresh(c);
+        self.out
+    }
+
+    /// The plant input becomes v (V, the driver's output plus disturbance)
+    /// from cycle c's instant on.
+    ///
+    /// # Panics
+    /// If v is not finite or c is below the last cycle seen.
+    pub fn set_input(&mut self, c: u64, v: f64) {
+        assert!(
+            v.is_finite(),
+            "Motion::set_input: v must be finite, got {v}"
+        );
+        self.advance("set_input", c);
+        self.plant.set_input(v);
+        self.enc.retarget(&self.plant, c);
+        self.refresh(c);
+    }
+
+    /// Plant (θ, θ̇) at cycle c's instant.
+    ///
+    /// # Panics
+    /// If c is below the last cycle seen.
+    pub fn state(&mut self, c: u64) -> (f64, f64) {
+        self.advance("state", c);
+        self.refresh(c);
+        (self.plant.theta(), self.plant.omega())
+    }
+
+    /// Ideal encoder count floor(θ·2¹⁸/2π) at the last cycle evaluated.
+    pub fn count(&self) -> i64 {
+        self.enc.count()
+    }
+
+    /// The next cycle at which [`ab`](Self::ab) can change (a count change,
+    /// a fault edge, or the end of a searched stretch where it may not), or
+    /// `u64::MAX` if nothing changes until the next input.
+    pub fn next_event(&self) -> u64 {
+        self.enc.next_change().min(self.fault_next)
+    }
+}
