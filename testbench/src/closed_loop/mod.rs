@@ -246,9 +246,17 @@ impl LoopConfig {
                     VelocitySource::Estimator
                 }
             },
-            home: encoder_count(self.plant.theta0),
+            home: self.home(),
             ..FrontendConfig::default()
         }
+    }
+
+    /// The homing offset the front end needs for the synthesised registers:
+    /// the first POSITION read is the low 32 bits of the start count, so
+    /// home = count0 − (count0 as i32).
+    pub fn home(&self) -> i64 {
+        let c0 = encoder_count(self.plant.theta0);
+        c0 - (c0 as i32) as i64
     }
 
     /// The controller's model.
@@ -410,15 +418,16 @@ pub fn run_streaming(cfg: &LoopConfig, sink: &mut dyn FnMut(&Row)) -> Result<(),
     run_inner(cfg, None, &mut |_| {}, sink)
 }
 
-/// The registers the core would show, synthesised from the plant (POSITION
-/// counted from the start, VELOCITY by the M-method, EDGE_TIME and
-/// TICK_TIME).  EDGE_TIME is modelled: when the count changed during a
+/// The registers the core would show, synthesised from the plant: POSITION
+/// = floor(θ·2¹⁸/2π) as i32, as if the core had counted from θ = 0 since
+/// power-up (so a run at θ0 = 10⁶ revolutions starts on a register that has
+/// wrapped 61 times; the front end's `home` makes up the difference),
+/// VELOCITY by the M-method, EDGE_TIME and TICK_TIME.  EDGE_TIME is modelled: when the count changed during a
 /// period, the last edge is put at t_end − (distance past the last count
 /// boundary)/|θ̇(t_end)| (at most one period back), rounded to the 90 MHz
 /// clock.  The co-simulation has the real ones.
 #[derive(Debug, Clone, Default)]
 struct Registers {
-    home: i64,
     last: Option<i64>,
     edge_time: u32,
 }
@@ -427,7 +436,7 @@ impl Registers {
     fn read(&mut self, theta: f64, omega: f64, t: f64, ts: f64) -> RegSample {
         let clock = params::CLOCK_HZ as f64;
         let x = theta / RAD_PER_COUNT;
-        let c = x.floor() as i64 - self.home;
+        let c = x.floor() as i64;
         let tick = (t * clock).round() as u64 as u32;
         let dc = self.last.map(|l| c - l).unwrap_or(0);
         if let Some(lc) = self.last {
@@ -445,7 +454,7 @@ impl Registers {
         }
         self.last = Some(c);
         RegSample {
-            position: c as i32,
+            position: c as i32, // the low 32 bits: wraps
             velocity: ((dc as i32) as i64).wrapping_shl(16) as i32,
             status: 0,
             edge_time: self.edge_time,
@@ -472,10 +481,7 @@ fn run_inner(
     let dist = cfg.disturbance.clone();
     let dfn = move |t: f64| dist.at(t);
     let step_every = (n / 100).max(1);
-    let mut regs = Registers {
-        home: fe.config().home,
-        ..Registers::default()
-    };
+    let mut regs = Registers::default();
     for i in 0..n {
         let t = i as f64 * cfg.ts;
         let (th, w) = (plant.theta(), plant.omega());
