@@ -27,6 +27,7 @@ use crate::encoder::{Encoder, EncoderIn, EncoderOut};
 use crate::fault::{FaultUnit, FaultUnitIn, FaultUnitOut};
 use crate::regs;
 use crate::sampler::{Sampler, SamplerIn, SamplerOut};
+use crate::trace::{SigDef, Val};
 
 // ---------------------------------------------------------------------------
 // Ports (SPEC §2 contract)
@@ -242,61 +243,106 @@ pub fn status_word(f: &FaultUnitOut, d: &DacOut) -> u32 {
 // VCD trace columns
 // ---------------------------------------------------------------------------
 
-/// The signals of a core VCD trace: every port and the key internal state
-/// (name, width), in the order of [`trace_values`].
-pub const TRACE_SIGNALS: &[(&str, u32)] = &[
-    ("rst", 1),
-    ("enc_a", 1),
-    ("enc_b", 1),
-    ("emif_ce_n", 1),
-    ("emif_aoe_n", 1),
-    ("emif_are_n", 1),
-    ("emif_awe_n", 1),
-    ("emif_ea", 5),
-    ("emif_ed_in", 32),
-    ("emif_ed_out", 32),
-    ("emif_ed_oe", 1),
-    ("dac_sclk", 1),
-    ("dac_sync_n", 1),
-    ("dac_sdin", 1),
-    ("dsp_irq", 1),
-    ("drv_enable", 1),
-    ("position", 32),
-    ("now", 32),
-    ("edge_time", 32),
-    ("tick", 1),
-    ("snap_velocity", 32),
-    ("status", 32),
-    ("quad_errors", 32),
-    ("fault", 1),
+/// Top scope of a core trace: the ports live here, block internals in one
+/// sub-scope per block.
+///
+/// ```text
+/// jcservo_core   clk, rst, enc_a, enc_b, emif_*, dac_*, dsp_irq, drv_enable
+/// ├ encoder      position, now, edge_time, edge_pulse, qerr, overspeed
+/// ├ sampler      tick, snap_position, snap_velocity, snap_sample_count
+/// ├ regs         out_en, vel_mode, qerr_fault, dac_code, dac_code_wr, watchdog
+/// ├ fault        status, quad_errors, fault, armed
+/// └ dac          busy
+/// ```
+pub const TRACE_TOP: &str = "jcservo_core";
+
+/// The signals of a core VCD trace (top scope [`TRACE_TOP`]): every port
+/// and the key internal state of each block, in the order of
+/// [`trace_values`].
+pub const TRACE_SIGNALS: &[SigDef] = &[
+    SigDef::wire("", "rst", 1),
+    SigDef::wire("", "enc_a", 1),
+    SigDef::wire("", "enc_b", 1),
+    SigDef::wire("", "emif_ce_n", 1),
+    SigDef::wire("", "emif_aoe_n", 1),
+    SigDef::wire("", "emif_are_n", 1),
+    SigDef::wire("", "emif_awe_n", 1),
+    SigDef::wire("", "emif_ea", 5),
+    SigDef::wire("", "emif_ed_in", 32),
+    SigDef::wire("", "emif_ed_out", 32),
+    SigDef::wire("", "emif_ed_oe", 1),
+    SigDef::wire("", "dac_sclk", 1),
+    SigDef::wire("", "dac_sync_n", 1),
+    SigDef::wire("", "dac_sdin", 1),
+    SigDef::wire("", "dsp_irq", 1),
+    SigDef::wire("", "drv_enable", 1),
+    SigDef::wire("encoder", "position", 32),
+    SigDef::wire("encoder", "now", 32),
+    SigDef::wire("encoder", "edge_time", 32),
+    SigDef::wire("encoder", "edge_pulse", 1),
+    SigDef::wire("encoder", "qerr", 1),
+    SigDef::wire("encoder", "overspeed", 1),
+    SigDef::wire("sampler", "tick", 1),
+    SigDef::wire("sampler", "snap_position", 32),
+    SigDef::wire("sampler", "snap_velocity", 32),
+    SigDef::wire("sampler", "snap_sample_count", 32),
+    SigDef::wire("regs", "out_en", 1),
+    SigDef::wire("regs", "vel_mode", 1),
+    SigDef::wire("regs", "qerr_fault", 1),
+    SigDef::wire("regs", "dac_code", 16),
+    SigDef::wire("regs", "dac_code_wr", 1),
+    SigDef::wire("regs", "watchdog", 32),
+    SigDef::wire("fault", "status", 32),
+    SigDef::wire("fault", "quad_errors", 32),
+    SigDef::wire("fault", "fault", 1),
+    SigDef::wire("fault", "armed", 1),
+    SigDef::wire("dac", "busy", 1),
 ];
 
+/// Number of signals in [`TRACE_SIGNALS`].
+pub const TRACE_LEN: usize = TRACE_SIGNALS.len();
+
 /// One row of a core trace ([`TRACE_SIGNALS`] order) for a stepped cycle.
-pub fn trace_values(i: &CoreIn, o: &CoreOut, p: &CoreProbe) -> [u64; 24] {
+pub fn trace_values(i: &CoreIn, o: &CoreOut, p: &CoreProbe) -> [Val; TRACE_LEN] {
+    let b = |v: bool| Val::Bits(u64::from(v));
+    let w = |v: u32| Val::Bits(u64::from(v));
     [
-        i.rst as u64,
-        i.enc_a as u64,
-        i.enc_b as u64,
-        i.emif_ce_n as u64,
-        i.emif_aoe_n as u64,
-        i.emif_are_n as u64,
-        i.emif_awe_n as u64,
-        u64::from(i.emif_ea),
-        u64::from(i.emif_ed_in),
-        u64::from(o.emif_ed_out),
-        o.emif_ed_oe as u64,
-        o.dac_sclk as u64,
-        o.dac_sync_n as u64,
-        o.dac_sdin as u64,
-        o.dsp_irq as u64,
-        o.drv_enable as u64,
-        u64::from(p.encoder.position),
-        u64::from(p.encoder.now),
-        u64::from(p.encoder.edge_time),
-        p.sampler.tick as u64,
-        u64::from(p.sampler.snap_velocity.to_bits() as u32),
-        u64::from(p.status),
-        u64::from(p.fault.quad_errors),
-        p.fault.fault as u64,
+        b(i.rst),
+        b(i.enc_a),
+        b(i.enc_b),
+        b(i.emif_ce_n),
+        b(i.emif_aoe_n),
+        b(i.emif_are_n),
+        b(i.emif_awe_n),
+        w(u32::from(i.emif_ea)),
+        w(i.emif_ed_in),
+        w(o.emif_ed_out),
+        b(o.emif_ed_oe),
+        b(o.dac_sclk),
+        b(o.dac_sync_n),
+        b(o.dac_sdin),
+        b(o.dsp_irq),
+        b(o.drv_enable),
+        w(p.encoder.position),
+        w(p.encoder.now),
+        w(p.encoder.edge_time),
+        b(p.encoder.edge_pulse),
+        b(p.encoder.qerr),
+        b(p.encoder.overspeed),
+        b(p.sampler.tick),
+        w(p.sampler.snap_position),
+        w(p.sampler.snap_velocity.to_bits() as u32),
+        w(p.sampler.snap_sample_count),
+        b(p.regs.out_en),
+        b(p.regs.vel_mode),
+        b(p.regs.qerr_fault),
+        w(u32::from(p.regs.dac_code)),
+        b(p.regs.dac_code_wr),
+        w(p.regs.watchdog),
+        w(p.status),
+        w(p.fault.quad_errors),
+        b(p.fault.fault),
+        b(p.fault.armed),
+        b(p.dac.busy),
     ]
 }

@@ -32,3 +32,4 @@ pub mod timer;
 pub mod velocity;
 
 pub mod core;
+pub mod cycle;

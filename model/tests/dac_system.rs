@@ -7,7 +7,7 @@
 use jcservo_model::dac::{DacControl, DacControlIn, DacMaster, DacOut};
 use jcservo_model::emif::{EmifRegs, EmifRegsIn, EmifRegsOut};
 use jcservo_model::fault::{FaultUnit, FaultUnitIn, FaultUnitOut};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 use proptest::prelude::*;
 
 // SPEC §2 constants (independent of the code under test)
@@ -168,22 +168,27 @@ impl Sys {
     fn new(name: &str, sclk_div: u32, tick_period: usize) -> Sys {
         let trace = Trace::create(
             name,
-            &[
-                ("rst", 1),
-                ("emif_awe_n", 1),
-                ("emif_ea", 5),
-                ("emif_ed_in", 32),
-                ("dac_code_wr", 1),
-                ("drv_enable", 1),
-                ("fault", 1),
-                ("tick", 1),
-                ("dac_sclk", 1),
-                ("dac_sync_n", 1),
-                ("dac_sdin", 1),
-                ("dac_busy", 1),
-                ("pend", 1),
-                ("pend_code", 16),
-            ],
+            "dac_system",
+            DEFAULT_CLOCK_HZ,
+            &SigDef::wires(
+                "",
+                &[
+                    ("rst", 1),
+                    ("emif_awe_n", 1),
+                    ("emif_ea", 5),
+                    ("emif_ed_in", 32),
+                    ("dac_code_wr", 1),
+                    ("drv_enable", 1),
+                    ("fault", 1),
+                    ("tick", 1),
+                    ("dac_sclk", 1),
+                    ("dac_sync_n", 1),
+                    ("dac_sdin", 1),
+                    ("dac_busy", 1),
+                    ("pend", 1),
+                    ("pend_code", 16),
+                ],
+            ),
         )
         .unwrap();
         let mut s = Sys {
@@ -254,22 +259,25 @@ impl Sys {
             self.rx.observe(self.cycle, d, self.reset_in_frame);
         }
         self.trace
-            .sample(&[
-                p.rst as u64,
-                p.awe_n as u64,
-                p.ea as u64,
-                p.ed as u64,
-                eo.dac_code_wr as u64,
-                fo.drv_enable as u64,
-                fo.fault as u64,
-                tick as u64,
-                d.dac_sclk as u64,
-                d.dac_sync_n as u64,
-                d.dac_sdin as u64,
-                d.busy as u64,
-                pend as u64,
-                pcode as u64,
-            ])
+            .sample_bits(
+                self.cycle as u64,
+                &[
+                    p.rst as u64,
+                    p.awe_n as u64,
+                    p.ea as u64,
+                    p.ed as u64,
+                    eo.dac_code_wr as u64,
+                    fo.drv_enable as u64,
+                    fo.fault as u64,
+                    tick as u64,
+                    d.dac_sclk as u64,
+                    d.dac_sync_n as u64,
+                    d.dac_sdin as u64,
+                    d.busy as u64,
+                    pend as u64,
+                    pcode as u64,
+                ],
+            )
             .unwrap();
         self.last = (eo2, fo, d);
         self.cycle += 1;

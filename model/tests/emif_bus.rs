@@ -5,7 +5,7 @@
 //! the 3rd strobe cycle) checks every output on every cycle.
 
 use jcservo_model::emif::{EmifRegs, EmifRegsIn, EmifRegsOut};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 use proptest::prelude::*;
 
 // ---------------------------------------------------------------------------
@@ -264,22 +264,27 @@ fn run(pins: &[Pins], ro: Ro, trace: Option<&str>) -> Vec<EmifRegsOut> {
     let mut t = trace.map(|n| {
         Trace::create(
             n,
-            &[
-                ("rst", 1),
-                ("emif_ce_n", 1),
-                ("emif_are_n", 1),
-                ("emif_awe_n", 1),
-                ("emif_ea", 5),
-                ("emif_ed_in", 32),
-                ("emif_ed_out", 32),
-                ("emif_ed_oe", 1),
-                ("s_rd", 1),
-                ("s_wr", 1),
-                ("control_wr", 1),
-                ("dac_code_wr", 1),
-                ("dac_code", 16),
-                ("watchdog", 32),
-            ],
+            "emif",
+            DEFAULT_CLOCK_HZ,
+            &SigDef::wires(
+                "",
+                &[
+                    ("rst", 1),
+                    ("emif_ce_n", 1),
+                    ("emif_are_n", 1),
+                    ("emif_awe_n", 1),
+                    ("emif_ea", 5),
+                    ("emif_ed_in", 32),
+                    ("emif_ed_out", 32),
+                    ("emif_ed_oe", 1),
+                    ("s_rd", 1),
+                    ("s_wr", 1),
+                    ("control_wr", 1),
+                    ("dac_code_wr", 1),
+                    ("dac_code", 16),
+                    ("watchdog", 32),
+                ],
+            ),
         )
         .unwrap()
     });
@@ -288,22 +293,25 @@ fn run(pins: &[Pins], ro: Ro, trace: Option<&str>) -> Vec<EmifRegsOut> {
         let (srd, swr) = (dut.s_rd(), dut.s_wr());
         let o = dut.step(&ro.input(p, c));
         if let Some(t) = t.as_mut() {
-            t.sample(&[
-                p.rst as u64,
-                p.ce_n as u64,
-                p.are_n as u64,
-                p.awe_n as u64,
-                p.ea as u64,
-                p.ed as u64,
-                o.emif_ed_out as u64,
-                o.emif_ed_oe as u64,
-                srd as u64,
-                swr as u64,
-                o.control_wr as u64,
-                o.dac_code_wr as u64,
-                o.dac_code as u64,
-                o.watchdog as u64,
-            ])
+            t.sample_bits(
+                c as u64,
+                &[
+                    p.rst as u64,
+                    p.ce_n as u64,
+                    p.are_n as u64,
+                    p.awe_n as u64,
+                    p.ea as u64,
+                    p.ed as u64,
+                    o.emif_ed_out as u64,
+                    o.emif_ed_oe as u64,
+                    srd as u64,
+                    swr as u64,
+                    o.control_wr as u64,
+                    o.dac_code_wr as u64,
+                    o.dac_code as u64,
+                    o.watchdog as u64,
+                ],
+            )
             .unwrap();
         }
         outs.push(o);

@@ -8,7 +8,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use jcservo_model::encoder::{Encoder, EncoderIn, EncoderOut};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 use proptest::prelude::*;
 
 // ---------------------------------------------------------------------------
@@ -178,7 +178,15 @@ const SIGNALS: &[(&str, u32)] = &[
 /// `edge_time` is the `now` of the last edge.
 fn run(n: u8, stim: &[(bool, bool, bool)], trace: Option<&str>) -> Result<Seen, TestCaseError> {
     let mut enc = Encoder::new(n).unwrap();
-    let mut t = trace.map(|name| Trace::create(name, SIGNALS).unwrap());
+    let mut t = trace.map(|name| {
+        Trace::create(
+            name,
+            "encoder",
+            DEFAULT_CLOCK_HZ,
+            &SigDef::wires("", SIGNALS),
+        )
+        .unwrap()
+    });
     let last_rst = stim
         .iter()
         .rposition(|s| s.0)
@@ -195,25 +203,28 @@ fn run(n: u8, stim: &[(bool, bool, bool)], trace: Option<&str>) -> Result<Seen, 
         if let Some(t) = t.as_mut() {
             let (f_a, f_b) = enc.filters();
             let (fa, fb) = enc.filtered();
-            t.sample(&[
-                rst as u64,
-                a as u64,
-                b as u64,
-                f_a.s2() as u64,
-                f_b.s2() as u64,
-                fa as u64,
-                fb as u64,
-                u64::from(f_a.cnt()),
-                u64::from(f_b.cnt()),
-                u64::from(enc.arm()),
-                u64::from(enc.decoder().since()),
-                o.edge_pulse as u64,
-                u64::from(o.position),
-                u64::from(o.now),
-                u64::from(o.edge_time),
-                o.qerr as u64,
-                o.overspeed as u64,
-            ])
+            t.sample_bits(
+                c as u64,
+                &[
+                    rst as u64,
+                    a as u64,
+                    b as u64,
+                    f_a.s2() as u64,
+                    f_b.s2() as u64,
+                    fa as u64,
+                    fb as u64,
+                    u64::from(f_a.cnt()),
+                    u64::from(f_b.cnt()),
+                    u64::from(enc.arm()),
+                    u64::from(enc.decoder().since()),
+                    o.edge_pulse as u64,
+                    u64::from(o.position),
+                    u64::from(o.now),
+                    u64::from(o.edge_time),
+                    o.qerr as u64,
+                    o.overspeed as u64,
+                ],
+            )
             .unwrap();
         }
         if c <= last_rst {

@@ -15,7 +15,7 @@ use std::io::BufReader;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use jcservo_model::encoder::{Encoder, EncoderIn, EncoderOut};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 use proptest::prelude::*;
 
 // ---------------------------------------------------------------------------
@@ -180,7 +180,8 @@ fn run_truth(
         };
         if let Some(t) = trace.as_mut() {
             if c < TRACE_MAX {
-                t.sample(&trace_row(&i, &enc, &o, expected)).unwrap();
+                t.sample_bits(c as u64, &trace_row(&i, &enc, &o, expected))
+                    .unwrap();
             }
         }
         if c <= r {
@@ -261,7 +262,7 @@ proptest! {
         let hold = rst_cycles + usize::from(n); // input constant in r+1 ..= r+N
         let u = angle_counts(u0, &segs, vmax, n, hold);
         let trace = (!TRACED_REST.swap(true, Ordering::SeqCst))
-            .then(|| Trace::create("encoder_truth_from_rest", SIGNALS).unwrap());
+            .then(|| Trace::create("encoder_truth_from_rest", "encoder", DEFAULT_CLOCK_HZ, &SigDef::wires("", SIGNALS)).unwrap());
         run_truth(n, &u, rst_cycles, true, trace)?;
     }
 
@@ -277,7 +278,7 @@ proptest! {
         let vmax = max_speed(n);
         let u = angle_counts(u0, &segs, vmax, n, 0);
         let trace = (!TRACED_MOVING.swap(true, Ordering::SeqCst))
-            .then(|| Trace::create("encoder_truth_moving_through_reset", SIGNALS).unwrap());
+            .then(|| Trace::create("encoder_truth_moving_through_reset", "encoder", DEFAULT_CLOCK_HZ, &SigDef::wires("", SIGNALS)).unwrap());
         run_truth(n, &u, rst_cycles, false, trace)?;
     }
 }
@@ -309,7 +310,13 @@ fn encoder_trace_reads_back_with_vcd_parser() {
         },
     ];
     let u = angle_counts(12.25, &segs, DEFAULT_MAX_SPEED, n, 4);
-    let trace = Trace::create("encoder_trace_reads_back_with_vcd_parser", SIGNALS).unwrap();
+    let trace = Trace::create(
+        "encoder_trace_reads_back_with_vcd_parser",
+        "encoder",
+        DEFAULT_CLOCK_HZ,
+        &SigDef::wires("", SIGNALS),
+    )
+    .unwrap();
     let path = trace.path().to_path_buf();
     let (pos, edges) = run_truth(n, &u, 2, true, Some(trace)).unwrap();
     // 200 rad/s for 12 000 cycles ≈ 1 112 counts forward, then 463 back, ...
@@ -320,7 +327,7 @@ fn encoder_trace_reads_back_with_vcd_parser() {
     let header = p.parse_header().unwrap();
     let var = |name: &str| {
         header
-            .find_var(&["jcservo", name])
+            .find_var(&["encoder", name])
             .unwrap_or_else(|| panic!("wire {name}"))
     };
     let position = var("position");
@@ -354,5 +361,12 @@ fn encoder_trace_reads_back_with_vcd_parser() {
     );
     // Edges are one-cycle pulses at ≥ 10 cycles spacing: one rise per edge.
     assert_eq!(rises, edges, "edge pulses in the trace");
-    assert_eq!(last_time, u.len() as u64, "one timestamp per cycle");
+    // The final timestamp is the rising edge after the last cycle, in ps
+    // at 90 MHz: round(n · 10¹² / 9·10⁷) = round(n · 100 000 / 9).
+    let n = u.len() as u64;
+    assert_eq!(
+        last_time,
+        (n * 100_000 + 4) / 9,
+        "trace ends at cycle {n}'s time"
+    );
 }

@@ -5,7 +5,7 @@
 //! cycles), not register-level.
 
 use jcservo_model::fault::{FaultUnit, FaultUnitIn, FaultUnitOut};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 use proptest::prelude::*;
 
 // ---------------------------------------------------------------------------
@@ -34,7 +34,8 @@ const SIGNALS: &[(&str, u32)] = &[
 /// Runs `inputs` (cycle 0 and 1 must be reset) and returns the outputs.
 fn run(inputs: &[FaultUnitIn], name: &str, preset: Option<(usize, u32)>) -> Vec<FaultUnitOut> {
     let mut f = FaultUnit::new();
-    let mut t = Trace::create(name, SIGNALS).unwrap();
+    let mut t =
+        Trace::create(name, "fault", DEFAULT_CLOCK_HZ, &SigDef::wires("", SIGNALS)).unwrap();
     let mut outs = Vec::with_capacity(inputs.len());
     for (c, i) in inputs.iter().enumerate() {
         if let Some((pc, n)) = preset {
@@ -44,24 +45,27 @@ fn run(inputs: &[FaultUnitIn], name: &str, preset: Option<(usize, u32)>) -> Vec<
         }
         let wd = f.wd_count();
         let o = f.step(i);
-        t.sample(&[
-            i.rst as u64,
-            i.tick as u64,
-            i.out_en as u64,
-            i.qerr as u64,
-            i.overspeed as u64,
-            i.dac_code_wr as u64,
-            i.clear as u64,
-            i.control_wr as u64,
-            o.fault as u64,
-            o.quad_err as u64,
-            o.wdt_trip as u64,
-            o.overspeed_sticky as u64,
-            o.quad_errors as u64,
-            o.drv_enable as u64,
-            o.armed as u64,
-            wd as u64,
-        ])
+        t.sample_bits(
+            c as u64,
+            &[
+                i.rst as u64,
+                i.tick as u64,
+                i.out_en as u64,
+                i.qerr as u64,
+                i.overspeed as u64,
+                i.dac_code_wr as u64,
+                i.clear as u64,
+                i.control_wr as u64,
+                o.fault as u64,
+                o.quad_err as u64,
+                o.wdt_trip as u64,
+                o.overspeed_sticky as u64,
+                o.quad_errors as u64,
+                o.drv_enable as u64,
+                o.armed as u64,
+                wd as u64,
+            ],
+        )
         .unwrap();
         outs.push(o);
     }

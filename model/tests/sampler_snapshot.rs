@@ -6,7 +6,7 @@
 mod sampler_support;
 
 use jcservo_model::sampler::{Sampler, SamplerIn, SamplerOut, SamplerParamError};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 use sampler_support::*;
 
 fn snaps(o: &SamplerOut) -> [u32; 5] {
@@ -167,15 +167,20 @@ fn reset_between_capture_and_publish_restarts_cleanly() {
     let mut s = Sampler::new(sd, 4, 8, 16).unwrap();
     let mut trace = Trace::create(
         "sampler_reset_mid_pipeline",
-        &[
-            ("rst", 1),
-            ("now", 32),
-            ("div_count", 6),
-            ("snap_velocity", 32),
-            ("snap_sample_count", 32),
-            ("tick", 1),
-            ("dsp_irq", 1),
-        ],
+        "sampler",
+        DEFAULT_CLOCK_HZ,
+        &SigDef::wires(
+            "",
+            &[
+                ("rst", 1),
+                ("now", 32),
+                ("div_count", 6),
+                ("snap_velocity", 32),
+                ("snap_sample_count", 32),
+                ("tick", 1),
+                ("dsp_irq", 1),
+            ],
+        ),
     )
     .unwrap();
     let mut step = |s: &mut Sampler, rst: bool, n: u32| {
@@ -188,15 +193,18 @@ fn reset_between_capture_and_publish_restarts_cleanly() {
             vel_mode: true,
         });
         trace
-            .sample(&[
-                rst as u64,
-                n as u64,
-                div_count as u64,
-                o.snap_velocity.to_bits() as u32 as u64,
-                o.snap_sample_count as u64,
-                o.tick as u64,
-                o.dsp_irq as u64,
-            ])
+            .sample_bits(
+                trace.next_cycle(),
+                &[
+                    rst as u64,
+                    n as u64,
+                    div_count as u64,
+                    o.snap_velocity.to_bits() as u32 as u64,
+                    o.snap_sample_count as u64,
+                    o.tick as u64,
+                    o.dsp_irq as u64,
+                ],
+            )
             .unwrap();
         o
     };

@@ -4,7 +4,7 @@
 //! inside the ~50-cycle budget of issue 2.
 
 use jcservo_model::divider::{Divider, DividerIn, DividerOut};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 use proptest::prelude::*;
 
 /// Runs one division from a fresh reset; returns (cycles from start to done,
@@ -13,17 +13,20 @@ fn divide(div: &mut Divider, n: u64, d: u32, trace: Option<&mut Trace>) -> (u32,
     let mut tr = trace;
     let mut rec = |i: &DividerIn, o: &DividerOut, div: &Divider| {
         if let Some(t) = tr.as_mut() {
-            t.sample(&[
-                i.rst as u64,
-                i.start as u64,
-                i.dividend,
-                i.divisor as u64,
-                o.busy as u64,
-                o.done as u64,
-                o.quotient as u64,
-                o.overflow as u64,
-                div.remainder(),
-            ])
+            t.sample_bits(
+                t.next_cycle(),
+                &[
+                    i.rst as u64,
+                    i.start as u64,
+                    i.dividend,
+                    i.divisor as u64,
+                    o.busy as u64,
+                    o.done as u64,
+                    o.quotient as u64,
+                    o.overflow as u64,
+                    div.remainder(),
+                ],
+            )
             .unwrap();
         }
     };
@@ -91,17 +94,22 @@ fn divider_edge_cases_and_latency() {
     let mut div = Divider::new();
     let mut t = Trace::create(
         "velocity_divider_edge_cases",
-        &[
-            ("rst", 1),
-            ("start", 1),
-            ("dividend", 64),
-            ("divisor", 32),
-            ("busy", 1),
-            ("done", 1),
-            ("quotient", 32),
-            ("overflow", 1),
-            ("remainder", 33),
-        ],
+        "divider",
+        DEFAULT_CLOCK_HZ,
+        &SigDef::wires(
+            "",
+            &[
+                ("rst", 1),
+                ("start", 1),
+                ("dividend", 64),
+                ("divisor", 32),
+                ("busy", 1),
+                ("done", 1),
+                ("quotient", 32),
+                ("overflow", 1),
+                ("remainder", 33),
+            ],
+        ),
     )
     .unwrap();
     let cases: &[(u64, u32)] = &[

@@ -7,7 +7,7 @@
 //! saturation when |Δp| does not fit vel_count_bits signed bits.
 
 use jcservo_model::sampler::{Sampler, SamplerIn};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 
 /// splitmix64.
 struct Rng(u64);
@@ -94,13 +94,18 @@ fn check_rule(name: &str, seed: u64, s: u32, sp: u32, bits: u32, cycles: u32) ->
     };
     let mut trace = Trace::create(
         name,
-        &[
-            ("position", 32),
-            ("edge_time", 32),
-            ("vel_mode", 1),
-            ("tick", 1),
-            ("snap_velocity", 32),
-        ],
+        "sampler",
+        DEFAULT_CLOCK_HZ,
+        &SigDef::wires(
+            "",
+            &[
+                ("position", 32),
+                ("edge_time", 32),
+                ("vel_mode", 1),
+                ("tick", 1),
+                ("snap_velocity", 32),
+            ],
+        ),
     )
     .unwrap();
     let mut mode_at: Vec<bool> = Vec::with_capacity(cycles as usize);
@@ -139,13 +144,16 @@ fn check_rule(name: &str, seed: u64, s: u32, sp: u32, bits: u32, cycles: u32) ->
         });
         if (now as u64) < 50_000 {
             trace
-                .sample(&[
-                    pos as u64,
-                    edge_time as u64,
-                    mode as u64,
-                    o.tick as u64,
-                    o.snap_velocity.to_bits() as u32 as u64,
-                ])
+                .sample_bits(
+                    u64::from(now),
+                    &[
+                        pos as u64,
+                        edge_time as u64,
+                        mode as u64,
+                        o.tick as u64,
+                        o.snap_velocity.to_bits() as u32 as u64,
+                    ],
+                )
                 .unwrap();
         }
         if o.tick {

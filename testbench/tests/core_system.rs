@@ -6,16 +6,16 @@
 use std::f64::consts::TAU;
 
 use jcservo_model::config::{CoreConfig, COUNTS_PER_REV};
-use jcservo_model::core::{trace_values, TRACE_SIGNALS};
+use jcservo_model::core::{trace_values, TRACE_SIGNALS, TRACE_TOP};
 use jcservo_model::trace::Trace;
 use jcservo_regs::*;
 use jcservo_testbench::fpga::{encoder_count, Dsp};
 
 /// Attaches a VCD trace named `name` to `dsp`.
-fn trace<F: FnMut(u64) -> f64>(dsp: &mut Dsp<F>, name: &str) {
-    let mut t = Trace::create(name, TRACE_SIGNALS).unwrap();
-    dsp.on_cycle = Some(Box::new(move |_, i, o, core| {
-        t.sample(&trace_values(i, o, core.probe())).unwrap();
+fn trace<F: FnMut(u64) -> f64>(dsp: &mut Dsp<F>, name: &str, cfg: &CoreConfig) {
+    let mut t = Trace::create(name, TRACE_TOP, f64::from(cfg.clk_hz), TRACE_SIGNALS).unwrap();
+    dsp.on_cycle = Some(Box::new(move |cycle, i, o, core| {
+        t.sample(cycle, &trace_values(i, o, core.probe())).unwrap();
     }));
 }
 
@@ -43,7 +43,7 @@ fn position_and_velocity_track_a_continuous_angle() {
         );
         let mut dsp = Dsp::new(&cfg, theta, RESET);
         if w == 10.0 {
-            trace(&mut dsp, &name);
+            trace(&mut dsp, &name, &cfg);
         }
         dsp.write(ADDR_CONTROL, if mt { CONTROL_VEL_MODE } else { 0 });
         let n0 = encoder_count(theta0);
@@ -124,7 +124,7 @@ fn position_and_velocity_track_a_continuous_angle() {
 fn glitches_and_illegal_transitions_through_the_bus() {
     let cfg = CoreConfig::default();
     let mut dsp = Dsp::new(&cfg, |_| 0.0, RESET);
-    trace(&mut dsp, "core_glitches_and_illegal_transitions");
+    trace(&mut dsp, "core_glitches_and_illegal_transitions", &cfg);
     dsp.force_ab = Some((false, false));
     dsp.idle(50);
     dsp.write(ADDR_CONTROL, CONTROL_OUT_EN | CONTROL_QERR_FAULT);
@@ -198,7 +198,7 @@ fn watchdog_trips_after_exactly_the_configured_silent_periods() {
     for wd in [1u32, 2, 3, 7] {
         let mut dsp = Dsp::new(&cfg, |_| 0.0, RESET);
         if wd == 3 {
-            trace(&mut dsp, "core_watchdog_trips");
+            trace(&mut dsp, "core_watchdog_trips", &cfg);
         }
         dsp.write(ADDR_WATCHDOG, wd);
         dsp.write(ADDR_CONTROL, CONTROL_OUT_EN);
@@ -243,7 +243,7 @@ fn watchdog_trips_after_exactly_the_configured_silent_periods() {
 fn dac_frames_through_the_bus() {
     let cfg = CoreConfig::default();
     let mut dsp = Dsp::new(&cfg, |_| 0.0, RESET);
-    trace(&mut dsp, "core_dac_frames");
+    trace(&mut dsp, "core_dac_frames", &cfg);
     dsp.idle(200);
     let f = &dsp.dac.frames;
     assert_eq!(f.len(), 2, "{f:?}");

@@ -12,7 +12,7 @@
 use jcservo_hdl::core::JcservoCore as HdlCore;
 use jcservo_hdl::harness::Harness;
 use jcservo_model::config::CoreConfig;
-use jcservo_model::core::{trace_values, CoreOut, JcservoCore, TRACE_SIGNALS};
+use jcservo_model::core::{trace_values, CoreOut, JcservoCore, TRACE_SIGNALS, TRACE_TOP};
 use jcservo_model::trace::Trace;
 use jcservo_tests::core_io::{core_in, stim_config};
 use jcservo_tests::stimulus::Stimulus;
@@ -51,7 +51,8 @@ fn run(cfg: &CoreConfig, seed: u64, cycles: u64, trace: Option<&str>) -> Result<
     let mut model = JcservoCore::new(cfg).unwrap();
     let mut hdl = Harness::new(HdlCore::new(cfg).unwrap());
     let stim = Stimulus::new(seed, stim_config(cfg));
-    let mut tr = trace.map(|n| Trace::create(n, TRACE_SIGNALS).unwrap());
+    let mut tr =
+        trace.map(|n| Trace::create(n, TRACE_TOP, f64::from(cfg.clk_hz), TRACE_SIGNALS).unwrap());
     let mut seen = [0u64; 4];
     for (c, s) in stim.take(cycles as usize).enumerate() {
         let i = core_in(&s);
@@ -80,7 +81,8 @@ fn run(cfg: &CoreConfig, seed: u64, cycles: u64, trace: Option<&str>) -> Result<
         seen[2] += m.dsp_irq as u64;
         seen[3] += m.drv_enable as u64;
         if let Some(t) = tr.as_mut() {
-            t.sample(&trace_values(&i, &m, model.probe())).unwrap();
+            t.sample(c as u64, &trace_values(&i, &m, model.probe()))
+                .unwrap();
         }
     }
     if let Some(t) = tr {

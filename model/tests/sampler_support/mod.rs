@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use jcservo_model::sampler::{Sampler, SamplerIn, SamplerOut};
-use jcservo_model::trace::Trace;
+use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 
 // ---------------------------------------------------------------------------
 // Physical constants (SPEC §1)
@@ -130,7 +130,13 @@ pub fn run<F: Fn(f64) -> f64>(
     cycles: u64,
     mut check: impl FnMut(&Cycle),
 ) {
-    let mut trace = Trace::create(name, TRACE_SIGNALS).expect("create trace");
+    let mut trace = Trace::create(
+        name,
+        "sampler",
+        DEFAULT_CLOCK_HZ,
+        &SigDef::wires("", TRACE_SIGNALS),
+    )
+    .expect("create trace");
     let rst_in = SamplerIn {
         rst: true,
         vel_mode,
@@ -144,25 +150,28 @@ pub fn run<F: Fn(f64) -> f64>(
                   o: &SamplerOut| {
         let e = s.estimator();
         trace
-            .sample(&[
-                i.rst as u64,
-                i.position as u64,
-                enc_edge as u64,
-                i.edge_time as u64,
-                i.now as u64,
-                i.vel_mode as u64,
-                cap as u64,
-                e.divider().count() as u64,
-                e.mt_velocity().to_bits() as u32 as u64,
-                e.idle_periods() as u64,
-                o.snap_position as u64,
-                o.snap_velocity.to_bits() as u32 as u64,
-                o.snap_sample_count as u64,
-                o.snap_edge_time as u64,
-                o.snap_tick_time as u64,
-                o.tick as u64,
-                o.dsp_irq as u64,
-            ])
+            .sample_bits(
+                trace.next_cycle(),
+                &[
+                    i.rst as u64,
+                    i.position as u64,
+                    enc_edge as u64,
+                    i.edge_time as u64,
+                    i.now as u64,
+                    i.vel_mode as u64,
+                    cap as u64,
+                    e.divider().count() as u64,
+                    e.mt_velocity().to_bits() as u32 as u64,
+                    e.idle_periods() as u64,
+                    o.snap_position as u64,
+                    o.snap_velocity.to_bits() as u32 as u64,
+                    o.snap_sample_count as u64,
+                    o.snap_edge_time as u64,
+                    o.snap_tick_time as u64,
+                    o.tick as u64,
+                    o.dsp_irq as u64,
+                ],
+            )
             .expect("trace sample");
     };
     let cap = s.timer().capture();

@@ -1,0 +1,58 @@
+//! One clock cycle of `jcservo_core`, behind a trait.
+//!
+//! Everything that drives the core cycle by cycle — the closed loops, the
+//! bus-functional DSP, the equivalence tests — can take a [`CoreCycle`]
+//! instead of the model itself, so the same stimulus runs on the model or
+//! on an HDL simulator (Verilator, Icarus, GHDL) without change:
+//!
+//! ```text
+//!   stimulus ──CoreIn──►  dyn CoreCycle  ──CoreOut──► checks, traces
+//!                        ├ JcservoCore ("model", probe: Some)
+//!                        └ simulator    ("verilator", ..., probe: None)
+//! ```
+//!
+//! The contract is the model's step convention: [`CoreCycle::cycle`]
+//! returns the outputs during the cycle for inputs `i` (a function of the
+//! registers and `i`), then advances every register by one rising edge.
+
+use crate::core::{CoreIn, CoreOut, CoreProbe, JcservoCore};
+
+/// One clock cycle of a `jcservo_core` implementation (the model, or an HDL simulator).
+pub trait CoreCycle {
+    /// Outputs during this cycle for inputs `i`, then one rising clock edge.
+    fn cycle(&mut self, i: &CoreIn) -> CoreOut;
+    /// Short backend name for messages: "model", "verilator", ...
+    fn backend(&self) -> &'static str;
+    /// Internal signals of the last cycle, where the backend has them.
+    fn probe(&self) -> Option<&CoreProbe> {
+        None
+    }
+}
+
+impl CoreCycle for JcservoCore {
+    fn cycle(&mut self, i: &CoreIn) -> CoreOut {
+        self.step(i)
+    }
+
+    fn backend(&self) -> &'static str {
+        "model"
+    }
+
+    fn probe(&self) -> Option<&CoreProbe> {
+        Some(JcservoCore::probe(self))
+    }
+}
+
+impl<T: CoreCycle + ?Sized> CoreCycle for Box<T> {
+    fn cycle(&mut self, i: &CoreIn) -> CoreOut {
+        (**self).cycle(i)
+    }
+
+    fn backend(&self) -> &'static str {
+        (**self).backend()
+    }
+
+    fn probe(&self) -> Option<&CoreProbe> {
+        (**self).probe()
+    }
+}
