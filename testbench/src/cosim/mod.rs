@@ -21,6 +21,8 @@
 //! edge, so an idle cycle costs an integer compare.  See [`plant`],
 //! [`encoder`] and [`motion`] for the rules.
 
+pub mod config;
 pub mod encoder;
 pub mod motion;
 pub mod plant;
+pub mod world;

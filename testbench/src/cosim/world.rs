@@ -1,0 +1,413 @@
+//! The rig around the core, one FPGA clock cycle at a time: encoder A/B from
+//! the plant, the core, the DAC and the driver, and a bus-functional C6713
+//! EMIF master the firmware's [`Bus`] calls run on.
+//!
+//! ```text
+//!   Motion.ab(c) ─enc_a/enc_b─► core.cycle(CoreIn) ─dac_*─► DacReceiver ─frame@SYNC↑─► v_dac
+//!        ▲                         │  ▲ emif_*                                         │
+//!        │                         │  └─ EmifMaster (Bus) ◄─ firmware                   │
+//!        │                         └─ dsp_irq, drv_enable                               ▼
+//!   Motion.set_input(c, drive + d) ◄── driver: drv_enable ? clamp(v_dac, ±u_max) : 0 ◄──┘
+//!                                       d: the disturbance, piecewise constant per Ts/16
+//! ```
+//!
+//! # Rules
+//! * Cycle c is the instant c/f_clk; the inputs of cycle c are the levels the
+//!   core samples at the edge that ends it.
+//! * The DAC output changes only at the SYNC rising edge that completes a
+//!   write-and-update frame (AD5761R); control frames change nothing. With a
+//!   settling time τ > 0 the output approaches the new code's voltage as a
+//!   staircase of 20 steps of τ/4 (exact ZOH per step), then holds it.
+//! * The driver produces no torque while `drv_enable` is low: the plant
+//!   coasts, the disturbance (a load) still acts.
+//! * The disturbance is held over sub-steps of Ts/16 at its value at the
+//!   sub-step midpoint (the floating plant's rule), when it is not zero.
+//! * The EMIF master drives CE, AOE, ARE/AWE, EA and ED cycle by cycle with
+//!   the configured setup/strobe/hold; a read latches `emif_ed_out` in the
+//!   last strobe cycle and records a bus error if `emif_ed_oe` is low there.
+
+use jcservo_dsp::bus::Bus;
+use jcservo_model::core::{CoreIn, CoreOut, CoreProbe};
+use jcservo_model::cycle::CoreCycle;
+
+use super::config::EmifTiming;
+use super::motion::Motion;
+use crate::disturbance::Disturbance;
+use crate::fpga::{DacFrame, DacReceiver};
+
+/// What a per-cycle observer sees of one cycle.
+pub struct Tap<'a> {
+    /// The cycle.
+    pub cycle: u64,
+    /// Core inputs.
+    pub i: &'a CoreIn,
+    /// Core outputs.
+    pub o: &'a CoreOut,
+    /// The core's internals, where the backend has them.
+    pub probe: Option<&'a CoreProbe>,
+    /// The analog side.
+    pub analog: &'a Analog,
+    /// Plant and encoder (for θ, θ̇ at this cycle).
+    pub motion: &'a mut Motion,
+}
+
+/// A per-cycle observer of the rig (waveforms).
+pub trait CycleHook {
+    /// Called once per cycle after the core stepped.
+    fn cycle(&mut self, tap: Tap<'_>);
+}
+
+/// The analog side at a cycle, and the loop's latest values, for waveforms.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Analog {
+    /// DAC output voltage, V.
+    pub v_dac: f64,
+    /// Disturbance, V.
+    pub d: f64,
+    /// Driver enabled.
+    pub drv: bool,
+    /// Reference (absolute), rad.
+    pub r: f64,
+    /// The law's u*, V.
+    pub u_star: f64,
+    /// The observer's d̂, V.
+    pub d_hat: f64,
+    /// The JCTOC's ρ.
+    pub rho: f64,
+    /// The firmware's interrupt handler is running.
+    pub isr: bool,
+}
+
+/// One completed EMIF access.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BusOp {
+    /// Cycle the access started.
+    pub cycle: u64,
+    /// Write?
+    pub write: bool,
+    /// Word address.
+    pub addr: u8,
+    /// Value read or written.
+    pub value: u32,
+}
+
+/// The rig.
+pub struct World<C: CoreCycle> {
+    /// The core.
+    pub core: C,
+    /// Plant and encoder.
+    pub motion: Motion,
+    /// The DAC's SPI receiver (every frame).
+    pub dac: DacReceiver,
+    /// Next cycle to run.
+    pub cycle: u64,
+    /// Outputs of the last cycle.
+    pub last: CoreOut,
+    /// Cycles at which `dsp_irq` rose and the handler has not yet taken them.
+    pub irq_pending: Option<u64>,
+    /// Every `dsp_irq` rising edge.
+    pub irqs: u64,
+    /// Bus errors (read data not driven when latched).
+    pub bus_errors: Vec<String>,
+    /// DAC output now, V.
+    pub v_dac: f64,
+    /// Cycles of write-and-update frames (SYNC↑) not yet claimed.
+    pub updates: Vec<(u64, DacFrame)>,
+    analog: Analog,
+    u_max: f64,
+    dist: Disturbance,
+    d_sub: u64,
+    next_d: u64,
+    d_sum: f64,
+    d_n: u32,
+    settle: Option<Settle>,
+    settle_tau: u64,
+    clock_hz: f64,
+    hook: Option<Box<dyn CycleHook>>,
+    /// Cycles at which `drv_enable` fell.
+    pub drv_fell: Vec<u64>,
+    frames_seen: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Settle {
+    from: f64,
+    to: f64,
+    start: u64,
+    step: u64,
+    k: u32,
+}
+
+const SETTLE_STEPS: u32 = 20;
+
+impl<C: CoreCycle> World<C> {
+    /// A rig around `core`; `d_sub` is the disturbance hold in cycles.
+    pub fn new(
+        core: C,
+        motion: Motion,
+        dist: Disturbance,
+        u_max: f64,
+        d_sub: u64,
+        clock_hz: f64,
+    ) -> Self {
+        let mut w = Self {
+            core,
+            motion,
+            dac: DacReceiver::default(),
+            cycle: 0,
+            last: CoreOut::default(),
+            irq_pending: None,
+            irqs: 0,
+            bus_errors: Vec::new(),
+            v_dac: 0.0,
+            updates: Vec::new(),
+            analog: Analog::default(),
+            u_max,
+            dist,
+            d_sub: d_sub.max(1),
+            next_d: 0,
+            d_sum: 0.0,
+            d_n: 0,
+            settle: None,
+            settle_tau: 0,
+            clock_hz,
+            hook: None,
+            drv_fell: Vec::new(),
+            frames_seen: 0,
+        };
+        w.apply(0);
+        w
+    }
+
+    /// Installs a per-cycle observer; returns the previous one.
+    pub fn set_hook(&mut self, hook: Option<Box<dyn CycleHook>>) -> Option<Box<dyn CycleHook>> {
+        std::mem::replace(&mut self.hook, hook)
+    }
+
+    /// The loop's values shown in waveforms.
+    pub fn analog_mut(&mut self) -> &mut Analog {
+        &mut self.analog
+    }
+
+    /// Time of cycle c, s.
+    pub fn time(&self, c: u64) -> f64 {
+        c as f64 / self.clock_hz
+    }
+
+    /// The analog side now.
+    pub fn analog(&self) -> Analog {
+        self.analog
+    }
+
+    /// Mean disturbance since the last call, V (0 with no samples).
+    pub fn take_mean_d(&mut self) -> f64 {
+        let m = if self.d_n == 0 {
+            self.analog.d
+        } else {
+            self.d_sum / self.d_n as f64
+        };
+        self.d_sum = 0.0;
+        self.d_n = 0;
+        m
+    }
+
+    fn apply(&mut self, c: u64) {
+        let drive = if self.analog.drv {
+            self.v_dac.clamp(-self.u_max, self.u_max)
+        } else {
+            0.0
+        };
+        self.analog.v_dac = self.v_dac;
+        self.motion.set_input(c, drive + self.analog.d);
+    }
+
+    /// One clock cycle with the given reset and bus inputs.
+    pub fn step(&mut self, mut i: CoreIn) -> CoreOut {
+        let c = self.cycle;
+        let mut changed = false;
+        if c >= self.next_d {
+            if self.dist != Disturbance::None {
+                let mid = (c as f64 + 0.5 * self.d_sub as f64) / self.clock_hz;
+                self.analog.d = self.dist.at(mid);
+                changed = true;
+            }
+            self.d_sum += self.analog.d;
+            self.d_n += 1;
+            self.next_d = c + self.d_sub;
+        }
+        if let Some(s) = self.settle.as_mut() {
+            if c >= s.start + u64::from(s.k) * s.step {
+                s.k += 1;
+                let x = (f64::from(s.k) - 0.5) / 4.0; // step midpoint in τ
+                self.v_dac = if s.k >= SETTLE_STEPS {
+                    s.to
+                } else {
+                    s.to + (s.from - s.to) * (-x).exp()
+                };
+                if s.k >= SETTLE_STEPS {
+                    self.settle = None;
+                }
+                changed = true;
+            }
+        }
+        if changed {
+            self.apply(c);
+        }
+        let (a, b) = self.motion.ab(c);
+        i.enc_a = a;
+        i.enc_b = b;
+        let o = self.core.cycle(&i);
+        self.dac.observe(c, &o);
+        if self.dac.frames.len() > self.frames_seen {
+            self.frames_seen = self.dac.frames.len();
+            let f = *self.dac.frames.last().expect("a frame");
+            if f.cmd == jcservo_regs::DAC_CMD_WRITE_UPDATE {
+                self.updates.push((c, f));
+                self.dac_update(c, f.volts());
+            }
+        }
+        if o.drv_enable != self.analog.drv {
+            self.analog.drv = o.drv_enable;
+            if !o.drv_enable {
+                self.drv_fell.push(c);
+            }
+            self.apply(c);
+        }
+        if o.dsp_irq && !self.last.dsp_irq {
+            self.irq_pending = Some(c);
+            self.irqs += 1;
+        }
+        if let Some(h) = self.hook.as_mut() {
+            h.cycle(Tap {
+                cycle: c,
+                i: &i,
+                o: &o,
+                probe: self.core.probe(),
+                analog: &self.analog,
+                motion: &mut self.motion,
+            });
+        }
+        self.last = o;
+        self.cycle += 1;
+        o
+    }
+
+    /// The settling time constant of the DAC output, cycles (0: steps).
+    pub fn set_settling(&mut self, tau_cycles: u64) {
+        self.settle_tau = tau_cycles;
+    }
+
+    fn dac_update(&mut self, c: u64, v: f64) {
+        if self.settle_tau == 0 {
+            self.v_dac = v;
+            self.apply(c);
+        } else {
+            self.settle = Some(Settle {
+                from: self.v_dac,
+                to: v,
+                start: c,
+                step: (self.settle_tau / 4).max(1),
+                k: 0,
+            });
+        }
+    }
+
+    /// `n` idle bus cycles.
+    pub fn idle(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step(CoreIn::default());
+        }
+    }
+
+    /// Idles until `dsp_irq` has risen (or `limit` cycles); takes it.
+    pub fn wait_irq(&mut self, limit: u64) -> Option<u64> {
+        let end = self.cycle + limit;
+        while self.irq_pending.is_none() && self.cycle < end {
+            self.step(CoreIn::default());
+        }
+        self.irq_pending.take()
+    }
+}
+
+/// The bus-functional EMIF master: the firmware's [`Bus`] on the core's pins.
+pub struct EmifMaster<'a, C: CoreCycle> {
+    /// The rig.
+    pub world: &'a mut World<C>,
+    /// Read shape.
+    pub read: EmifTiming,
+    /// Write shape.
+    pub write: EmifTiming,
+    /// Accesses done through this master.
+    pub log: Vec<BusOp>,
+}
+
+impl<C: CoreCycle> Bus for EmifMaster<'_, C> {
+    fn read(&mut self, addr: u8) -> u32 {
+        let t = self.read;
+        let start = self.world.cycle;
+        let base = CoreIn {
+            emif_ce_n: false,
+            emif_aoe_n: false,
+            emif_ea: addr,
+            ..CoreIn::default()
+        };
+        for _ in 0..t.setup {
+            self.world.step(base);
+        }
+        let mut val = 0;
+        for k in 1..=t.strobe {
+            let o = self.world.step(CoreIn {
+                emif_are_n: false,
+                ..base
+            });
+            if k == t.strobe {
+                if !o.emif_ed_oe {
+                    self.world.bus_errors.push(format!(
+                        "cycle {}: read of {addr:#04x}: emif_ed_oe low when the DSP latched the data",
+                        self.world.cycle - 1
+                    ));
+                }
+                val = o.emif_ed_out;
+            }
+        }
+        for _ in 0..t.hold {
+            self.world.step(base);
+        }
+        self.log.push(BusOp {
+            cycle: start,
+            write: false,
+            addr,
+            value: val,
+        });
+        val
+    }
+
+    fn write(&mut self, addr: u8, value: u32) {
+        let t = self.write;
+        let start = self.world.cycle;
+        let base = CoreIn {
+            emif_ce_n: false,
+            emif_ea: addr,
+            emif_ed_in: value,
+            ..CoreIn::default()
+        };
+        for _ in 0..t.setup {
+            self.world.step(base);
+        }
+        for _ in 0..t.strobe {
+            self.world.step(CoreIn {
+                emif_awe_n: false,
+                ..base
+            });
+        }
+        for _ in 0..t.hold {
+            self.world.step(base);
+        }
+        self.log.push(BusOp {
+            cycle: start,
+            write: true,
+            addr,
+            value,
+        });
+    }
+}
