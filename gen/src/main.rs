@@ -9,7 +9,7 @@ use jcservo_hdl::core::JcservoCore;
 use jcservo_hdl::emit::{self, Emitted, Header, Lang};
 use jcservo_model::config::CoreConfig;
 
-mod outdir;
+mod out;
 mod regdoc;
 mod step;
 
@@ -108,8 +108,8 @@ fn run_gen(args: &GenArgs) -> Result<(), String> {
         LangArg::None => &[],
     };
     let hdl = emit_core(&cfg, langs)?;
-    let stage = outdir::StagedDir::new(&args.out)
-        .map_err(|e| format!("--out {}: {e}", args.out.display()))?;
+    let stage =
+        out::StagedDir::new(&args.out).map_err(|e| format!("--out {}: {e}", args.out.display()))?;
     let w = |name: &str, text: &str| {
         stage
             .write(name, text)
@@ -147,7 +147,7 @@ fn run_synth(args: &SynthArgs) -> Result<(), String> {
     let cfg = load_config(args.config.as_ref())?;
     let v = emit_core(&cfg, &[Lang::Verilog])?.remove(0);
     let stage_root = std::env::temp_dir().join(format!("jcservo-synth-{}", std::process::id()));
-    let stage = outdir::StagedDir::new(&stage_root).map_err(|e| e.to_string())?;
+    let stage = out::StagedDir::new(&stage_root).map_err(|e| e.to_string())?;
     for f in &v.files {
         stage
             .write(&f.name, &f.contents)

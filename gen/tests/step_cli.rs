@@ -2,10 +2,10 @@
 //! from the crate's sources) and the built binary.
 
 #[allow(dead_code)]
-#[path = "../src/outdir.rs"]
-mod outdir;
+#[path = "../src/out/mod.rs"]
+mod out;
 #[allow(dead_code)]
-#[path = "../src/step.rs"]
+#[path = "../src/step/mod.rs"]
 mod step;
 
 use clap::Parser;

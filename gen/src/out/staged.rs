@@ -2,10 +2,22 @@
 //! directory beside the destination and renamed into place at the end, so a
 //! failed run leaves no half-written output (and an earlier good output
 //! stays untouched).
+//!
+//! ```text
+//!  new(DIR) ──► .DIR.tmp-PID/ ◄── write(rel, bytes) / create(rel) (streamed)
+//!                    │
+//!  commit() ── DIR ──► .DIR.old-PID ; .DIR.tmp-PID ──► DIR ; remove .DIR.old-PID
+//!  drop without commit ──► .DIR.tmp-PID removed, DIR untouched
+//! ```
+//!
+//! # Rules
+//! * A file name `rel` is a relative path that stays inside the directory:
+//!   no root, no drive prefix and no `..` component (else `InvalidInput`).
+//! * Subdirectories of `rel` are created as needed.
 
 use std::fs;
 use std::io;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 /// A temporary directory that becomes `dest` on [`StagedDir::commit`] and is
 /// removed if dropped uncommitted.
@@ -53,11 +65,35 @@ impl StagedDir {
 
     /// Writes one file into the staging directory (creating subdirectories).
     pub fn write(&self, rel: &str, contents: impl AsRef<[u8]>) -> io::Result<()> {
-        let p = self.tmp.join(rel);
+        fs::write(self.path_of(rel)?, contents)
+    }
+
+    /// Creates one file in the staging directory for streamed writing (wrap
+    /// it in a `BufWriter`); subdirectories are created as needed.
+    pub fn create(&self, rel: &str) -> io::Result<fs::File> {
+        fs::File::create(self.path_of(rel)?)
+    }
+
+    /// The staged path of `rel`, after checking that it stays inside.
+    fn path_of(&self, rel: &str) -> io::Result<PathBuf> {
+        let r = Path::new(rel);
+        let inside = !rel.is_empty()
+            && r.components()
+                .all(|c| matches!(c, Component::Normal(_) | Component::CurDir));
+        if !inside {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "file name `{rel}` must be a non-empty relative path without `..` \
+                     (inside the output directory)"
+                ),
+            ));
+        }
+        let p = self.tmp.join(r);
         if let Some(d) = p.parent() {
             fs::create_dir_all(d)?;
         }
-        fs::write(p, contents)
+        Ok(p)
     }
 
     /// Replaces `dest` with the staged directory.
@@ -97,10 +133,17 @@ impl Drop for StagedDir {
 mod tests {
     use super::*;
 
+    /// An empty scratch directory of its own for each test.
+    fn scratch(name: &str) -> PathBuf {
+        let base =
+            std::env::temp_dir().join(format!("jcservo_outdir_{name}_{}", std::process::id()));
+        let _ = fs::remove_dir_all(&base);
+        base
+    }
+
     #[test]
     fn dropped_stage_leaves_nothing_and_commit_replaces() {
-        let base = std::env::temp_dir().join(format!("jcservo_outdir_{}", std::process::id()));
-        let _ = fs::remove_dir_all(&base);
+        let base = scratch("replace");
         let dest = base.join("out");
         {
             let s = StagedDir::new(&dest).unwrap();
@@ -124,6 +167,46 @@ mod tests {
         );
         assert_eq!(fs::read_to_string(dest.join("c.txt")).unwrap(), "two");
         assert_eq!(fs::read_dir(&base).unwrap().count(), 1);
+        fs::remove_dir_all(&base).unwrap();
+    }
+
+    #[test]
+    fn created_file_streams_into_the_directory() {
+        use std::io::Write as _;
+        let base = scratch("create");
+        let dest = base.join("out");
+        let s = StagedDir::new(&dest).unwrap();
+        let mut f = io::BufWriter::new(s.create("deep/er/x.csv").unwrap());
+        for k in 0..3 {
+            writeln!(f, "{k}").unwrap();
+        }
+        drop(f);
+        s.commit().unwrap();
+        assert_eq!(
+            fs::read_to_string(dest.join("deep/er/x.csv")).unwrap(),
+            "0\n1\n2\n"
+        );
+        fs::remove_dir_all(&base).unwrap();
+    }
+
+    #[test]
+    fn names_escaping_the_directory_are_refused() {
+        let base = scratch("escape");
+        let s = StagedDir::new(&base.join("out")).unwrap();
+        for bad in ["../x", "/tmp/x", "a/../../x", ""] {
+            let e = s.write(bad, "no").unwrap_err();
+            assert_eq!(e.kind(), io::ErrorKind::InvalidInput, "{bad}");
+            assert_eq!(
+                e.to_string(),
+                format!(
+                    "file name `{bad}` must be a non-empty relative path without `..` \
+                     (inside the output directory)"
+                )
+            );
+            assert!(s.create(bad).is_err(), "{bad}");
+        }
+        assert!(!base.join("x").exists());
+        drop(s);
         fs::remove_dir_all(&base).unwrap();
     }
 }

@@ -1,0 +1,25 @@
+//! The writers every `jcservo` command shares for its output directory.
+//!
+//! ```text
+//!  command ──► results ─┬─► csv::Table / csv::RowWriter ──► trace.csv
+//!                       ├─► json::to_pretty ──────────────► summary.json
+//!                       └─► plot::Figure / plot::spectrum ─► *.png
+//!                                        │
+//!  DIR ◄── rename ◄── staged::StagedDir ◄┘   (progress::Progress on stderr meanwhile)
+//! ```
+//!
+//! # Rules
+//! * A command writes every file through one [`StagedDir`], which becomes
+//!   the output directory only when all files are complete.
+//! * The writers are deterministic: the same data gives the same bytes
+//!   (`trace.csv`, `summary.json` and the PNGs), so two runs can be diffed.
+//! * Each writer checks its own inputs (column lengths, figure sizes, …) and
+//!   says which one is wrong; none of them panics on bad data.
+
+pub mod csv;
+pub mod json;
+pub mod plot;
+pub mod progress;
+pub mod staged;
+
+pub use staged::StagedDir;

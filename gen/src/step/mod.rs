@@ -1,0 +1,511 @@
+//! `jcservo step`: one closed-loop step response on the floating plant,
+//! written as a CSV of every signal, `summary.json` and PNG plots.
+//!
+//! ```text
+//!  args ──► validate everything ──► closed_loop::run ──► figures + indices
+//!                                                          │
+//!  DIR ◄── rename ◄── .DIR.tmp-PID/ { trace.csv, summary.json, *.png } ◄─┘
+//! ```
+//!
+//! # Rules
+//! * Every argument is checked before anything is written; a bad one gives a
+//!   message naming it and its allowed range, and a non-zero exit.
+//! * Output goes into a temporary directory beside DIR which is renamed to
+//!   DIR only when every file is complete (an existing DIR is replaced
+//!   whole), so a failure leaves no half-written output.
+//! * `summary.json` holds the figures in SI units; a figure that does not
+//!   exist for the run (no jerk reversal for PD, no sample after 1.2 s, never
+//!   settled, …) is `null`, never a made-up number.
+//! * The progress bar is drawn only when stderr is a terminal and the run
+//!   has more than 20 000 samples ([`crate::out::progress`]).
+//! * The writers are the shared ones of [`crate::out`]; the options of the
+//!   loop itself are [`LoopArgs`], which other commands flatten too.
+//!
+//! # Modules
+//! | module | content |
+//! |---|---|
+//! | [`args`] | clap options ([`StepArgs`] = [`LoopArgs`] + `--out`), [`StepError`] |
+//! | [`syntax`] | `--disturbance` / `--dob` parsing, [`syntax::parse_f64_pi`] |
+//! | [`figures`](mod@figures) | [`Figures`] of a trace for `summary.json` |
+//! | this one | [`build_config`], [`run_step`], the choice of plots |
+//!
+//! # Files
+//! | file | content |
+//! |---|---|
+//! | `trace.csv` | one row per sample, the columns of `closed_loop::Trace::columns` |
+//! | `summary.json` | the figures and indices (see [`Figures`]) and the run's settings |
+//! | `error.png` | e1 (rad) and e1 in encoder counts over the second half |
+//! | `effort.png` | u*, u applied (drawn as held steps); d and d̂ |
+//! | `switching.png` | JCTOC: ρ, ν, e1 − E1, e2 − E2, S; TOC2: U, e1 − E* (not for PD) |
+//! | `spectrum.png` | Gaussian-window spectrum of e1 for t ≥ 1.2 s (when the run is that long) |
+
+pub mod args;
+pub mod figures;
+pub mod syntax;
+
+use jcservo_testbench::closed_loop::{
+    self, LawConfig, LoopConfig, SensorConfig, Trace, RAD_PER_COUNT, TS,
+};
+use jcservo_testbench::disturbance::Disturbance;
+use jcservo_testbench::indices;
+use jcservo_testbench::plant::PlantConfig;
+use serde::Serialize;
+
+use crate::out::csv::Table;
+use crate::out::plot::{self, Figure, Series};
+use crate::out::progress::Progress;
+use crate::out::{json, StagedDir};
+
+pub use args::{
+    value_name, ControllerKind, LoopArgs, SensorKind, StepArgs, StepError, DEFAULT_K, DEFAULT_K_SO,
+    DEFAULT_WPD, MAX_DURATION,
+};
+pub use figures::{figures, Figures};
+pub use syntax::{parse_disturbance, parse_dob};
+
+use args::arg;
+
+// ---------------------------------------------------------------------------
+// Configuration
+// ---------------------------------------------------------------------------
+
+fn finite_pos(name: &str, v: f64, unit: &str) -> Result<f64, StepError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(arg(format!(
+            "{name} must be finite and > 0 {unit}, got {v}"
+        )))
+    }
+}
+
+/// Builds the closed-loop configuration from the arguments (all checks of
+/// the CLI; the closed loop and the DSP parameters check the rest).
+pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
+    if !a.rf.is_finite() || a.rf == 0.0 {
+        return Err(arg(format!(
+            "--rf (step size) must be finite and non-zero rad, got {}",
+            a.rf
+        )));
+    }
+    // options of another law are refused, not ignored
+    let c = a.controller;
+    if a.k.is_some() && c == ControllerKind::Pd {
+        return Err(arg("--k is not used by --controller pd (use --wpd)"));
+    }
+    if a.wpd.is_some() && c != ControllerKind::Pd {
+        return Err(arg("--wpd is only used by --controller pd"));
+    }
+    if a.lambda.is_some() && c != ControllerKind::Jctoc {
+        return Err(arg("--lambda is only used by --controller jctoc"));
+    }
+    let law = match c {
+        ControllerKind::Jctoc => {
+            let k = finite_pos("--k (admissible jerk)", a.k.unwrap_or(DEFAULT_K), "rad/s^3")?;
+            let lambda = finite_pos("--lambda (S-plane pole)", a.lambda.unwrap_or(10.0), "1/s")?;
+            match LawConfig::jctoc(k) {
+                LawConfig::Jctoc { substeps, .. } => LawConfig::Jctoc {
+                    k,
+                    lambda,
+                    substeps,
+                },
+                other => other,
+            }
+        }
+        ControllerKind::Pd => LawConfig::Pd {
+            omega: finite_pos(
+                "--wpd (PD bandwidth)",
+                a.wpd.unwrap_or(DEFAULT_WPD),
+                "rad/s",
+            )?,
+        },
+        ControllerKind::Toc2 => LawConfig::Toc2 {
+            k_so: finite_pos(
+                "--k (TOC acceleration k_SO)",
+                a.k.unwrap_or(DEFAULT_K_SO),
+                "rad/s^2",
+            )?,
+        },
+    };
+    let observer = parse_dob(&a.dob)?;
+    let dist = parse_disturbance(&a.disturbance)?;
+    if let Some(spec) = &observer {
+        spec.validate(Some(TS as f32))
+            .map_err(|e| arg(format!("--dob `{}`: {e}", a.dob)))?;
+    }
+    let model_b = finite_pos("--model-b", a.model_b, "rad/(V s^2)")?;
+    if !(a.model_a.is_finite() && a.model_a >= 0.0) {
+        return Err(arg(format!(
+            "--model-a must be finite and >= 0 1/s, got {}",
+            a.model_a
+        )));
+    }
+    let plant_a = a.plant_a.unwrap_or(a.model_a);
+    if !(plant_a.is_finite() && plant_a >= 0.0) {
+        return Err(arg(format!(
+            "--plant-a must be finite and >= 0 1/s, got {plant_a}"
+        )));
+    }
+    let plant_b = finite_pos("--plant-b", a.plant_b.unwrap_or(model_b), "rad/(V s^2)")?;
+
+    let disturbed = observer.is_some() || dist.d != Disturbance::None || dist.coulomb > 0.0;
+    let duration = match a.duration {
+        Some(d) => {
+            if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION) {
+                return Err(arg(format!(
+                    "--duration must be finite and in (0, {MAX_DURATION}] s, got {d}"
+                )));
+            }
+            d
+        }
+        None => default_duration(&law, a.rf.abs(), disturbed),
+    };
+    let plant = PlantConfig {
+        a: plant_a,
+        b: plant_b,
+        coulomb: dist.coulomb,
+        viscous: dist.viscous,
+        ..PlantConfig::default()
+    };
+    plant
+        .validate()
+        .map_err(|e| arg(format!("--disturbance/--plant-*: {e}")))?;
+    Ok(LoopConfig {
+        law,
+        model_a: a.model_a,
+        model_b,
+        observer,
+        plant,
+        disturbance: dist.d,
+        sensor: match a.sensor {
+            SensorKind::Ideal => SensorConfig::Ideal,
+            SensorKind::Quantised => SensorConfig::QuantisedMEstimated,
+            SensorKind::QuantisedRaw => SensorConfig::QuantisedM,
+        },
+        r: a.rf,
+        duration,
+        ts: TS,
+    })
+}
+
+/// 1.5 × the ideal settling time (JCTOC 4·(r/2k)^⅓, PD ≈ 5.8/ω_pd for 2 %
+/// of a critically damped pair, TOC2 2·√(r/k_SO)), at least 0.6 s; at least
+/// 2 s when disturbed so that the t ≥ 1.2 s figures exist.
+pub fn default_duration(law: &LawConfig, r: f64, disturbed: bool) -> f64 {
+    let ideal = match *law {
+        LawConfig::Jctoc { k, .. } => 4.0 * (r / (2.0 * k)).cbrt(),
+        LawConfig::Pd { omega } => 5.8 / omega,
+        LawConfig::Toc2 { k_so } => 2.0 * (r / k_so).sqrt(),
+    };
+    let mut d = (1.5 * ideal).max(0.6);
+    if disturbed {
+        d = d.max(2.0);
+    }
+    (d * 1000.0).ceil().min(MAX_DURATION * 1000.0) / 1000.0
+}
+
+// ---------------------------------------------------------------------------
+// Output
+// ---------------------------------------------------------------------------
+
+#[derive(Serialize)]
+struct SummaryFile<'a> {
+    #[serde(flatten)]
+    figures: Figures,
+    controller: String,
+    k: Option<f64>,
+    lambda: Option<f64>,
+    wpd: Option<f64>,
+    rf: f64,
+    dob: Option<String>,
+    disturbance: &'a str,
+    coulomb: f64,
+    viscous: f64,
+    sensor: String,
+    model_a: f64,
+    model_b: f64,
+    plant_a: f64,
+    plant_b: f64,
+    duration: f64,
+    ts: f64,
+    samples: usize,
+    fault: bool,
+}
+
+/// Width of every plot, px.
+const PLOT_WIDTH: u32 = 1100;
+
+/// Renders the PNG plots: (file name, PNG bytes).
+fn plots(
+    tr: &Trace,
+    kind: ControllerKind,
+) -> Result<Vec<(&'static str, Vec<u8>)>, plot::PlotError> {
+    let mut files = Vec::new();
+    let t = &tr.t;
+    let half = tr.len() / 2;
+    let counts: Vec<f64> = tr.e1.iter().map(|e| e / RAD_PER_COUNT).collect();
+    files.push((
+        "error.png",
+        Figure::new(PLOT_WIDTH)
+            .panel(
+                "position error e1 = r - theta",
+                "e1 (rad)",
+                [Series::line("e1", t, &tr.e1)],
+            )
+            .panel(
+                "e1 over the second half of the run",
+                "e1 (counts)",
+                [Series::line("e1", &t[half..], &counts[half..])],
+            )
+            .zoomed()
+            .render()?,
+    ));
+    files.push((
+        "effort.png",
+        Figure::new(PLOT_WIDTH)
+            .panel(
+                "control effort",
+                "V",
+                [
+                    Series::line("u* (law)", t, &tr.u_star),
+                    Series::steps("u (applied)", t, &tr.u),
+                ],
+            )
+            .panel(
+                "disturbance and its estimate",
+                "V",
+                [
+                    Series::line("d (mean per sample)", t, &tr.d),
+                    Series::line("d-hat", t, &tr.d_hat),
+                ],
+            )
+            .render()?,
+    ));
+    let diff = |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x - y).collect() };
+    let (de1, de2) = (diff(&tr.e1, &tr.big_e1), diff(&tr.e2, &tr.big_e2));
+    let switching = match kind {
+        ControllerKind::Jctoc => Some(
+            Figure::new(PLOT_WIDTH)
+                .panel(
+                    "rho (sample average)",
+                    "rho",
+                    [Series::line("rho", t, &tr.rho)],
+                )
+                .panel(
+                    "commanded jerk nu",
+                    "rad/s^3",
+                    [Series::line("nu", t, &tr.nu)],
+                )
+                .panel("e1 - E1(e2, e3)", "rad", [Series::line("e1 - E1", t, &de1)])
+                .panel("e2 - E2(e3)", "rad/s", [Series::line("e2 - E2", t, &de2)])
+                .panel(
+                    "S = e3 + 2 lambda e2 + lambda^2 e1",
+                    "rad/s^2",
+                    [Series::line("S", t, &tr.s)],
+                ),
+        ),
+        ControllerKind::Toc2 => Some(
+            Figure::new(PLOT_WIDTH)
+                .panel("TOC output U", "rad/s^2", [Series::line("U", t, &tr.nu)])
+                .panel("e1 - E*(e2)", "rad", [Series::line("e1 - E*", t, &de1)]),
+        ),
+        ControllerKind::Pd => None,
+    };
+    if let Some(f) = switching {
+        files.push(("switching.png", f.render()?));
+    }
+    if let Some(sp) =
+        indices::steady_state_spectrum(&tr.t, &tr.e1, tr.ts, indices::STEADY_STATE_FROM)
+    {
+        let amp: Vec<f64> = sp.amplitude.iter().map(|a| a / RAD_PER_COUNT).collect();
+        files.push((
+            "spectrum.png",
+            plot::spectrum(
+                PLOT_WIDTH,
+                "spectrum of e1 for t >= 1.2 s (Gaussian window)",
+                "amplitude (counts)",
+                &sp.freq_hz,
+                &amp,
+                100.0,
+            )?,
+        ));
+    }
+    Ok(files)
+}
+
+// ---------------------------------------------------------------------------
+// The command
+// ---------------------------------------------------------------------------
+
+/// Runs `jcservo step`.
+pub fn run_step(args: &StepArgs) -> Result<(), StepError> {
+    let run = &args.run;
+    let cfg = build_config(run)?;
+    // The closed loop checks the rest (DSP parameters, the observer against
+    // the model and Ts) when it starts; only after the run succeeded is
+    // anything written.
+    let n = (cfg.duration / cfg.ts).round() as usize;
+    let bar = Progress::new("simulating", n);
+    let trace = closed_loop::run_with_progress(&cfg, &mut |f| bar.set_fraction(f));
+    bar.finish();
+    let tr = trace?;
+
+    let io = |e: &dyn std::fmt::Display| StepError::Io {
+        path: args.out.display().to_string(),
+        msg: e.to_string(),
+    };
+    let (k, lambda, wpd) = match cfg.law {
+        LawConfig::Jctoc { k, lambda, .. } => (Some(k), Some(lambda), None),
+        LawConfig::Pd { omega } => (None, None, Some(omega)),
+        LawConfig::Toc2 { k_so } => (Some(k_so), None, None),
+    };
+    let summary = SummaryFile {
+        figures: figures(&tr),
+        controller: value_name(run.controller),
+        k,
+        lambda,
+        wpd,
+        rf: cfg.r,
+        dob: cfg.observer.map(|s| s.to_string()),
+        disturbance: run.disturbance.trim(),
+        coulomb: cfg.plant.coulomb,
+        viscous: cfg.plant.viscous,
+        sensor: value_name(run.sensor),
+        model_a: cfg.model_a,
+        model_b: cfg.model_b,
+        plant_a: cfg.plant.a,
+        plant_b: cfg.plant.b,
+        duration: cfg.duration,
+        ts: cfg.ts,
+        samples: tr.len(),
+        fault: tr.fault.iter().any(|f| *f != 0.0),
+    };
+    let json = json::to_pretty(&summary).map_err(|e| io(&e))?;
+    let table = Table::from_columns(tr.columns()).map_err(|e| io(&e))?;
+
+    let stage = StagedDir::new(&args.out).map_err(|e| io(&e))?;
+    let file = stage.create("trace.csv").map_err(|e| io(&e))?;
+    table.write(file).map_err(|e| io(&e))?;
+    stage.write("summary.json", json).map_err(|e| io(&e))?;
+    for (name, bytes) in plots(&tr, run.controller).map_err(|e| io(&format!("plotting: {e}")))? {
+        stage.write(name, bytes).map_err(|e| io(&e))?;
+    }
+    stage.commit().map_err(|e| io(&e))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_duration_covers_settling_and_steady_state() {
+        // JCTOC k = 1024, r = 2: t_f = 4·(1/1024)^⅓ = 0.397 s → 0.6 s floor
+        assert_eq!(default_duration(&LawConfig::jctoc(1024.0), 2.0, false), 0.6);
+        // PD ω = 5.67 (Exp 3-3, settles 1.4 s in the thesis) → 1.5·5.8/5.67
+        let d = default_duration(&LawConfig::Pd { omega: 5.67 }, 4.0, false);
+        assert!(d > 1.4 && d < 1.6, "{d}");
+        // with a disturbance the t ≥ 1.2 s window must exist
+        assert!(default_duration(&LawConfig::jctoc(1024.0), 2.0, true) >= 2.0);
+    }
+
+    fn loop_args(list: &[&str]) -> LoopArgs {
+        #[derive(clap::Parser)]
+        struct W {
+            #[command(flatten)]
+            a: LoopArgs,
+        }
+        let argv = std::iter::once("jcservo").chain(list.iter().copied());
+        <W as clap::Parser>::try_parse_from(argv).unwrap().a
+    }
+
+    fn refused(list: &[&str]) -> String {
+        build_config(&loop_args(list)).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn defaults_are_the_documented_ones() {
+        // as the --help text states: k = 1024 rad/s^3, lambda = 10 1/s, k_SO = 100 rad/s^2,
+        // omega_pd = 18.5 rad/s, r = 2 rad, plant = model (a = 0.001642, b = 180.5)
+        let c = build_config(&loop_args(&["--controller", "jctoc"])).unwrap();
+        assert!(
+            matches!(c.law, LawConfig::Jctoc { k, lambda, .. } if k == 1024.0 && lambda == 10.0)
+        );
+        assert_eq!((c.r, c.model_a, c.model_b), (2.0, 0.001642, 180.5));
+        assert_eq!((c.plant.a, c.plant.b), (0.001642, 180.5));
+        assert_eq!(c.ts, 8192.0 / 90.0e6);
+        let c = build_config(&loop_args(&["--controller", "toc2"])).unwrap();
+        assert_eq!(c.law, LawConfig::Toc2 { k_so: 100.0 });
+        let c = build_config(&loop_args(&["--controller", "pd", "--plant-b", "170"])).unwrap();
+        assert_eq!(c.law, LawConfig::Pd { omega: 18.5 });
+        assert_eq!((c.plant.b, c.model_b), (170.0, 180.5));
+    }
+
+    #[test]
+    fn options_of_another_law_are_refused() {
+        let cases: [(&[&str], &str); 5] = [
+            (
+                &["--controller", "pd", "--k", "3"],
+                "--k is not used by --controller pd (use --wpd)",
+            ),
+            (
+                &["--controller", "pd", "--k", "3", "--lambda", "4"],
+                "--k is not used by --controller pd (use --wpd)",
+            ),
+            (
+                &["--controller", "jctoc", "--wpd", "3"],
+                "--wpd is only used by --controller pd",
+            ),
+            (
+                &["--controller", "toc2", "--wpd", "3", "--lambda", "4"],
+                "--wpd is only used by --controller pd",
+            ),
+            (
+                &["--controller", "toc2", "--lambda", "4"],
+                "--lambda is only used by --controller jctoc",
+            ),
+        ];
+        for (list, want) in cases {
+            assert_eq!(refused(list), want, "{list:?}");
+        }
+    }
+
+    #[test]
+    fn ranges_are_checked_with_the_rule_in_the_message() {
+        let cases: [(&[&str], &str); 7] = [
+            (
+                &["--rf", "0"],
+                "--rf (step size) must be finite and non-zero rad, got 0",
+            ),
+            (
+                &["--lambda", "-1"],
+                "--lambda (S-plane pole) must be finite and > 0 1/s, got -1",
+            ),
+            (
+                &["--model-a", "-1"],
+                "--model-a must be finite and >= 0 1/s, got -1",
+            ),
+            (
+                &["--model-b", "0"],
+                "--model-b must be finite and > 0 rad/(V s^2), got 0",
+            ),
+            (
+                &["--plant-a", "-2"],
+                "--plant-a must be finite and >= 0 1/s, got -2",
+            ),
+            (
+                &["--plant-b", "inf"],
+                "--plant-b must be finite and > 0 rad/(V s^2), got inf",
+            ),
+            (
+                &["--duration", "61"],
+                "--duration must be finite and in (0, 60] s, got 61",
+            ),
+        ];
+        for (list, want) in cases {
+            let mut argv = vec!["--controller", "jctoc"];
+            argv.extend_from_slice(list);
+            assert_eq!(refused(&argv), want, "{list:?}");
+        }
+    }
+}
