@@ -212,7 +212,7 @@ fn bad_arguments_fail_clearly_and_write_nothing() {
         ),
         (
             &["--controller", "jctoc", "--duration", "0"],
-            "--duration must be finite and in (0, 60]",
+            "--duration must be finite and in (0, 3600]",
         ),
         (
             &["--controller", "jctoc", "--wpd", "10"],

@@ -21,8 +21,11 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use jcservo_testbench::closed_loop::LoopError;
 
-/// Longest run accepted, s (a 60 s run is 660 000 samples).
-pub const MAX_DURATION: f64 = 60.0;
+/// Longest run accepted, s (one hour is 39.6 M samples; the trace then keeps
+/// every N-th row, see [`MAX_ROWS`]).
+pub const MAX_DURATION: f64 = 3600.0;
+/// Most rows a trace keeps; longer runs record every ⌈samples/MAX_ROWS⌉-th.
+pub const MAX_ROWS: usize = 1 << 21;
 /// Default JCTOC admissible jerk, rad/s³.
 pub const DEFAULT_K: f64 = 1024.0;
 /// Default second-order TOC acceleration k_SO, rad/s².
@@ -49,7 +52,14 @@ DISTURBANCE (--disturbance): terms joined by `+` (no `+` inside numbers):
                              (thesis Exp 4-x: triangle:10:0.2:-0.2)
   coulomb:FC                 Coulomb friction of FC volts (plant property)
   viscous:X                  extra viscous friction X 1/s added to a
-  e.g.  --disturbance coulomb:0.05+triangle:10:0.2:-0.2";
+  e.g.  --disturbance coulomb:0.05+triangle:10:0.2:-0.2
+
+REFERENCE (--reference): the target, relative to --theta0:
+  step                       theta0 + rf from t = 0 on
+  backforth:PERIOD[:DWELL]   at theta0 for DWELL s (default 0), then between
+                             theta0 + rf and theta0, one move every PERIOD/2 s
+                             (figures describe the first move)
+  e.g.  --reference backforth:2 --duration 3600   (a move every second, 1 h)";
 
 /// What `jcservo step` writes, after [`LOOP_SYNTAX_HELP`] in its help.
 const STEP_OUTPUT_HELP: &str = "\
@@ -114,8 +124,15 @@ pub struct LoopArgs {
     /// Disturbance and friction (see DISTURBANCE below).
     #[arg(long, default_value = "none", allow_hyphen_values = true)]
     pub disturbance: String,
-    /// Run length, s, at most 60 [default: 1.5 x the ideal settling time,
-    /// at least 0.6 s, and at least 2 s with a disturbance or observer].
+    /// Start position theta0, rad (e.g. 6283185.307 = 10^6 revolutions).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub theta0: f64,
+    /// Reference: step | backforth:PERIOD[:DWELL] (see REFERENCE below).
+    #[arg(long, default_value = "step")]
+    pub reference: String,
+    /// Run length, s, at most 3600 [default: 1.5 x the ideal settling time,
+    /// at least 0.6 s, and at least 2 s with a disturbance or observer; a
+    /// repeating reference: 2 periods].
     #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Sensor model.

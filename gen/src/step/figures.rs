@@ -82,6 +82,8 @@ mod tests {
         Trace {
             ts,
             theta0: 0.0,
+            every: 1,
+            first_move_end: None,
             t: (0..n).map(|k| k as f64 * ts).collect(),
             r: vec![1.0; n],
             theta: vec![1.0 - e; n],

@@ -49,6 +49,7 @@ use jcservo_testbench::closed_loop::{
 use jcservo_testbench::disturbance::Disturbance;
 use jcservo_testbench::indices;
 use jcservo_testbench::plant::PlantConfig;
+use jcservo_testbench::reference::RefKind;
 use serde::Serialize;
 
 use crate::out::csv::Table;
@@ -58,10 +59,10 @@ use crate::out::{json, StagedDir};
 
 pub use args::{
     value_name, ControllerKind, LoopArgs, SensorKind, StepArgs, StepError, DEFAULT_K, DEFAULT_K_SO,
-    DEFAULT_WPD, MAX_DURATION,
+    DEFAULT_WPD, MAX_DURATION, MAX_ROWS,
 };
 pub use figures::{figures, Figures};
-pub use syntax::{parse_disturbance, parse_dob};
+pub use syntax::{parse_disturbance, parse_dob, parse_reference};
 
 use args::arg;
 
@@ -149,6 +150,13 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
     let plant_b = finite_pos("--plant-b", a.plant_b.unwrap_or(model_b), "rad/(V s^2)")?;
 
     let disturbed = observer.is_some() || dist.d != Disturbance::None || dist.coulomb > 0.0;
+    let reference = parse_reference(&a.reference)?;
+    if !a.theta0.is_finite() || a.theta0.abs() > 1.0e12 {
+        return Err(arg(format!(
+            "--theta0 must be finite and within +-1e12 rad, got {}",
+            a.theta0
+        )));
+    }
     let duration = match a.duration {
         Some(d) => {
             if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION) {
@@ -158,13 +166,24 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
             }
             d
         }
-        None => default_duration(&law, a.rf.abs(), disturbed),
+        None => match reference {
+            RefKind::BackForth { period, dwell } => {
+                ((dwell + 2.0 * period) * 1000.0)
+                    .ceil()
+                    .min(MAX_DURATION * 1000.0)
+                    / 1000.0
+            }
+            RefKind::Step => default_duration(&law, a.rf.abs(), disturbed),
+        },
     };
+    let samples = (duration / TS).round() as usize;
+    let record_every = samples.div_ceil(MAX_ROWS).max(1) as u32;
     let plant = PlantConfig {
         a: plant_a,
         b: plant_b,
         coulomb: dist.coulomb,
         viscous: dist.viscous,
+        theta0: a.theta0,
         ..PlantConfig::default()
     };
     plant
@@ -183,8 +202,10 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
             SensorKind::QuantisedRaw => SensorConfig::QuantisedM,
         },
         r: a.rf,
+        reference,
         duration,
         ts: TS,
+        record_every,
     })
 }
 
@@ -226,9 +247,12 @@ struct SummaryFile<'a> {
     model_b: f64,
     plant_a: f64,
     plant_b: f64,
+    theta0: f64,
+    reference: &'a str,
     duration: f64,
     ts: f64,
     samples: usize,
+    record_every: u32,
     fault: bool,
 }
 
@@ -375,9 +399,12 @@ pub fn run_step(args: &StepArgs) -> Result<(), StepError> {
         model_b: cfg.model_b,
         plant_a: cfg.plant.a,
         plant_b: cfg.plant.b,
+        theta0: cfg.plant.theta0,
+        reference: args.run.reference.trim(),
         duration: cfg.duration,
         ts: cfg.ts,
-        samples: tr.len(),
+        samples: (cfg.duration / cfg.ts).round() as usize,
+        record_every: cfg.record_every,
         fault: tr.fault.iter().any(|f| *f != 0.0),
     };
     let json = json::to_pretty(&summary).map_err(|e| io(&e))?;
@@ -472,7 +499,7 @@ mod tests {
 
     #[test]
     fn ranges_are_checked_with_the_rule_in_the_message() {
-        let cases: [(&[&str], &str); 7] = [
+        let cases: [(&[&str], &str); 9] = [
             (
                 &["--rf", "0"],
                 "--rf (step size) must be finite and non-zero rad, got 0",
@@ -498,8 +525,16 @@ mod tests {
                 "--plant-b must be finite and > 0 rad/(V s^2), got inf",
             ),
             (
-                &["--duration", "61"],
-                "--duration must be finite and in (0, 60] s, got 61",
+                &["--duration", "3601"],
+                "--duration must be finite and in (0, 3600] s, got 3601",
+            ),
+            (
+                &["--theta0", "nan"],
+                "--theta0 must be finite and within +-1e12 rad, got NaN",
+            ),
+            (
+                &["--reference", "backforth:1:-1"],
+                "--reference `backforth:1:-1`: reference backforth DWELL must be finite and >= 0 s, got -1",
             ),
         ];
         for (list, want) in cases {

@@ -20,6 +20,7 @@
 use jcservo_dsp::dob::DobSpec;
 use jcservo_testbench::closed_loop::TS;
 use jcservo_testbench::disturbance::Disturbance;
+use jcservo_testbench::reference::RefKind;
 
 use super::args::{arg, StepError};
 
@@ -246,5 +247,71 @@ mod tests {
         assert_eq!(spec.to_string(), "imp:45:20pi");
         let e = parse_dob("bogus:1").unwrap_err().to_string();
         assert!(e.starts_with("--dob `bogus:1`: "), "{e}");
+    }
+}
+
+/// Parses `--reference`: `step` or `backforth:PERIOD[:DWELL]`.
+pub fn parse_reference(text: &str) -> Result<RefKind, StepError> {
+    let t = text.trim();
+    let f: Vec<&str> = t.split(':').collect();
+    let kind = match f[0].to_ascii_lowercase().as_str() {
+        "step" if f.len() == 1 => RefKind::Step,
+        "backforth" if (2..=3).contains(&f.len()) => {
+            let n = |what: &str, s: &str| {
+                parse_f64_pi(s).ok_or_else(|| {
+                    arg(format!(
+                        "--reference backforth {what} = `{s}` is not a number"
+                    ))
+                })
+            };
+            RefKind::BackForth {
+                period: n("PERIOD", f[1])?,
+                dwell: if f.len() == 3 { n("DWELL", f[2])? } else { 0.0 },
+            }
+        }
+        _ => {
+            return Err(arg(format!(
+                "--reference `{t}`: expected step or backforth:PERIOD[:DWELL]"
+            )))
+        }
+    };
+    kind.validate()
+        .map_err(|e| arg(format!("--reference `{t}`: {e}")))?;
+    Ok(kind)
+}
+
+#[cfg(test)]
+mod reference_tests {
+    use super::*;
+
+    #[test]
+    fn reference_syntax() {
+        assert_eq!(parse_reference("step").unwrap(), RefKind::Step);
+        assert_eq!(
+            parse_reference("backforth:2").unwrap(),
+            RefKind::BackForth {
+                period: 2.0,
+                dwell: 0.0
+            }
+        );
+        assert_eq!(
+            parse_reference("backforth:1.5:0.25").unwrap(),
+            RefKind::BackForth {
+                period: 1.5,
+                dwell: 0.25
+            }
+        );
+        assert_eq!(
+            parse_reference("backforth:0").unwrap_err().to_string(),
+            "--reference `backforth:0`: reference backforth PERIOD must be finite and > 0 s, got 0"
+        );
+        assert_eq!(
+            parse_reference("zigzag").unwrap_err().to_string(),
+            "--reference `zigzag`: expected step or backforth:PERIOD[:DWELL]"
+        );
+        assert!(parse_reference("backforth:x")
+            .unwrap_err()
+            .to_string()
+            .contains("PERIOD = `x` is not a number"));
     }
 }

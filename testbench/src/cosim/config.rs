@@ -190,9 +190,7 @@ impl CosimConfig {
             ("write hold", t.write.hold, 1),
         ] {
             if !(lo..=63).contains(&v) {
-                return Err(format!(
-                    "EMIF {name} must be in {lo}..=63 cycles, got {v}"
-                ));
+                return Err(format!("EMIF {name} must be in {lo}..=63 cycles, got {v}"));
             }
         }
         let busy = t.irq_latency as u64 + self.bus_cycles() as u64 + t.compute as u64;
