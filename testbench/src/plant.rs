@@ -15,6 +15,13 @@
 //! sampled at N points per Ts (the default N = 16); for a piecewise-constant
 //! input the result is exact for any N.
 //!
+//! # Position far from 0
+//! θ is kept as θ0 + (θ − θ0): the integration runs on the displacement
+//! from the start, so its arithmetic is that of the same run at θ0 = 0 and
+//! a start at 10⁶ revolutions costs only the final sum's rounding
+//! (≈ 5e-10 rad at 2π·10⁶), not a rounding of the absolute θ at every
+//! sub-step.
+//!
 //! # Friction
 //! * viscous: an extra pole term, a_total = a + viscous;
 //! * Coulomb: a voltage-equivalent f = Fc·sgn(θ̇) opposing motion.  At rest
@@ -74,6 +81,8 @@ impl PlantConfig {
         let chk = |name: &str, v: f64, ok: bool, rule: &str| {
             if v.is_finite() && ok {
                 Ok(())
+            } else if rule.is_empty() {
+                Err(format!("plant {name} must be finite, got {v}"))
             } else {
                 Err(format!("plant {name} must be finite and {rule}, got {v}"))
             }
@@ -103,6 +112,7 @@ pub struct Plant {
     h: f64,
     phi: Matrix2<f64>,
     gamma: Vector2<f64>,
+    /// (θ − θ0, θ̇).
     x: Vector2<f64>,
     t: f64,
 }
@@ -145,14 +155,14 @@ impl Plant {
             h,
             phi,
             gamma,
-            x: Vector2::new(cfg.theta0, cfg.omega0),
+            x: Vector2::new(0.0, cfg.omega0),
             t: 0.0,
         })
     }
 
     /// Position θ, rad.
     pub fn theta(&self) -> f64 {
-        self.x[0]
+        self.cfg.theta0 + self.x[0]
     }
     /// Velocity θ̇, rad/s.
     pub fn omega(&self) -> f64 {
@@ -233,6 +243,40 @@ mod tests {
         assert!(p.omega() > 0.0);
         // net 0.05 V·b for 0.01 s (a ≈ 0)
         assert!((p.omega() - 0.05 * 180.5 * 0.01).abs() < 1e-3);
+    }
+
+    #[test]
+    fn a_far_start_moves_as_a_start_at_zero() {
+        // ground truth: the same inputs from θ0 = 0; far away only the final
+        // sum θ0 + Δθ rounds (within one f64 spacing at θ0), where
+        // integrating the absolute θ drifts by ~1e-6 rad over this run
+        let u = |k: usize| 2.0 * ((k as f64) * 0.01).sin();
+        let d = |t: f64| 0.1 * (30.0 * t).cos();
+        for th0 in [
+            std::f64::consts::TAU * 1e6,
+            -std::f64::consts::TAU * 1e6,
+            12.5,
+        ] {
+            let far = PlantConfig {
+                theta0: th0,
+                ..PlantConfig::default()
+            };
+            let mut p0 = Plant::new(&PlantConfig::default(), 1e-4).unwrap();
+            let mut p1 = Plant::new(&far, 1e-4).unwrap();
+            let ulp = f64::from_bits(th0.abs().to_bits() + 1) - th0.abs();
+            for k in 0..5000 {
+                p0.advance(u(k), &d);
+                p1.advance(u(k), &d);
+                assert_eq!(p1.omega(), p0.omega(), "θ0 {th0}, step {k}");
+                assert!(
+                    (p1.theta() - (th0 + p0.theta())).abs() <= ulp,
+                    "θ0 {th0}, step {k}: {} vs {}",
+                    p1.theta(),
+                    th0 + p0.theta()
+                );
+            }
+            assert!(p0.theta().abs() > 1.0, "the run moved");
+        }
     }
 
     #[test]

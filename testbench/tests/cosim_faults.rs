@@ -256,13 +256,34 @@ fn bad_encoder_configs_and_calls_are_rejected_with_named_messages() {
             format!("clock_hz (FPGA clock) must be finite and > 0 Hz, got {clk}")
         );
     }
-    let bad_plant = PlantConfig {
-        omega0: f64::NAN,
+    for (name, bad_plant) in [
+        (
+            "theta0",
+            PlantConfig {
+                theta0: f64::NAN,
+                ..PlantConfig::default()
+            },
+        ),
+        (
+            "omega0",
+            PlantConfig {
+                omega0: f64::NAN,
+                ..PlantConfig::default()
+            },
+        ),
+    ] {
+        assert_eq!(
+            Motion::new(&bad_plant, &EncoderConfig::default(), F).unwrap_err(),
+            format!("plant {name} must be finite, got NaN")
+        );
+    }
+    let inf_plant = PlantConfig {
+        theta0: f64::INFINITY,
         ..PlantConfig::default()
     };
     assert_eq!(
-        Motion::new(&bad_plant, &EncoderConfig::default(), F).unwrap_err(),
-        "plant omega0 must be finite and , got NaN"
+        inf_plant.validate().unwrap_err(),
+        "plant theta0 must be finite, got inf"
     );
 
     let panic_msg = |f: fn(&mut Motion)| {

@@ -103,9 +103,39 @@ pub struct StuckChannel {
     pub level: StuckLevel,
 }
 
+/// Illegal transitions: both channels invert together in one cycle, at
+/// `start` and then every `gap` cycles, `count` times.
+///
+/// Each inversion stays (it is no pulse): both channels inverted is the
+/// Gray phase shifted by 2 counts, so the quadrature goes on legally from
+/// there, 2 counts off (an even number of events restores the phase).
+///
+/// ```text
+///   (A,B)  00 → 10 → 11 ═╗          one jump of 2 counts (A and B both
+///                        ╚═► 00 → 01 → ...    change): QUAD_ERR, then legal
+/// ```
+///
+/// # Landing cycle
+/// An inversion in a cycle where the ideal count also changes would show as
+/// a legal ±1 step (±1 + 2 is odd), so event k lands in the first cycle
+/// c ≥ max(start + k·gap, previous event + 1) whose ideal counts (A's and
+/// B's) equal those of cycle c − 1; the previous event is that of any
+/// burst, so every event is one cycle with A and B both changing.  Below
+/// one count per cycle such a cycle comes within a few.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IllegalBurst {
+    /// Nominal cycle of the first event (≥ 1: cycle 0 has no predecessor).
+    pub start: u64,
+    /// Number of events (≥ 1).
+    pub count: u32,
+    /// Cycles between nominal events (≥ 1).
+    pub gap: u32,
+}
+
 /// Encoder imperfections. Faults overlay the ideal A/B in this order:
-/// glitch bursts invert (XOR, so overlapping bursts cancel), then stuck
-/// channels override (a later entry wins over an earlier one).
+/// illegal bursts invert both channels from their landing cycle on (a Gray
+/// phase offset), glitch bursts invert (XOR, so overlapping bursts cancel),
+/// then stuck channels override (a later entry wins over an earlier one).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct EncoderConfig {
     /// Shift of B's edges towards +θ, counts, |e| < 0.5.
@@ -114,6 +144,8 @@ pub struct EncoderConfig {
     pub glitches: Vec<GlitchBurst>,
     /// Stuck channels.
     pub stuck: Vec<StuckChannel>,
+    /// Illegal-transition bursts.
+    pub illegal: Vec<IllegalBurst>,
 }
 
 impl EncoderConfig {
@@ -124,6 +156,17 @@ impl EncoderConfig {
             for (name, v) in [("pulses", g.pulses), ("width", g.width), ("gap", g.gap)] {
                 if v == 0 {
                     return Err(format!("encoder glitches[{i}].{name} must be >= 1, got 0"));
+                }
+            }
+        }
+        for (i, b) in self.illegal.iter().enumerate() {
+            for (name, v) in [
+                ("start", b.start),
+                ("count", u64::from(b.count)),
+                ("gap", u64::from(b.gap)),
+            ] {
+                if v == 0 {
+                    return Err(format!("encoder illegal[{i}].{name} must be >= 1, got 0"));
                 }
             }
         }
@@ -292,6 +335,8 @@ impl Tracker {
 pub struct EncoderSim {
     dt: f64,
     at: u64,
+    /// Last cycle in which a tracker's count changed (`u64::MAX`: none).
+    changed: u64,
     a: Tracker,
     b: Option<Tracker>,
 }
@@ -327,6 +372,7 @@ impl EncoderSim {
         Ok(Self {
             dt,
             at: c,
+            changed: u64::MAX,
             a: mk(0.0),
             b: (phase_error != 0.0).then(|| mk(phase_error)),
         })
@@ -341,22 +387,36 @@ impl EncoderSim {
     /// change due up to it on the plant's present trajectory.
     pub fn advance(&mut self, plant: &EventPlant, c: u64) {
         let dt = self.dt;
+        let mut changed = self.changed;
         for t in std::iter::once(&mut self.a).chain(self.b.as_mut()) {
             while t.next <= c {
-                let at = t.next;
+                let (at, n) = (t.next, t.n);
                 t.restart(plant, dt, at);
+                if t.n != n && (changed == u64::MAX || at > changed) {
+                    changed = at;
+                }
             }
         }
+        self.changed = changed;
         self.at = self.at.max(c);
+    }
+
+    /// Whether the ideal count (A's or B's) in cycle c differs from that in
+    /// cycle c − 1; c must be the last cycle advanced to.
+    pub fn changed_in(&self, c: u64) -> bool {
+        self.changed == c
     }
 
     /// Re-plans after the plant's trajectory changed at cycle c (an input
     /// change); call [`advance`](Self::advance) to c first.
     pub fn retarget(&mut self, plant: &EventPlant, c: u64) {
         let dt = self.dt;
-        self.a.restart(plant, dt, c);
-        if let Some(b) = self.b.as_mut() {
-            b.restart(plant, dt, c);
+        for t in std::iter::once(&mut self.a).chain(self.b.as_mut()) {
+            let n = t.n;
+            t.restart(plant, dt, c);
+            if t.n != n {
+                self.changed = c;
+            }
         }
         self.at = c;
     }

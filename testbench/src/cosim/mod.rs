@@ -11,7 +11,8 @@
 //!   │      │ θ(t)                                                │
 //!   │ EncoderSim: first cycle with t_c ≥ crossing, per channel    │
 //!   │      │ ideal A/B                                           │
-//!   │ overlay: glitch bursts (XOR), stuck channels (override)    │
+//!   │ overlay: illegal bursts (both channels, Gray phase + 2),   │
+//!   │          glitch bursts (XOR), stuck channels (override)    │
 //!   └──────┼─────────────────────────────────────────────────────┘
 //!          ▼ ab(c)  → JcservoCore enc_a / enc_b, cycle c
 //! ```

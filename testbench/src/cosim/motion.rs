@@ -3,8 +3,9 @@
 //!
 //! ```text
 //!   set_input(c, v) ──► EventPlant ──θ(t)──► EncoderSim ──ideal A/B──► overlay ──► ab(c)
-//!                          │                  (next change)            glitches ⊕
-//!   state(c) ◄─────────────┘                                           stuck override
+//!                          │                  (next change)            illegal ⊕ (both)
+//!   state(c) ◄─────────────┘                                           glitches ⊕
+//!                                                                      stuck override
 //! ```
 //!
 //! # Rules
@@ -16,12 +17,18 @@
 //! * `ab(c)` is cached until the next cycle at which the ideal encoder or a
 //!   fault can change ([`Motion::next_event`]): in between a call is two
 //!   integer compares.
-//! * Faults overlay the ideal A/B: glitch bursts invert (XOR), then stuck
-//!   channels override; [`StuckLevel::Hold`] freezes the level the ideal
-//!   A/B with glitches showed in the fault's start cycle.
+//! * Faults overlay the ideal A/B: illegal bursts invert both channels from
+//!   their landing cycle on ([`IllegalBurst`]), glitch bursts invert (XOR),
+//!   then stuck channels override; [`StuckLevel::Hold`] freezes the level
+//!   the A/B with illegal bursts and glitches showed in the fault's start
+//!   cycle.
+//! * Illegal-burst landings and `Hold` captures are processed in cycle
+//!   order whenever a call reaches their cycle, so they do not depend on
+//!   which cycles the caller samples.
 
 use super::encoder::{
-    check_clock, Channel, EncoderConfig, EncoderSim, GlitchBurst, StuckChannel, StuckLevel,
+    check_clock, Channel, EncoderConfig, EncoderSim, GlitchBurst, IllegalBurst, StuckChannel,
+    StuckLevel,
 };
 use super::plant::EventPlant;
 use crate::plant::PlantConfig;
@@ -37,6 +44,10 @@ pub struct Motion {
     held: Vec<Option<bool>>,
     /// Indices of `Hold` faults not yet captured, latest start first.
     pending: Vec<usize>,
+    /// Illegal bursts with their events landed and next candidate cycle.
+    illegal: Vec<IllegalState>,
+    /// Both channels inverted (odd number of illegal events so far).
+    flipped: bool,
     dt: f64,
     last: u64,
     /// Cycle up to which (exclusive) `out` stays valid.
@@ -44,6 +55,16 @@ pub struct Motion {
     /// Next cycle at which the fault overlay changes.
     fault_next: u64,
     out: (bool, bool),
+}
+
+/// An [`IllegalBurst`] in progress.
+#[derive(Debug, Clone)]
+struct IllegalState {
+    burst: IllegalBurst,
+    /// Events landed so far.
+    done: u32,
+    /// First cycle the next event may land in (`u64::MAX`: all landed).
+    due: u64,
 }
 
 fn glitch_xor(glitches: &[GlitchBurst], ch: Channel, c: u64) -> bool {
@@ -109,6 +130,16 @@ impl Motion {
             stuck: enc.stuck.clone(),
             held: vec![None; enc.stuck.len()],
             pending,
+            illegal: enc
+                .illegal
+                .iter()
+                .map(|&b| IllegalState {
+                    burst: b,
+                    done: 0,
+                    due: b.start,
+                })
+                .collect(),
+            flipped: false,
             dt: 1.0 / clock_hz,
             last: 0,
             next_slow: 0,
@@ -130,6 +161,40 @@ impl Motion {
         c as f64 * self.dt
     }
 
+    /// Earliest cycle an illegal event may land in (`u64::MAX`: none left).
+    fn illegal_due(&self) -> u64 {
+        self.illegal.iter().map(|s| s.due).min().unwrap_or(u64::MAX)
+    }
+
+    /// Lands the illegal event due in cycle x (the encoder advanced to x)
+    /// or, if the ideal count changes in x, postpones every event due there.
+    fn land_illegal(&mut self, x: u64) {
+        if self.enc.changed_in(x) {
+            for s in self.illegal.iter_mut().filter(|s| s.due == x) {
+                s.due = x + 1;
+            }
+            return;
+        }
+        let i = self
+            .illegal
+            .iter()
+            .position(|s| s.due == x)
+            .expect("an event is due");
+        self.flipped = !self.flipped;
+        let s = &mut self.illegal[i];
+        s.done += 1;
+        s.due = if s.done < s.burst.count {
+            let nominal = s.burst.start + u64::from(s.done) * u64::from(s.burst.gap);
+            nominal.max(x + 1)
+        } else {
+            u64::MAX
+        };
+        // one event per cycle: the others due here wait for the next one
+        for s in self.illegal.iter_mut().filter(|s| s.due == x) {
+            s.due = x + 1;
+        }
+    }
+
     /// Moves encoder, fault captures and plant to cycle c.
     fn advance(&mut self, what: &str, c: u64) {
         assert!(
@@ -137,16 +202,28 @@ impl Motion {
             "Motion::{what}: cycle must be >= the last cycle seen ({}), got {c}",
             self.last
         );
-        while let Some(&i) = self.pending.last() {
-            let s = self.stuck[i];
-            if s.start > c {
+        loop {
+            let cap = self
+                .pending
+                .last()
+                .map_or(u64::MAX, |&i| self.stuck[i].start);
+            let ill = self.illegal_due();
+            if cap.min(ill) > c {
                 break;
             }
+            if ill <= cap {
+                // an event in cycle x is part of the level a capture in x sees
+                self.enc.advance(&self.plant, ill);
+                self.land_illegal(ill);
+                continue;
+            }
+            let i = self.pending.pop().expect("a capture is due");
+            let s = self.stuck[i];
             self.enc.advance(&self.plant, s.start);
             let (a, b) = self.enc.levels();
             let ideal = if s.channel == Channel::A { a } else { b };
-            self.held[i] = Some(ideal ^ glitch_xor(&self.glitches, s.channel, s.start));
-            self.pending.pop();
+            self.held[i] =
+                Some(ideal ^ self.flipped ^ glitch_xor(&self.glitches, s.channel, s.start));
         }
         self.enc.advance(&self.plant, c);
         self.plant.advance_to(self.cycle_time(c));
@@ -156,6 +233,7 @@ impl Motion {
     /// Recomputes the overlaid A/B for cycle c and how long they hold.
     fn refresh(&mut self, c: u64) {
         let (ia, ib) = self.enc.levels();
+        let (ia, ib) = (ia ^ self.flipped, ib ^ self.flipped);
         let mut a = ia ^ glitch_xor(&self.glitches, Channel::A, c);
         let mut b = ib ^ glitch_xor(&self.glitches, Channel::B, c);
         for (i, s) in self.stuck.iter().enumerate() {
@@ -172,7 +250,7 @@ impl Motion {
             }
         }
         self.out = (a, b);
-        self.fault_next = faults_next(&self.glitches, &self.stuck, c);
+        self.fault_next = faults_next(&self.glitches, &self.stuck, c).min(self.illegal_due());
         let capture = self
             .pending
             .last()
