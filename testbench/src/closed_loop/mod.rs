@@ -141,9 +141,9 @@ pub enum SensorConfig {
     /// estimate's lag at low speed).
     QuantisedMt,
     /// [`SensorConfig::QuantisedM`]'s registers read through the DSP-side
-    /// [`StateEstimator`] (observer of the plant model with the applied
+    /// [`StateEstimator`](jcservo_dsp::sensor::StateEstimator) (observer of the plant model with the applied
     /// voltage as input, triple pole at −ω_o, default
-    /// [`StateEstimator::DEFAULT_BANDWIDTH`]): the law and the observer see
+    /// [`StateEstimator::DEFAULT_BANDWIDTH`](jcservo_dsp::sensor::StateEstimator::DEFAULT_BANDWIDTH)): the law and the observer see
     /// θ̂, θ̂̇.  The estimator is driven by the count's cell centre
     /// (count + ½)·2π/2¹⁸ only; the VELOCITY register is not needed.
     /// Measured (r = 2, k = 512..2048, nominal plant): |e1| ≤ 0.6 count from
@@ -152,7 +152,7 @@ pub enum SensorConfig {
     /// [`run_with_terminal`] removes most of that dither.
     QuantisedMEstimated,
     /// [`SensorConfig::QuantisedMt`]'s registers read through the same
-    /// [`StateEstimator`].  It uses the position only, so with an ideal
+    /// [`StateEstimator`](jcservo_dsp::sensor::StateEstimator).  It uses the position only, so with an ideal
     /// encoder it behaves as [`SensorConfig::QuantisedMEstimated`]; the M/T
     /// estimate is still computed (as firmware would, for monitoring).
     QuantisedMtEstimated,
@@ -396,7 +396,7 @@ pub fn run_with_progress(
     let every = cfg.record_every.max(1) as usize;
     let mut k = 0usize;
     run_inner(cfg, None, progress, &mut |w| {
-        if k % every == 0 {
+        if k.is_multiple_of(every) {
             tr.push(w);
         }
         k += 1;

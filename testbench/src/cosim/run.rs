@@ -263,7 +263,7 @@ pub fn run<C: CoreCycle>(
         if let Some((mut r, w0)) = prev.take() {
             r.acc = (omega - w0) / (t_k - r.t);
             r.d = d_mean;
-            if k % every == 0 {
+            if k.is_multiple_of(every) {
                 tr.push(&r);
             }
             k += 1;
@@ -357,7 +357,7 @@ pub fn run<C: CoreCycle>(
             r.fault = 1.0;
         }
         prev = Some((r, omega));
-        if k % step_every == 0 {
+        if k.is_multiple_of(step_every) {
             progress((irq as f64 / end as f64).min(1.0));
         }
     }
