@@ -56,6 +56,7 @@ pub fn figures(tr: &Trace) -> Figures {
             max_abs_u_star: finite(s.max_abs_u_star),
             overshoot: finite(s.overshoot),
             max_abs_jerk: finite(s.max_abs_jerk),
+            max_abs_jerk_w16: finite(s.max_abs_jerk_w16),
         },
         itse: finite(nonempty.then(|| indices::itse(&tr.t, &tr.e1))),
         itae: finite(nonempty.then(|| indices::itae(&tr.t, &tr.e1))),

@@ -121,6 +121,36 @@ pub fn max_abs_jerk(tr: &Trace) -> Option<f64> {
     Some(m)
 }
 
+/// Samples per window of [`max_abs_jerk_window`] in [`Summary`]: 16 (1.46 ms).
+pub const JERK_WINDOW: usize = 16;
+
+/// Plant jerk from window means: max over k of
+/// |mean(ā[k+w..k+2w]) − mean(ā[k..k+w])| / (w·Ts), rad/s³ (`None` if the
+/// run is shorter than 2w rows or decimated).
+///
+/// A 16-bit DAC over ±10 V quantises the acceleration to b·20/2¹⁶ =
+/// 0.055 rad/s² (b = 180.5), so the per-sample jerk of a DAC-driven plant
+/// has a floor of one code step per sample, 0.055/Ts = 605 rad/s³, whatever
+/// k is: at k = 1024 the law ramps 1.7 codes per sample and the codes step
+/// by 1 or 2. Over w samples that floor is 605/w rad/s³, so this figure
+/// shows the jerk the law commands (≤ k) plus at most 605/w.
+pub fn max_abs_jerk_window(tr: &Trace, w: usize) -> Option<f64> {
+    let n = tr.acc.len();
+    if w == 0 || n < 2 * w || tr.every > 1 {
+        return None;
+    }
+    let mut pre = vec![0.0; n + 1];
+    for (i, a) in tr.acc.iter().enumerate() {
+        pre[i + 1] = pre[i] + a;
+    }
+    let mean = |a: usize| (pre[a + w] - pre[a]) / w as f64;
+    let mut m: f64 = 0.0;
+    for k in 0..=(n - 2 * w) {
+        m = m.max((mean(k + w) - mean(k)).abs() / (w as f64 * tr.ts));
+    }
+    Some(m)
+}
+
 /// The figures of a run, SI units, `None` where a figure does not exist.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Summary {
@@ -136,8 +166,10 @@ pub struct Summary {
     pub max_abs_u_star: Option<f64>,
     /// Overshoot, rad (≥ 0).
     pub overshoot: Option<f64>,
-    /// max plant jerk, rad/s³.
+    /// max plant jerk, rad/s³ (sample to sample).
     pub max_abs_jerk: Option<f64>,
+    /// max plant jerk over [`JERK_WINDOW`]-sample means, rad/s³.
+    pub max_abs_jerk_w16: Option<f64>,
 }
 
 impl Summary {
@@ -158,6 +190,35 @@ impl Summary {
             max_abs_u_star: max_abs_u_star(tr),
             overshoot: overshoot(tr),
             max_abs_jerk: max_abs_jerk(tr),
+            max_abs_jerk_w16: max_abs_jerk_window(tr, JERK_WINDOW),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_acc(acc: Vec<f64>, ts: f64) -> Trace {
+        let mut tr = Trace::new(ts, 1, 0.0, None);
+        tr.acc = acc;
+        tr
+    }
+
+    #[test]
+    fn windowed_jerk_of_a_ramp_is_its_slope_and_hides_code_steps() {
+        let ts = 1e-4;
+        // ā ramps at 1000 rad/s³ but in steps of 0.25 rad/s² every few samples
+        // (a quantised ramp): per sample the jerk is 2500, over 16 samples ≈ 1000
+        let acc: Vec<f64> = (0..400)
+            .map(|k| ((k as f64 * ts * 1000.0) / 0.25).floor() * 0.25)
+            .collect();
+        let tr = with_acc(acc, ts);
+        let per_sample = max_abs_jerk(&tr).unwrap();
+        assert!((per_sample - 2500.0).abs() < 1e-6, "{per_sample}");
+        let w = max_abs_jerk_window(&tr, 16).unwrap();
+        // the quantisation adds at most one step per window: 0.25/(16·ts) = 156
+        assert!(w >= 1000.0 - 1e-6 && w <= 1000.0 + 156.3, "{w}");
+        assert!(max_abs_jerk_window(&with_acc(vec![0.0; 20], ts), 16).is_none());
     }
 }

@@ -69,8 +69,8 @@ mod figures;
 mod trace;
 
 pub use figures::{
-    jerk_reversals, max_abs_jerk, max_abs_u, max_abs_u_star, overshoot, settling_2pct,
-    stays_within, t_f, t_s1, t_s2, Summary,
+    jerk_reversals, max_abs_jerk, max_abs_jerk_window, max_abs_u, max_abs_u_star, overshoot,
+    settling_2pct, stays_within, t_f, t_s1, t_s2, Summary, JERK_WINDOW,
 };
 pub use trace::{Row, Trace};
 
