@@ -25,4 +25,5 @@ pub mod config;
 pub mod encoder;
 pub mod motion;
 pub mod plant;
+pub mod waves;
 pub mod world;
