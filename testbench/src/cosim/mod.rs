@@ -1,6 +1,8 @@
-//! Physics for the cycle-level co-simulation through the FPGA core at its
-//! clock: an event-driven plant, the encoder A/B it produces, and the
-//! encoder's faults.
+//! The cycle-level co-simulation through the FPGA core at its clock: the
+//! physics (an event-driven plant, the encoder A/B it produces, the
+//! encoder's faults), the rig around the core ([`world`]: DAC, driver, a
+//! bus-functional EMIF master), the loop itself ([`run`]: firmware
+//! interrupts with their real delays) and its waveform ([`waves`]).
 //!
 //! ```text
 //!            DAC frames → v (driver + disturbance)
@@ -27,4 +29,5 @@ pub mod encoder;
 pub mod motion;
 pub mod plant;
 pub mod run;
+pub mod waves;
 pub mod world;
