@@ -1,0 +1,192 @@
+//! The thesis observers through the co-simulated loop (JCTOC k = 1024,
+//! r = 2, the thesis triangle: 10 Hz, 0.2 V, offset −0.2 V; 2 s), read
+//! through the core's registers with the default DSP delays.
+//!
+//! * Sensing fidelity: the maximum steady-state error (t ≥ 1.2 s) is at most
+//!   2× the floating ideal-sensor loop's figure for the same preset, or
+//!   5 counts, whichever is larger.
+//! * The Exp 4-1 … 4-4 orderings of SPEC §5 (see
+//!   `observer_closed_loop.rs` for how each relation is read: whole-run ITSE
+//!   for "similar" and 4-2, steady-state ITSE for 4-3, chattering at the
+//!   three filter bandwidths).
+//!
+//! The five runs are shared by the tests (computed once, two at a time).
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+use jcservo_dsp::dob::DobSpec;
+use jcservo_model::config::CoreConfig;
+use jcservo_model::core::JcservoCore;
+use jcservo_testbench::closed_loop::{self, LawConfig, LoopConfig, Trace, RAD_PER_COUNT};
+use jcservo_testbench::cosim::config::CosimConfig;
+use jcservo_testbench::cosim::run;
+use jcservo_testbench::disturbance::Disturbance;
+use jcservo_testbench::indices;
+
+const PRESETS: [&str; 5] = [
+    "idob:100",
+    "t1o2:650",
+    "t2o3:265",
+    "imp:45:20pi",
+    "mimp:82:20pi",
+];
+
+fn loop_config(dob: &str) -> LoopConfig {
+    let mut lp = LoopConfig::thesis(LawConfig::jctoc(1024.0));
+    lp.observer = Some(dob.parse::<DobSpec>().unwrap());
+    lp.disturbance = Disturbance::thesis_triangle();
+    lp.duration = 2.0;
+    lp
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Idx {
+    itse: f64,
+    itse_ss: f64,
+    ci: [f64; 3],
+    mss: f64,
+}
+
+fn idx(tr: &Trace) -> Idx {
+    let k0 = tr.t.iter().position(|t| *t >= 1.2).unwrap();
+    let tt: Vec<f64> = tr.t[k0..].iter().map(|t| t - tr.t[k0]).collect();
+    Idx {
+        itse: indices::itse(&tr.t, &tr.e1),
+        itse_ss: indices::itse(&tt, &tr.e1[k0..]),
+        ci: indices::CI_BANDWIDTHS
+            .map(|w| indices::chattering_index(&tr.t, &tr.u, w, tr.ts).unwrap()),
+        mss: indices::max_ss_error(&tr.t, &tr.e1, 1.2).unwrap(),
+    }
+}
+
+/// (cosim, floating ideal) indices per preset.
+fn runs() -> &'static HashMap<&'static str, (Idx, Idx)> {
+    static RUNS: OnceLock<HashMap<&'static str, (Idx, Idx)>> = OnceLock::new();
+    RUNS.get_or_init(|| {
+        let one = |p: &'static str| {
+            let lp = loop_config(p);
+            let ideal = idx(&closed_loop::run(&lp).unwrap());
+            let (r, _) = run::run(
+                &CosimConfig::new(lp),
+                JcservoCore::new(&CoreConfig::default()).unwrap(),
+                None,
+                &mut |_| {},
+            )
+            .unwrap();
+            assert_eq!(r.stats.final_state, "running", "{p}");
+            (p, (idx(&r.trace), ideal))
+        };
+        let mut out = HashMap::new();
+        for chunk in PRESETS.chunks(2) {
+            std::thread::scope(|s| {
+                let hs: Vec<_> = chunk.iter().map(|p| s.spawn(move || one(p))).collect();
+                for h in hs {
+                    let (p, v) = h.join().unwrap();
+                    out.insert(p, v);
+                }
+            });
+        }
+        for p in PRESETS {
+            let (c, f) = out[p];
+            eprintln!(
+                "{p:13} max ss: cosim {:8.1} counts, floating ideal {:8.1}; ITSE {:.4e} / {:.4e}; \
+                 CI {:.2e} {:.2e} {:.2e}",
+                c.mss / RAD_PER_COUNT,
+                f.mss / RAD_PER_COUNT,
+                c.itse,
+                f.itse,
+                c.ci[0],
+                c.ci[1],
+                c.ci[2]
+            );
+        }
+        out
+    })
+}
+
+fn similar(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * a.max(b)
+}
+
+#[test]
+fn steady_state_error_within_twice_the_ideal_sensor_or_five_counts() {
+    for p in PRESETS {
+        let (c, f) = runs()[p];
+        let bound = (2.0 * f.mss).max(5.0 * RAD_PER_COUNT);
+        assert!(
+            c.mss <= bound,
+            "{p}: max steady-state |e1| {:.1} counts > {:.1}",
+            c.mss / RAD_PER_COUNT,
+            bound / RAD_PER_COUNT
+        );
+    }
+}
+
+#[test]
+fn exp_4_1_idob_similar_itse_t1o2_less_chattering() {
+    let (idob, t1o2) = (runs()["idob:100"].0, runs()["t1o2:650"].0);
+    assert!(
+        similar(idob.itse, t1o2.itse, 0.1),
+        "ITSE {} vs {}",
+        idob.itse,
+        t1o2.itse
+    );
+    for i in 0..3 {
+        assert!(
+            t1o2.ci[i] < idob.ci[i],
+            "CI[{i}] T1O2 {} vs IDOB {}",
+            t1o2.ci[i],
+            idob.ci[i]
+        );
+    }
+}
+
+#[test]
+fn exp_4_2_t2o3_lower_itse_and_chattering() {
+    let (t1o2, t2o3) = (runs()["t1o2:650"].0, runs()["t2o3:265"].0);
+    assert!(
+        t2o3.itse < t1o2.itse,
+        "ITSE T2O3 {} vs T1O2 {}",
+        t2o3.itse,
+        t1o2.itse
+    );
+    for i in 0..3 {
+        assert!(
+            t2o3.ci[i] < t1o2.ci[i],
+            "CI[{i}] T2O3 {} vs T1O2 {}",
+            t2o3.ci[i],
+            t1o2.ci[i]
+        );
+    }
+}
+
+#[test]
+fn exp_4_3_imp_lower_steady_state_itse() {
+    let (t1o2, imp) = (runs()["t1o2:650"].0, runs()["imp:45:20pi"].0);
+    assert!(
+        imp.itse_ss < t1o2.itse_ss,
+        "steady-state ITSE IMP {} vs T1O2 {}",
+        imp.itse_ss,
+        t1o2.itse_ss
+    );
+}
+
+#[test]
+fn exp_4_4_imp_mimp_similar_itse_mimp_much_less_chattering() {
+    let (imp, mimp) = (runs()["imp:45:20pi"].0, runs()["mimp:82:20pi"].0);
+    assert!(
+        similar(imp.itse, mimp.itse, 0.1),
+        "ITSE {} vs {}",
+        imp.itse,
+        mimp.itse
+    );
+    for i in 0..3 {
+        assert!(
+            mimp.ci[i] < 0.5 * imp.ci[i],
+            "CI[{i}] MIMP {} vs IMP {}",
+            mimp.ci[i],
+            imp.ci[i]
+        );
+    }
+}
