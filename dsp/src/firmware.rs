@@ -16,7 +16,8 @@
 //!     actuate()  write DAC_CODE (or the fault writes)
 //!
 //!  rearm():   CONTROL ← CLEAR, then CONTROL ← OUT_EN | … (the core's re-arm sequence);
-//!             law, observer, front end and monitor restart from rest
+//!             law, observer and monitor restart; the front end goes on from the
+//!             motion it tracked while faulted
 //! ```
 //!
 //! # Timing
@@ -37,6 +38,16 @@
 //! | wrong ID at start-up | [`Firmware::start`] error | nothing enabled |
 //!
 //! A fault stays until [`Firmware::rearm`].
+//!
+//! # While faulted
+//! The handler still reads the snapshot and feeds the front end (unwrapper,
+//! M/T, state estimator) with an applied voltage of 0 — the drive is off, so
+//! that is the truth — and writes nothing. A re-arm while the axis still
+//! coasts therefore starts the law from the measured motion. (Restarting the
+//! estimator from rest instead made it report θ̇ = 0 for an axis coasting at
+//! 9 rad/s: the monitor tripped again one window after the re-arm and the
+//! law, believing the axis stopped, let it run past the target; found by
+//! `testbench/tests/cosim_fault_injection.rs`.)
 
 use jcservo_regs as regs;
 
@@ -246,12 +257,12 @@ impl<O: Observer> Firmware<O> {
     }
 
     /// The core's re-arm sequence (CLEAR, then OUT_EN) and a fresh start of
-    /// the law, the observer, the front end and the monitor.
+    /// the law, the observer and the monitor. The front end keeps the motion
+    /// it tracked while faulted (see the module docs).
     pub fn rearm<B: Bus>(&mut self, bus: &mut B) {
         bus.write(regs::ADDR_CONTROL, regs::CONTROL_CLEAR);
         bus.write(regs::ADDR_CONTROL, self.control_word());
         self.ctl.reset();
-        self.fe.restart();
         if let Some(m) = self.mon.as_mut() {
             m.reset();
         }
@@ -287,14 +298,25 @@ impl<O: Observer> Firmware<O> {
             u_applied_prev: u_prev,
             ..Sample::default()
         };
-        if self.state != State::Running {
-            return s;
-        }
-        if regs_read.status & regs::STATUS_FAULT != 0 {
+        if self.state == State::Running && regs_read.status & regs::STATUS_FAULT != 0 {
             self.stop(FaultCause::Core {
                 status: regs_read.status,
             });
             s.cmd.control = Some(0);
+        }
+        if matches!(self.state, State::Faulted(_)) {
+            // drive off: keep tracking the coasting axis with 0 V applied
+            let sensed = self.fe.from_registers(regs_read, u_prev);
+            self.ctl.shift(sensed.shift);
+            if let Some(m) = self.mon.as_mut() {
+                m.shift(sensed.shift);
+            }
+            s.sensed = sensed;
+            self.u_before = self.u_last;
+            self.u_last = 0.0;
+            return s;
+        }
+        if self.state != State::Running {
             return s;
         }
         let mut sensed = self.fe.from_registers(regs_read, u_prev);

@@ -20,13 +20,18 @@
 //! # Rules
 //! * `max_disturbance` is the largest matched disturbance (V) the application
 //!   expects; the default 1 V is 2.5× the thesis triangle's peak (0.4 V).
-//! * Trip time: a channel lost while moving at θ̇ implies 2θ̇/(b·T_W) volts
-//!   (T_W = window·Ts): at the defaults (64 periods, 5.8 ms) 1.9 V per rad/s,
-//!   so a loss during a move at ≥ 0.6 rad/s trips at the end of the window
-//!   it happened in (`trips` = 1), ≤ 5.8 ms. The next window starts from the
-//!   estimator's velocity, which a frozen measurement also drags to 0, so
-//!   with `trips` > 1 the later windows must be implausible by the effort
-//!   alone (|u| > max_disturbance).
+//! * Trip time: a channel lost p periods before a window ends leaves the
+//!   measurement θ̇·p·Ts short there, implying θ̇·p·Ts/G_W volts
+//!   (G_W ≈ b·T_W²/2, T_W = window·Ts; a whole window: 2θ̇/(b·T_W), at the
+//!   defaults — 64 periods, 5.8 ms — 1.9 V per rad/s). It trips at that
+//!   window's end if p > m* = max_disturbance·G_W/(|θ̇|·Ts), else at the
+//!   next one (`trips` = 1): never later than window + m* periods after the
+//!   loss. Measured through the co-simulated loop at 8.9 rad/s (m* = 3.8):
+//!   17 periods (1.56 ms) for a loss 17 periods before the window end, 5
+//!   for 5, 66 (6.0 ms) for 2 (`testbench/tests/cosim_fault_injection.rs`).
+//!   The next window starts from the estimator's velocity, which a frozen
+//!   measurement also drags to 0, so with `trips` > 1 the later windows must
+//!   be implausible by the effort alone (|u| > max_disturbance).
 //! * Holding position with the count dithering across a boundary implies
 //!   ≈ 2·q/(b·T_W²) ≈ 8e-6 V: no false trip.
 //! * The first window starts at the first update; [`Monitor::shift`] follows

@@ -24,6 +24,14 @@
 //! encoder faults act through [`super::motion::Motion`]. [`CosimStats`]
 //! records when the core's FAULT and the firmware's fault were first seen and
 //! when `drv_enable` fell.
+//!
+//! # What the receiver and the bus saw
+//! [`CosimRun::frames`] is every DAC frame the SPI receiver decoded, with the
+//! cycle of its SYNC↑; [`RegTrace::dac_write_cycle`] the cycle each row's
+//! DAC_CODE write took effect in the core. After the last row the rig reads
+//! STATUS, QUAD_ERRORS and CONTROL once more over the EMIF, as a debugger on
+//! the DSP's bus would ([`CosimStats::end_status`], …): reads have no side
+//! effects (SPEC §2), and this also works after the firmware hung.
 
 use jcservo_dsp::dob::Dob;
 use jcservo_dsp::firmware::{FaultCause, Firmware, FirmwareConfig, State};
@@ -38,6 +46,7 @@ use super::config::{CosimConfig, LoopFault};
 use super::motion::Motion;
 use super::world::{CycleHook, EmifMaster, World};
 use crate::closed_loop::{counts_of, row, Trace};
+use crate::fpga::DacFrame;
 
 /// The raw side of each row.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -60,6 +69,9 @@ pub struct RegTrace {
     pub drv_enable: Vec<u32>,
     /// The `dsp_irq` edge cycle of the row.
     pub irq_cycle: Vec<u64>,
+    /// Cycle in which the core took the row's DAC_CODE write (the first
+    /// cycle `emif_awe_n` is high again); 0 when the row wrote none.
+    pub dac_write_cycle: Vec<u64>,
 }
 
 /// Interrupt-to-DAC-update latency, µs.
@@ -112,10 +124,18 @@ pub struct CosimStats {
     pub firmware_fault: Option<String>,
     /// Times `drv_enable` fell, s.
     pub drive_off_at: Vec<f64>,
+    /// Cycles in which `drv_enable` was first seen low after being high.
+    pub drive_off_cycles: Vec<u64>,
     /// Firmware state at the end.
     pub final_state: String,
     /// STATUS read by the last interrupt.
     pub final_status: u32,
+    /// STATUS read over the EMIF after the last row.
+    pub end_status: u32,
+    /// QUAD_ERRORS read over the EMIF after the last row.
+    pub end_quad_errors: u32,
+    /// CONTROL read over the EMIF after the last row.
+    pub end_control: u32,
 }
 
 /// Everything a run produced.
@@ -127,6 +147,8 @@ pub struct CosimRun {
     pub regs: RegTrace,
     /// Counts and events.
     pub stats: CosimStats,
+    /// Every frame the DAC's receiver decoded, in order (control and data).
+    pub frames: Vec<DacFrame>,
 }
 
 fn describe(c: FaultCause) -> String {
@@ -291,6 +313,7 @@ pub fn run<C: CoreCycle>(
         }
         let r_abs = cfg.lp.target_at(t_k);
         let mut wrote_code = None;
+        let mut write_cycle = 0;
         let mut row_out = None;
         if !hung {
             world.analog_mut().isr = true;
@@ -326,6 +349,7 @@ pub fn run<C: CoreCycle>(
             if let Some(code) = s.cmd.dac_code {
                 pending_latency = Some((irq, wr_c));
                 wrote_code = Some(code);
+                write_cycle = wr_c + u64::from(t.write.setup + t.write.strobe);
             }
             let a = world.analog_mut();
             a.isr = false;
@@ -351,6 +375,7 @@ pub fn run<C: CoreCycle>(
         regs.v_dac.push(analog.v_dac);
         regs.drv_enable.push(u32::from(analog.drv));
         regs.irq_cycle.push(irq);
+        regs.dac_write_cycle.push(write_cycle);
         let mut r = row(t_k, r_abs, theta, omega, &row_out.unwrap_or_default());
         r.u = wrote_code.map_or(0.0, |c| f64::from(code_to_volts(c)));
         if row_out.is_none() || matches!(fw.state(), State::Faulted(_)) && wrote_code.is_none() {
@@ -390,12 +415,27 @@ pub fn run<C: CoreCycle>(
         State::Faulted(c) => format!("faulted: {}", describe(c)),
     };
     stats.final_status = last_status;
+    stats.drive_off_cycles = world.drv_fell.clone();
+    {
+        use jcservo_dsp::bus::Bus;
+        let mut bus = EmifMaster {
+            world: &mut world,
+            read: t.read,
+            write: t.write,
+            log: Vec::new(),
+        };
+        stats.end_status = bus.read(jcservo_regs::ADDR_STATUS);
+        stats.end_quad_errors = bus.read(jcservo_regs::ADDR_QUAD_ERRORS);
+        stats.end_control = bus.read(jcservo_regs::ADDR_CONTROL);
+    }
+    let frames = std::mem::take(&mut world.dac.frames);
     let hook = world.set_hook(None);
     Ok((
         CosimRun {
             trace: tr,
             regs,
             stats,
+            frames,
         },
         hook,
     ))
@@ -411,6 +451,7 @@ fn truncate_regs(r: &mut RegTrace, n: usize) {
     r.v_dac.truncate(n);
     r.drv_enable.truncate(n);
     r.irq_cycle.truncate(n);
+    r.dac_write_cycle.truncate(n);
 }
 
 fn decimate_regs(r: &mut RegTrace, every: usize, n: usize) {
@@ -427,4 +468,5 @@ fn decimate_regs(r: &mut RegTrace, every: usize, n: usize) {
     keep(&mut r.v_dac, every, n);
     keep(&mut r.drv_enable, every, n);
     keep(&mut r.irq_cycle, every, n);
+    keep(&mut r.dac_write_cycle, every, n);
 }
