@@ -1,5 +1,6 @@
 //! `jcservo`: generate the FPGA core's HDL, register docs and C header, run
-//! the synthesis figures, and run the closed-loop experiments.
+//! the synthesis figures, and run the closed-loop experiments (on the
+//! floating plant, `step`, and through the core at its clock, `cosim`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,6 +10,7 @@ use jcservo_hdl::core::JcservoCore;
 use jcservo_hdl::emit::{self, Emitted, Header, Lang};
 use jcservo_model::config::CoreConfig;
 
+mod cosim;
 mod out;
 mod regdoc;
 mod step;
@@ -31,6 +33,10 @@ enum Cmd {
     Synth(SynthArgs),
     /// Run one closed-loop step response and write CSV, summary.json and plots.
     Step(step::StepArgs),
+    /// Run the closed loop through the FPGA core at its clock (the model,
+    /// the firmware on a bus-functional EMIF, the DAC) and write CSV with
+    /// the raw registers, summary.json, plots and a VCD.
+    Cosim(cosim::CosimArgs),
 }
 
 /// HDL languages to emit.
@@ -176,6 +182,7 @@ fn main() -> ExitCode {
         Cmd::Gen(a) => run_gen(a),
         Cmd::Synth(a) => run_synth(a),
         Cmd::Step(a) => step::run_step(a).map_err(|e| e.to_string()),
+        Cmd::Cosim(a) => cosim::run_cosim(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -74,6 +74,12 @@ impl StagedDir {
         fs::File::create(self.path_of(rel)?)
     }
 
+    /// The staged path of `rel` (subdirectories created), for a writer that
+    /// opens the file itself; it moves to DIR/`rel` on [`StagedDir::commit`].
+    pub fn path(&self, rel: &str) -> io::Result<PathBuf> {
+        self.path_of(rel)
+    }
+
     /// The staged path of `rel`, after checking that it stays inside.
     fn path_of(&self, rel: &str) -> io::Result<PathBuf> {
         let r = Path::new(rel);
@@ -139,6 +145,23 @@ mod tests {
             std::env::temp_dir().join(format!("jcservo_outdir_{name}_{}", std::process::id()));
         let _ = fs::remove_dir_all(&base);
         base
+    }
+
+    #[test]
+    fn a_path_opened_elsewhere_moves_with_the_commit() {
+        let base = scratch("path");
+        let dest = base.join("out");
+        let stage = StagedDir::new(&dest).unwrap();
+        let p = stage.path("sub/w.vcd").unwrap();
+        std::fs::write(&p, "x").unwrap();
+        assert!(!dest.exists(), "nothing at DIR before the commit");
+        assert!(stage.path("../escape").is_err());
+        stage.commit().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dest.join("sub/w.vcd")).unwrap(),
+            "x"
+        );
+        std::fs::remove_dir_all(&base).unwrap();
     }
 
     #[test]

@@ -127,7 +127,7 @@ pub struct LoopArgs {
     /// Start position theta0, rad (e.g. 6283185.307 = 10^6 revolutions).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub theta0: f64,
-    /// Reference: step | backforth:PERIOD[:DWELL] (see REFERENCE below).
+    /// Reference: `step` | `backforth:PERIOD[:DWELL]` (see REFERENCE below).
     #[arg(long, default_value = "step")]
     pub reference: String,
     /// Run length, s, at most 3600 [default: 1.5 x the ideal settling time,

@@ -26,14 +26,16 @@
 //! |---|---|
 //! | [`args`] | clap options ([`StepArgs`] = [`LoopArgs`] + `--out`), [`StepError`] |
 //! | [`syntax`] | `--disturbance` / `--dob` parsing, [`syntax::parse_f64_pi`] |
-//! | [`figures`](mod@figures) | [`Figures`] of a trace for `summary.json` |
-//! | this one | [`build_config`], [`run_step`], the choice of plots |
+//! | [`figures`](mod@figures) | [`figures::Figures`] of a trace for `summary.json` |
+//! | [`summary`] | [`LoopSummary`]: the `summary.json` keys every closed-loop command shares |
+//! | [`plots`](mod@plots) | the PNG plots of a trace |
+//! | this one | [`build_config`], [`run_step`] |
 //!
 //! # Files
 //! | file | content |
 //! |---|---|
 //! | `trace.csv` | one row per sample, the columns of `closed_loop::Trace::columns` |
-//! | `summary.json` | the figures and indices (see [`Figures`]) and the run's settings |
+//! | `summary.json` | the figures and indices (see [`figures::Figures`]) and the run's settings |
 //! | `error.png` | e1 (rad) and e1 in encoder counts over the second half |
 //! | `effort.png` | u*, u applied (drawn as held steps); d and d̂ |
 //! | `switching.png` | JCTOC: ρ, ν, e1 − E1, e2 − E2, S; TOC2: U, e1 − E* (not for PD) |
@@ -41,27 +43,25 @@
 
 pub mod args;
 pub mod figures;
+pub mod plots;
+pub mod summary;
 pub mod syntax;
 
-use jcservo_testbench::closed_loop::{
-    self, LawConfig, LoopConfig, SensorConfig, Trace, RAD_PER_COUNT, TS,
-};
+use jcservo_testbench::closed_loop::{self, LawConfig, LoopConfig, SensorConfig, TS};
 use jcservo_testbench::disturbance::Disturbance;
-use jcservo_testbench::indices;
 use jcservo_testbench::plant::PlantConfig;
 use jcservo_testbench::reference::RefKind;
-use serde::Serialize;
 
 use crate::out::csv::Table;
-use crate::out::plot::{self, Figure, Series};
 use crate::out::progress::Progress;
 use crate::out::{json, StagedDir};
 
 pub use args::{
-    value_name, ControllerKind, LoopArgs, SensorKind, StepArgs, StepError, DEFAULT_K, DEFAULT_K_SO,
+    ControllerKind, LoopArgs, SensorKind, StepArgs, StepError, DEFAULT_K, DEFAULT_K_SO,
     DEFAULT_WPD, MAX_DURATION, MAX_ROWS,
 };
-pub use figures::{figures, Figures};
+pub use plots::plots;
+pub use summary::LoopSummary;
 pub use syntax::{parse_disturbance, parse_dob, parse_reference};
 
 use args::arg;
@@ -226,138 +226,6 @@ pub fn default_duration(law: &LawConfig, r: f64, disturbed: bool) -> f64 {
 }
 
 // ---------------------------------------------------------------------------
-// Output
-// ---------------------------------------------------------------------------
-
-#[derive(Serialize)]
-struct SummaryFile<'a> {
-    #[serde(flatten)]
-    figures: Figures,
-    controller: String,
-    k: Option<f64>,
-    lambda: Option<f64>,
-    wpd: Option<f64>,
-    rf: f64,
-    dob: Option<String>,
-    disturbance: &'a str,
-    coulomb: f64,
-    viscous: f64,
-    sensor: String,
-    model_a: f64,
-    model_b: f64,
-    plant_a: f64,
-    plant_b: f64,
-    theta0: f64,
-    reference: &'a str,
-    duration: f64,
-    ts: f64,
-    samples: usize,
-    record_every: u32,
-    fault: bool,
-}
-
-/// Width of every plot, px.
-const PLOT_WIDTH: u32 = 1100;
-
-/// Renders the PNG plots: (file name, PNG bytes).
-fn plots(
-    tr: &Trace,
-    kind: ControllerKind,
-) -> Result<Vec<(&'static str, Vec<u8>)>, plot::PlotError> {
-    let mut files = Vec::new();
-    let t = &tr.t;
-    let half = tr.len() / 2;
-    let counts: Vec<f64> = tr.e1.iter().map(|e| e / RAD_PER_COUNT).collect();
-    files.push((
-        "error.png",
-        Figure::new(PLOT_WIDTH)
-            .panel(
-                "position error e1 = r - theta",
-                "e1 (rad)",
-                [Series::line("e1", t, &tr.e1)],
-            )
-            .panel(
-                "e1 over the second half of the run",
-                "e1 (counts)",
-                [Series::line("e1", &t[half..], &counts[half..])],
-            )
-            .zoomed()
-            .render()?,
-    ));
-    files.push((
-        "effort.png",
-        Figure::new(PLOT_WIDTH)
-            .panel(
-                "control effort",
-                "V",
-                [
-                    Series::line("u* (law)", t, &tr.u_star),
-                    Series::steps("u (applied)", t, &tr.u),
-                ],
-            )
-            .panel(
-                "disturbance and its estimate",
-                "V",
-                [
-                    Series::line("d (mean per sample)", t, &tr.d),
-                    Series::line("d-hat", t, &tr.d_hat),
-                ],
-            )
-            .render()?,
-    ));
-    let diff = |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x - y).collect() };
-    let (de1, de2) = (diff(&tr.e1, &tr.big_e1), diff(&tr.e2, &tr.big_e2));
-    let switching = match kind {
-        ControllerKind::Jctoc => Some(
-            Figure::new(PLOT_WIDTH)
-                .panel(
-                    "rho (sample average)",
-                    "rho",
-                    [Series::line("rho", t, &tr.rho)],
-                )
-                .panel(
-                    "commanded jerk nu",
-                    "rad/s^3",
-                    [Series::line("nu", t, &tr.nu)],
-                )
-                .panel("e1 - E1(e2, e3)", "rad", [Series::line("e1 - E1", t, &de1)])
-                .panel("e2 - E2(e3)", "rad/s", [Series::line("e2 - E2", t, &de2)])
-                .panel(
-                    "S = e3 + 2 lambda e2 + lambda^2 e1",
-                    "rad/s^2",
-                    [Series::line("S", t, &tr.s)],
-                ),
-        ),
-        ControllerKind::Toc2 => Some(
-            Figure::new(PLOT_WIDTH)
-                .panel("TOC output U", "rad/s^2", [Series::line("U", t, &tr.nu)])
-                .panel("e1 - E*(e2)", "rad", [Series::line("e1 - E*", t, &de1)]),
-        ),
-        ControllerKind::Pd => None,
-    };
-    if let Some(f) = switching {
-        files.push(("switching.png", f.render()?));
-    }
-    if let Some(sp) =
-        indices::steady_state_spectrum(&tr.t, &tr.e1, tr.ts, indices::STEADY_STATE_FROM)
-    {
-        let amp: Vec<f64> = sp.amplitude.iter().map(|a| a / RAD_PER_COUNT).collect();
-        files.push((
-            "spectrum.png",
-            plot::spectrum(
-                PLOT_WIDTH,
-                "spectrum of e1 for t >= 1.2 s (Gaussian window)",
-                "amplitude (counts)",
-                &sp.freq_hz,
-                &amp,
-                100.0,
-            )?,
-        ));
-    }
-    Ok(files)
-}
-
-// ---------------------------------------------------------------------------
 // The command
 // ---------------------------------------------------------------------------
 
@@ -378,35 +246,7 @@ pub fn run_step(args: &StepArgs) -> Result<(), StepError> {
         path: args.out.display().to_string(),
         msg: e.to_string(),
     };
-    let (k, lambda, wpd) = match cfg.law {
-        LawConfig::Jctoc { k, lambda, .. } => (Some(k), Some(lambda), None),
-        LawConfig::Pd { omega } => (None, None, Some(omega)),
-        LawConfig::Toc2 { k_so } => (Some(k_so), None, None),
-    };
-    let summary = SummaryFile {
-        figures: figures(&tr),
-        controller: value_name(run.controller),
-        k,
-        lambda,
-        wpd,
-        rf: cfg.r,
-        dob: cfg.observer.map(|s| s.to_string()),
-        disturbance: run.disturbance.trim(),
-        coulomb: cfg.plant.coulomb,
-        viscous: cfg.plant.viscous,
-        sensor: value_name(run.sensor),
-        model_a: cfg.model_a,
-        model_b: cfg.model_b,
-        plant_a: cfg.plant.a,
-        plant_b: cfg.plant.b,
-        theta0: cfg.plant.theta0,
-        reference: args.run.reference.trim(),
-        duration: cfg.duration,
-        ts: cfg.ts,
-        samples: (cfg.duration / cfg.ts).round() as usize,
-        record_every: cfg.record_every,
-        fault: tr.fault.iter().any(|f| *f != 0.0),
-    };
+    let summary = LoopSummary::new(run, &cfg, &tr);
     let json = json::to_pretty(&summary).map_err(|e| io(&e))?;
     let table = Table::from_columns(tr.columns()).map_err(|e| io(&e))?;
 

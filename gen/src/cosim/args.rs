@@ -1,0 +1,385 @@
+//! The options of `jcservo cosim` and their conversion into a
+//! [`CosimConfig`]: the loop's options ([`LoopArgs`], as `jcservo step`),
+//! the DSP's timing, the core's settings, the encoder and the faults.
+//!
+//! ```text
+//!  CosimArgs ─┬─ run: LoopArgs ──► step::build_config ──► LoopConfig ─┐
+//!             ├─ --irq-latency, --compute-time (s) ─► cycles          │
+//!             ├─ --emif-read/--emif-write S/T/H (cycles)              ├─► CosimConfig
+//!             ├─ --vel-mode, --qerr-fault, --watchdog, --monitor, …   │     .validate()
+//!             ├─ --phase-error, --dac-settling, --fault SPEC… ────────┘
+//!             └─ --vcd-window T0:T1 | none ──► VcdWindow (cycles), --out DIR
+//! ```
+//!
+//! # Rules
+//! * Seconds become cycles of the core clock (`CoreConfig::clk_hz`, 90 MHz)
+//!   rounded to the nearest; a time must be finite, ≥ 0 and shorter than
+//!   the sample period.
+//! * `--sensor` defaults to `quantised` (the law reads the core's
+//!   registers); `ideal` is refused with the engine's message.
+//! * After the CLI's own checks [`CosimConfig::validate`] checks the rest
+//!   (EMIF strobe/hold minima, latency + compute + bus < Ts, DAC settling,
+//!   phase error); its message is passed on unchanged.
+//! * Nothing is written before every check passed.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use jcservo_dsp::firmware::VelMode;
+use jcservo_dsp::monitor::MonitorConfig;
+use jcservo_testbench::closed_loop::LoopConfig;
+use jcservo_testbench::cosim::config::{CosimConfig, DspTiming, EmifTiming};
+
+use super::faults::{parse_fault, Fault, FaultContext, FAULT_SYNTAX_HELP};
+use crate::step::args::LOOP_SYNTAX_HELP;
+use crate::step::{build_config, LoopArgs};
+
+/// What `jcservo cosim` writes, in its help.
+const COSIM_OUTPUT_HELP: &str = "\
+OUTPUT: DIR/trace.csv (the step columns, then the raw registers position,
+velocity, status, edge_time, tick_time, dac_code, drv_enable, v_dac,
+irq_cycle), DIR/summary.json, error.png, effort.png, switching.png,
+spectrum.png, dac.png, and cosim.vcd + cosim.gtkw for the --vcd-window.";
+
+/// Velocity register mode (CONTROL.VEL_MODE).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum VelModeArg {
+    /// M-method: counts per period.
+    M,
+    /// M/T: counts over the time between edges.
+    Mt,
+}
+
+/// On or off.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    /// Enabled.
+    On,
+    /// Disabled.
+    Off,
+}
+
+/// `jcservo cosim` arguments.
+#[derive(Args, Debug, Clone)]
+#[command(
+    mut_arg("sensor", |a| a.default_value("quantised")),
+    after_help = format!("{LOOP_SYNTAX_HELP}\n\n{FAULT_SYNTAX_HELP}\n\n{COSIM_OUTPUT_HELP}")
+)]
+pub struct CosimArgs {
+    /// The closed-loop run.
+    #[command(flatten)]
+    pub run: LoopArgs,
+    /// dsp_irq rising to the handler's first instruction, s.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 1e-6,
+        allow_hyphen_values = true
+    )]
+    pub irq_latency: f64,
+    /// EMIF reads done to the DAC_CODE write, s.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 1e-5,
+        allow_hyphen_values = true
+    )]
+    pub compute_time: f64,
+    /// EMIF read setup/strobe/hold, core clock cycles.
+    #[arg(long, value_name = "S/T/H", default_value = "2/5/2")]
+    pub emif_read: String,
+    /// EMIF write setup/strobe/hold, core clock cycles.
+    #[arg(long, value_name = "S/T/H", default_value = "2/3/2")]
+    pub emif_write: String,
+    /// CONTROL.VEL_MODE.
+    #[arg(long, value_enum, default_value_t = VelModeArg::Mt)]
+    pub vel_mode: VelModeArg,
+    /// Set CONTROL.QERR_FAULT (an illegal A/B transition faults the core).
+    #[arg(long)]
+    pub qerr_fault: bool,
+    /// WATCHDOG: silent sample periods before the core faults (0: off).
+    #[arg(long, value_name = "N", default_value_t = jcservo_regs::WATCHDOG_RESET)]
+    pub watchdog: u32,
+    /// The firmware's plausibility monitor.
+    #[arg(long, value_enum, default_value_t = OnOff::On)]
+    pub monitor: OnOff,
+    /// The monitor's largest plausible disturbance, V.
+    #[arg(
+        long,
+        value_name = "V",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
+    pub max_disturbance: f64,
+    /// Encoder A/B phase error: B's edges moved towards +theta, counts.
+    #[arg(
+        long,
+        value_name = "COUNTS",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub phase_error: f64,
+    /// DAC output first-order settling time constant, s (0: a step).
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub dac_settling: f64,
+    /// A fault to inject (repeatable; see FAULTS below).
+    #[arg(long = "fault", value_name = "SPEC")]
+    pub faults: Vec<String>,
+    /// Waveform window T0:T1 in s, or `none`.
+    #[arg(long, value_name = "T0:T1", default_value = "0:0.003")]
+    pub vcd_window: String,
+    /// Output directory (replaced whole, atomically).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// The VCD's window: as given (s) and in cycles [c0, c1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VcdWindow {
+    /// Start, s.
+    pub t0: f64,
+    /// End, s (cut at the run's end).
+    pub t1: f64,
+    /// First cycle recorded.
+    pub c0: u64,
+    /// First cycle not recorded.
+    pub c1: u64,
+}
+
+/// Everything a run needs, checked.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The engine's configuration (validated).
+    pub cfg: CosimConfig,
+    /// The waveform window (None: `--vcd-window none`).
+    pub vcd: Option<VcdWindow>,
+}
+
+/// Seconds → nearest core clock cycle; finite, ≥ 0 and < `ts`.
+pub fn seconds_to_cycles(name: &str, s: f64, clock_hz: f64, ts: f64) -> Result<u32, String> {
+    if !(s.is_finite() && (0.0..ts).contains(&s)) {
+        return Err(format!(
+            "{name} must be finite and in [0, {ts}) s (the sample period), got {s}"
+        ));
+    }
+    Ok((s * clock_hz).round() as u32)
+}
+
+/// Parses `S/T/H` (three whole numbers of cycles, each 0..=63).
+pub fn parse_emif(name: &str, text: &str) -> Result<EmifTiming, String> {
+    let parts: Vec<&str> = text.trim().split('/').collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "{name} `{text}` must be SETUP/STROBE/HOLD, three cycle counts (e.g. 2/5/2)"
+        ));
+    }
+    let mut v = [0u32; 3];
+    for ((slot, part), what) in v.iter_mut().zip(&parts).zip(["setup", "strobe", "hold"]) {
+        *slot = match part.trim().parse::<u32>() {
+            Ok(x) if x <= 63 => x,
+            _ => {
+                return Err(format!(
+                "{name} `{text}`: {what} must be a whole number of cycles in 0..=63, got `{part}`"
+            ))
+            }
+        };
+    }
+    Ok(EmifTiming {
+        setup: v[0],
+        strobe: v[1],
+        hold: v[2],
+    })
+}
+
+/// Parses `--vcd-window` (`T0:T1` in s, or `none`) against a run of
+/// `duration` s: 0 ≤ T0 < duration, T1 > T0 (cut at the run's end), and at
+/// least one cycle in between.
+pub fn parse_vcd_window(
+    text: &str,
+    clock_hz: f64,
+    duration: f64,
+) -> Result<Option<VcdWindow>, String> {
+    let t = text.trim();
+    if t.eq_ignore_ascii_case("none") {
+        return Ok(None);
+    }
+    let e = |msg: String| format!("--vcd-window `{text}`: {msg}");
+    let Some((a, b)) = t.split_once(':') else {
+        return Err(e("must be T0:T1 (seconds) or none".into()));
+    };
+    let num = |name: &str, x: &str| -> Result<f64, String> {
+        match x.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(e(format!(
+                "{name} = `{x}` is not a finite number of seconds"
+            ))),
+        }
+    };
+    let (t0, t1) = (num("T0", a)?, num("T1", b)?);
+    if !(0.0..duration).contains(&t0) {
+        return Err(e(format!(
+            "T0 must be in [0, {duration}) s (the run), got {t0}"
+        )));
+    }
+    if t1 <= t0 {
+        return Err(e(format!("T1 must be later than T0, got {t1} <= {t0}")));
+    }
+    let t1 = t1.min(duration);
+    let (c0, c1) = (
+        (t0 * clock_hz).round() as u64,
+        (t1 * clock_hz).round() as u64,
+    );
+    if c1 <= c0 {
+        return Err(e("the window must hold at least one clock cycle".into()));
+    }
+    Ok(Some(VcdWindow { t0, t1, c0, c1 }))
+}
+
+/// Checks every argument and builds the run's configuration.
+pub fn build_setup(a: &CosimArgs) -> Result<Setup, String> {
+    let lp: LoopConfig = build_config(&a.run).map_err(|e| e.to_string())?;
+    let sensor = lp.sensor;
+    let mut cfg = CosimConfig::new(lp);
+    // CosimConfig::new turns `ideal` into a quantised sensor; keep what was
+    // asked for so that validate() refuses it with the engine's message.
+    cfg.lp.sensor = sensor;
+    let clock = f64::from(cfg.core.clk_hz);
+    let ts = cfg.core.ts();
+    cfg.timing = DspTiming {
+        irq_latency: seconds_to_cycles("--irq-latency", a.irq_latency, clock, ts)?,
+        compute: seconds_to_cycles("--compute-time", a.compute_time, clock, ts)?,
+        read: parse_emif("--emif-read", &a.emif_read)?,
+        write: parse_emif("--emif-write", &a.emif_write)?,
+    };
+    cfg.vel_mode = match a.vel_mode {
+        VelModeArg::M => VelMode::M,
+        VelModeArg::Mt => VelMode::Mt,
+    };
+    cfg.qerr_fault = a.qerr_fault;
+    cfg.watchdog = a.watchdog;
+    if !(a.max_disturbance.is_finite() && a.max_disturbance > 0.0) {
+        return Err(format!(
+            "--max-disturbance must be finite and > 0 V, got {}",
+            a.max_disturbance
+        ));
+    }
+    cfg.monitor = match a.monitor {
+        OnOff::On => Some(MonitorConfig {
+            max_disturbance: a.max_disturbance as f32,
+            ..MonitorConfig::default()
+        }),
+        OnOff::Off => None,
+    };
+    if !a.phase_error.is_finite() || a.phase_error.abs() >= 0.5 {
+        return Err(format!(
+            "--phase-error must be finite and in (-0.5, 0.5) counts, got {}",
+            a.phase_error
+        ));
+    }
+    cfg.encoder.phase_error = a.phase_error;
+    if !(a.dac_settling.is_finite() && (0.0..=1e-3).contains(&a.dac_settling)) {
+        return Err(format!(
+            "--dac-settling must be finite and in [0, 1e-3] s, got {}",
+            a.dac_settling
+        ));
+    }
+    cfg.dac_settling = a.dac_settling;
+    let ctx = FaultContext {
+        clock_hz: clock,
+        duration: cfg.lp.duration,
+    };
+    for spec in &a.faults {
+        match parse_fault(spec, &ctx)? {
+            Fault::Glitch(g) => cfg.encoder.glitches.push(g),
+            Fault::Stuck(s) => cfg.encoder.stuck.push(s),
+            Fault::Loop(f) => cfg.faults.push(f),
+        }
+    }
+    let vcd = parse_vcd_window(&a.vcd_window, clock, cfg.lp.duration)?;
+    cfg.validate()?;
+    Ok(Setup { cfg, vcd })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seconds_round_to_the_clock() {
+        let ts = 8192.0 / 90.0e6;
+        // the documented defaults: 1 µs = 90 cycles, 10 µs = 900 cycles
+        assert_eq!(seconds_to_cycles("--x", 1e-6, 90.0e6, ts), Ok(90));
+        assert_eq!(seconds_to_cycles("--x", 1e-5, 90.0e6, ts), Ok(900));
+        // 16.6 ns = 1.494 cycles → 1, 16.7 ns = 1.503 → 2
+        assert_eq!(seconds_to_cycles("--x", 16.6e-9, 90.0e6, ts), Ok(1));
+        assert_eq!(seconds_to_cycles("--x", 16.7e-9, 90.0e6, ts), Ok(2));
+        assert_eq!(
+            seconds_to_cycles("--x", ts, 90.0e6, ts).unwrap_err(),
+            format!("--x must be finite and in [0, {ts}) s (the sample period), got {ts}")
+        );
+    }
+
+    #[test]
+    fn emif_syntax() {
+        assert_eq!(
+            parse_emif("--emif-read", "1/6/3"),
+            Ok(EmifTiming {
+                setup: 1,
+                strobe: 6,
+                hold: 3
+            })
+        );
+        assert_eq!(
+            parse_emif("--emif-read", "2/5").unwrap_err(),
+            "--emif-read `2/5` must be SETUP/STROBE/HOLD, three cycle counts (e.g. 2/5/2)"
+        );
+        assert_eq!(
+            parse_emif("--emif-write", "2/x/2").unwrap_err(),
+            "--emif-write `2/x/2`: strobe must be a whole number of cycles in 0..=63, got `x`"
+        );
+        assert_eq!(
+            parse_emif("--emif-write", "2/3/64").unwrap_err(),
+            "--emif-write `2/3/64`: hold must be a whole number of cycles in 0..=63, got `64`"
+        );
+    }
+
+    #[test]
+    fn vcd_window_syntax() {
+        let w = parse_vcd_window("0:0.003", 90.0e6, 0.05).unwrap().unwrap();
+        assert_eq!((w.c0, w.c1), (0, 270_000));
+        assert_eq!(parse_vcd_window("NONE", 90.0e6, 0.05), Ok(None));
+        // cut at the run's end
+        let w = parse_vcd_window("0.01:1", 90.0e6, 0.05).unwrap().unwrap();
+        assert_eq!((w.t1, w.c0, w.c1), (0.05, 900_000, 4_500_000));
+        let bad = |t: &str| parse_vcd_window(t, 90.0e6, 0.05).unwrap_err();
+        assert_eq!(
+            bad("0.003"),
+            "--vcd-window `0.003`: must be T0:T1 (seconds) or none"
+        );
+        assert_eq!(
+            bad("a:1"),
+            "--vcd-window `a:1`: T0 = `a` is not a finite number of seconds"
+        );
+        assert_eq!(
+            bad("0:inf"),
+            "--vcd-window `0:inf`: T1 = `inf` is not a finite number of seconds"
+        );
+        assert_eq!(
+            bad("0.05:0.06"),
+            "--vcd-window `0.05:0.06`: T0 must be in [0, 0.05) s (the run), got 0.05"
+        );
+        assert_eq!(
+            bad("0.002:0.001"),
+            "--vcd-window `0.002:0.001`: T1 must be later than T0, got 0.001 <= 0.002"
+        );
+        assert_eq!(
+            bad("0:1e-9"),
+            "--vcd-window `0:1e-9`: the window must hold at least one clock cycle"
+        );
+    }
+}

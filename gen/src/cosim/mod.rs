@@ -1,0 +1,216 @@
+//! `jcservo cosim`: the closed loop through the FPGA core at its clock
+//! (plant → encoder → core → firmware over the EMIF → DAC → plant, the
+//! engine of `jcservo_testbench::cosim`), written as `jcservo step` writes a
+//! run, plus the raw registers, the DAC and the waveform.
+//!
+//! ```text
+//!  CosimArgs ──► build_setup: every check ──► CosimConfig ──► "VCD window …: ≈ N MB"
+//!                                                  │
+//!           JcservoCore (model) + vcd::recorder ──► cosim::run::run ──► "co-simulated …"
+//!                                                  │ CosimRun {trace, regs, stats}
+//!  DIR ◄── rename ◄── .DIR.tmp-PID/ { trace.csv, summary.json, *.png, cosim.vcd, cosim.gtkw }
+//! ```
+//!
+//! # Rules
+//! * Every option is checked before anything runs or is written; a bad one
+//!   gives a message naming it and its rule, and a non-zero exit. The run
+//!   itself can still fail (an observer unstable when sampled, …): the
+//!   staged directory is then removed and DIR is left as it was.
+//! * The output directory is staged ([`StagedDir`]): the waveform is
+//!   recorded into it during the run and it becomes DIR only when every file
+//!   is complete.
+//! * `trace.csv` has `jcservo step`'s columns (same names, same order), then
+//!   the raw ones: `position`, `velocity`, `status`, `edge_time`,
+//!   `tick_time`, `dac_code`, `drv_enable` (exact integers), `v_dac` (V) and
+//!   `irq_cycle` (exact). Row k is the plant at the k-th `dsp_irq` edge and
+//!   what the firmware read and wrote in that interrupt (a hung DSP reads 0
+//!   and writes no code: `dac_code` 32768).
+//! * `summary.json` has `jcservo step`'s keys ([`LoopSummary`]) and the
+//!   co-simulation's ([`summary::CosimSummary`]).
+//! * A progress bar labelled "co-simulating" is drawn on a terminal for runs
+//!   of more than [`crate::out::progress::MIN_STEPS`] thousand cycles
+//!   (≈ 0.22 s simulated); after the run one line gives the cycles, the wall
+//!   time, M cycles/s and the real-time factor.
+//!
+//! # Files
+//! | file | content |
+//! |---|---|
+//! | `trace.csv` | step columns + raw registers, one row per sample |
+//! | `summary.json` | figures, settings, counts, latency, fault events, speed, DSP timing, vcd |
+//! | `error.png`, `effort.png`, `switching.png`, `spectrum.png` | as `jcservo step` |
+//! | `dac.png` | DAC code, v_dac, drv_enable |
+//! | `cosim.vcd`, `cosim.gtkw` | the `--vcd-window` (see [`vcd`]) |
+//!
+//! # Modules
+//! | module | content |
+//! |---|---|
+//! | [`args`] | [`CosimArgs`], seconds → cycles, `S/T/H`, `--vcd-window`, [`args::build_setup`] |
+//! | [`faults`] | the `--fault` syntax |
+//! | [`summary`] | `summary.json` and the speed line |
+//! | [`vcd`] | the waveform recorder (behind one TODO until `waves.rs` lands) |
+
+pub mod args;
+pub mod faults;
+pub mod summary;
+pub mod vcd;
+
+use std::time::Instant;
+
+use jcservo_model::core::JcservoCore;
+use jcservo_model::cycle::CoreCycle;
+use jcservo_testbench::closed_loop::Trace;
+use jcservo_testbench::cosim::run::{run, RegTrace};
+
+pub use args::CosimArgs;
+
+use crate::out::csv::Table;
+use crate::out::plot::{Figure, PlotError, Series};
+use crate::out::progress::Progress;
+use crate::out::{json, StagedDir};
+use crate::step::args::value_name;
+use crate::step::plots::{plots, PLOT_WIDTH};
+use crate::step::summary::LoopSummary;
+use summary::{CosimSummary, Speed};
+
+/// The raw columns after the step columns, in order.
+pub const RAW_COLUMNS: [&str; 9] = [
+    "position",
+    "velocity",
+    "status",
+    "edge_time",
+    "tick_time",
+    "dac_code",
+    "drv_enable",
+    "v_dac",
+    "irq_cycle",
+];
+
+/// `trace.csv`: the step columns, then [`RAW_COLUMNS`].
+pub fn trace_table<'a>(
+    tr: &'a Trace,
+    regs: &'a RegTrace,
+) -> Result<Table<'a>, crate::out::csv::CsvError> {
+    let mut t = Table::from_columns(tr.columns())?;
+    t.push(RAW_COLUMNS[0], &regs.position)?;
+    t.push(RAW_COLUMNS[1], &regs.velocity)?;
+    t.push(RAW_COLUMNS[2], &regs.status)?;
+    t.push(RAW_COLUMNS[3], &regs.edge_time)?;
+    t.push(RAW_COLUMNS[4], &regs.tick_time)?;
+    t.push(RAW_COLUMNS[5], &regs.dac_code)?;
+    t.push(RAW_COLUMNS[6], &regs.drv_enable)?;
+    t.push(RAW_COLUMNS[7], &regs.v_dac)?;
+    t.push(RAW_COLUMNS[8], &regs.irq_cycle)?;
+    Ok(t)
+}
+
+/// `dac.png`: the code written, the DAC output and `drv_enable`, per sample.
+pub fn dac_plot(tr: &Trace, regs: &RegTrace) -> Result<Vec<u8>, PlotError> {
+    let code: Vec<f64> = regs.dac_code.iter().map(|&c| f64::from(c)).collect();
+    let drv: Vec<f64> = regs.drv_enable.iter().map(|&d| f64::from(d)).collect();
+    let t = &tr.t;
+    Figure::new(PLOT_WIDTH)
+        .panel(
+            "DAC_CODE written (32768 = 0 V)",
+            "code",
+            [Series::steps("dac_code", t, &code)],
+        )
+        .panel(
+            "DAC output at the interrupt",
+            "V",
+            [Series::steps("v_dac", t, &regs.v_dac)],
+        )
+        .panel(
+            "driver enable",
+            "drv_enable",
+            [Series::steps("drv_enable", t, &drv)],
+        )
+        .render()
+}
+
+/// Runs `jcservo cosim`.
+pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
+    let setup = args::build_setup(a)?;
+    let cfg = &setup.cfg;
+    let clock = f64::from(cfg.core.clk_hz);
+    let core = JcservoCore::new(&cfg.core).map_err(|e| e.to_string())?;
+    let probe = CoreCycle::probe(&core).is_some();
+    if let Some(w) = &setup.vcd {
+        println!("{}", vcd::estimate_line(w, vcd::estimate_bytes(w, probe)));
+    }
+    let io = |e: &dyn std::fmt::Display| format!("--out {}: {e}", a.out.display());
+    let stage = StagedDir::new(&a.out).map_err(|e| io(&e))?;
+    let recorder = match &setup.vcd {
+        Some(w) => {
+            let path = stage.path(vcd::VCD_FILE).map_err(|e| io(&e))?;
+            vcd::recorder(&path, w, clock, probe).map_err(|e| io(&e))?
+        }
+        None => None,
+    };
+    let (hook, finish) = match recorder {
+        Some(r) => (Some(r.hook), Some(r.finish)),
+        None => (None, None),
+    };
+
+    let kcycles = (cfg.lp.duration * clock / 1000.0) as usize;
+    let bar = Progress::new("co-simulating", kcycles);
+    let start = Instant::now();
+    let result = run(cfg, core, hook, &mut |f| bar.set_fraction(f));
+    let wall = start.elapsed().as_secs_f64();
+    bar.finish();
+    let (r, hook) = result?;
+    drop(hook); // the rig's share of the recorder, before it is finished
+    let vcd_bytes = match finish {
+        Some(f) => Some(f().map_err(|e| io(&format!("writing {}: {e}", vcd::VCD_FILE)))?),
+        None => None,
+    };
+    let speed = Speed::of(r.stats.cycles, clock, wall);
+    println!("{}", speed.line(r.stats.cycles));
+    if let Some(b) = vcd_bytes {
+        println!("VCD {}: {}", vcd::VCD_FILE, vcd::megabytes(b));
+    }
+
+    let s = &r.stats;
+    let summary = CosimSummary {
+        run: LoopSummary::new(&a.run, &cfg.lp, &r.trace),
+        backend: s.backend.clone(),
+        cycles: s.cycles,
+        irqs: s.irqs,
+        isr_runs: s.isr_runs,
+        frames: s.frames,
+        control_frames: s.control_frames,
+        data_frames: s.data_frames,
+        latency: s.latency,
+        faults: summary::faults(s),
+        dac_errors: s.dac_errors.clone(),
+        bus_errors: s.bus_errors.clone(),
+        max_code_step: s.max_code_step,
+        max_code_offset: s.max_code_offset,
+        wall_s: speed.wall_s,
+        cycles_per_s: speed.cycles_per_s,
+        realtime_factor: speed.realtime_factor,
+        dsp_timing: summary::dsp_timing(cfg),
+        clock_hz: clock,
+        vel_mode: value_name(a.vel_mode),
+        qerr_fault: cfg.qerr_fault,
+        watchdog: cfg.watchdog,
+        monitor: cfg.monitor.is_some(),
+        max_disturbance: a.max_disturbance,
+        phase_error: cfg.encoder.phase_error,
+        dac_settling: cfg.dac_settling,
+        fault_specs: a.faults.iter().map(|f| f.trim().to_string()).collect(),
+        vcd: setup.vcd.as_ref().map(|w| summary::vcd(w, vcd_bytes)),
+    };
+    let json = json::to_pretty(&summary).map_err(|e| io(&e))?;
+    let table = trace_table(&r.trace, &r.regs).map_err(|e| io(&e))?;
+    let file = stage.create("trace.csv").map_err(|e| io(&e))?;
+    table.write(file).map_err(|e| io(&e))?;
+    stage.write("summary.json", json).map_err(|e| io(&e))?;
+    let plot_err = |e: PlotError| io(&format!("plotting: {e}"));
+    for (name, bytes) in plots(&r.trace, a.run.controller).map_err(plot_err)? {
+        stage.write(name, bytes).map_err(|e| io(&e))?;
+    }
+    let dac = dac_plot(&r.trace, &r.regs).map_err(plot_err)?;
+    stage.write("dac.png", dac).map_err(|e| io(&e))?;
+    stage.commit().map_err(|e| io(&e))?;
+    Ok(())
+}
