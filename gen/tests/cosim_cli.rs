@@ -278,10 +278,10 @@ fn short_run_writes_every_file_with_step_columns_then_raw_registers() {
 
 #[test]
 fn dsp_timing_options_set_the_interrupt_to_dac_latency() {
-    // irq 2 µs = 180 cycles, compute 20 µs = 1800, reads 1/6/3 (10), write 1/2/2 (5);
-    // the update is the SYNC rising edge: + 2 cycles frame start + 24 SCLK of clk/4 (SPEC §2).
-    // (The write's hold is kept at 2: the measured delay does not depend on
-    // it, the engine's expected_delay_cycles does; reported.)
+    // irq 2 µs = 180 cycles, compute 20 µs = 1800, reads 1/6/3 (10), write 1/2/5: the
+    // write takes effect when its strobe is first sampled high (SPEC §2), after
+    // setup 1 + strobe 2 + 2 cycles, whatever the hold; the update is the SYNC
+    // rising edge: + 2 cycles frame start + 24 SCLK of clk/4 (SPEC §2).
     let base = scratch("timing");
     let out = base.join("out");
     ok(
@@ -298,7 +298,7 @@ fn dsp_timing_options_set_the_interrupt_to_dac_latency() {
             "--emif-read",
             "1/6/3",
             "--emif-write",
-            "1/2/2",
+            "1/2/5",
             "--vel-mode",
             "m",
             "--vcd-window",
@@ -307,7 +307,7 @@ fn dsp_timing_options_set_the_interrupt_to_dac_latency() {
         &out,
     );
     let s = summary(&out);
-    let cycles = 180 + 5 * 10 + 5 + 1800 + 2 + 24 * 4;
+    let cycles = 180 + 5 * 10 + 1800 + (1 + 2 + 2) + 2 + 24 * 4;
     let want_us = cycles as f64 / CLOCK * 1e6;
     for k in ["min_us", "mean_us", "max_us"] {
         let got = s["latency"][k].as_f64().unwrap();
@@ -322,8 +322,10 @@ fn dsp_timing_options_set_the_interrupt_to_dac_latency() {
     );
     assert_eq!(
         t["emif_write"],
-        serde_json::json!({"setup": 1, "strobe": 2, "hold": 2})
+        serde_json::json!({"setup": 1, "strobe": 2, "hold": 5})
     );
+    // the delay the firmware is told is the one measured
+    assert_eq!(t["expected_delay_cycles"], cycles);
     assert_eq!(s["vel_mode"], "m");
     assert!(s["vcd"].is_null());
     std::fs::remove_dir_all(&base).unwrap();
@@ -434,7 +436,7 @@ fn bad_options_give_their_messages_and_leave_no_output_dir() {
         ),
         (
             &["--fault", "bogus:1"],
-            "--fault `bogus:1`: unknown fault `bogus` (known: glitch, stuck, hang, nan, rearm)",
+            "--fault `bogus:1`: unknown fault `bogus` (known: glitch, stuck, illegal, hang, nan, rearm)",
         ),
         (
             &["--emif-read", "2/3/2"],

@@ -297,6 +297,7 @@ pub fn build_setup(a: &CosimArgs) -> Result<Setup, String> {
         match parse_fault(spec, &ctx)? {
             Fault::Glitch(g) => cfg.encoder.glitches.push(g),
             Fault::Stuck(s) => cfg.encoder.stuck.push(s),
+            Fault::Illegal(b) => cfg.encoder.illegal.push(b),
             Fault::Loop(f) => cfg.faults.push(f),
         }
     }

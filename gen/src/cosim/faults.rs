@@ -4,6 +4,7 @@
 //! ```text
 //!  glitch:a|b:T[:PULSES[:WIDTH[:GAP]]]   ──► GlitchBurst  start = round(T·f_clk)
 //!  stuck:a|b:T[:T_END][:hold|0|1]        ──► StuckChannel start, end = round(·f_clk)
+//!  illegal:T[:COUNT[:GAP]]               ──► IllegalBurst start = round(T·f_clk) (≥ 1)
 //!  hang:T | nan:T | rearm:T              ──► LoopFault::{DspHang, LawNan, Rearm} { at: T }
 //!
 //!  glitch:a:0.1            5 pulses of 2 cycles, 6 cycles apart, on A from 0.1 s
@@ -25,7 +26,9 @@
 //! * Every error quotes the spec and names the offending part.
 
 use jcservo_testbench::cosim::config::LoopFault;
-use jcservo_testbench::cosim::encoder::{Channel, GlitchBurst, StuckChannel, StuckLevel};
+use jcservo_testbench::cosim::encoder::{
+    Channel, GlitchBurst, IllegalBurst, StuckChannel, StuckLevel,
+};
 
 /// Default glitch pulses per burst.
 pub const DEFAULT_PULSES: u32 = 5;
@@ -33,6 +36,10 @@ pub const DEFAULT_PULSES: u32 = 5;
 pub const DEFAULT_WIDTH: u32 = 2;
 /// Default cycles between glitch pulses.
 pub const DEFAULT_GAP: u32 = 6;
+/// Default illegal transitions per burst.
+pub const DEFAULT_ILLEGAL: u32 = 5;
+/// Default cycles between illegal transitions (≈ 11 µs).
+pub const DEFAULT_ILLEGAL_GAP: u32 = 1000;
 
 /// The syntax, for the command's help.
 pub const FAULT_SYNTAX_HELP: &str = "\
@@ -43,6 +50,9 @@ FAULTS (--fault, repeatable; times in s, from 0 to the run's end):
   stuck:a|b:T[:T_END][:hold|0|1]  channel stuck from T until T_END (default:
                              the end) at its level of T (hold, default), low
                              (0) or high (1); an end at 1 s is `1.0`
+  illegal:T[:COUNT[:GAP]]    COUNT illegal transitions (A and B flip in the
+                             same cycle), GAP cycles apart, from T
+                             (defaults 5, 1000 cycles)
   hang:T                     the DSP stops running at T (watchdog test)
   nan:T                      the law's input is NaN at the first interrupt >= T
   rearm:T                    the firmware re-arms a faulted output at T
@@ -55,6 +65,8 @@ pub enum Fault {
     Glitch(GlitchBurst),
     /// Stuck encoder channel.
     Stuck(StuckChannel),
+    /// Illegal transitions.
+    Illegal(IllegalBurst),
     /// A fault of the loop (DSP side).
     Loop(LoopFault),
 }
@@ -198,6 +210,20 @@ pub fn parse_fault(spec: &str, ctx: &FaultContext) -> Result<Fault, String> {
                 level: lvl,
             }))
         }
+        "illegal" => {
+            if !(2..=4).contains(&f.len()) {
+                return Err(form("T[:COUNT[:GAP]]"));
+            }
+            let t = ctx.time(spec, "T", f[1])?;
+            let opt = |i: usize, name: &str, unit: &str, def: u32| {
+                f.get(i).map_or(Ok(def), |x| count(spec, name, x, unit))
+            };
+            Ok(Fault::Illegal(IllegalBurst {
+                start: ctx.cycles(t).max(1),
+                count: opt(2, "COUNT", "", DEFAULT_ILLEGAL)?,
+                gap: opt(3, "GAP", " cycles", DEFAULT_ILLEGAL_GAP)?,
+            }))
+        }
         "hang" | "nan" | "rearm" => {
             if f.len() != 2 {
                 return Err(form("T"));
@@ -212,7 +238,7 @@ pub fn parse_fault(spec: &str, ctx: &FaultContext) -> Result<Fault, String> {
         _ => Err(err(
             spec,
             format!(
-                "unknown fault `{}` (known: glitch, stuck, hang, nan, rearm)",
+                "unknown fault `{}` (known: glitch, stuck, illegal, hang, nan, rearm)",
                 f[0].trim()
             ),
         )),
@@ -234,6 +260,34 @@ mod tests {
 
     fn bad(spec: &str) -> String {
         parse_fault(spec, &CTX).unwrap_err()
+    }
+
+    #[test]
+    fn illegal_defaults_and_cycles() {
+        assert_eq!(
+            ok("illegal:0.1"),
+            Fault::Illegal(IllegalBurst {
+                start: 9_000_000,
+                count: 5,
+                gap: 1000
+            })
+        );
+        assert_eq!(
+            ok("illegal:0:3:50"),
+            Fault::Illegal(IllegalBurst {
+                start: 1,
+                count: 3,
+                gap: 50
+            })
+        );
+        assert_eq!(
+            bad("illegal:0.1:0"),
+            "--fault `illegal:0.1:0`: COUNT must be a whole number >= 1, got `0`"
+        );
+        assert_eq!(
+            bad("illegal"),
+            "--fault `illegal`: illegal takes T[:COUNT[:GAP]], got 0 fields"
+        );
     }
 
     #[test]
@@ -302,7 +356,7 @@ mod tests {
     #[test]
     fn every_malformed_part_is_named() {
         let cases = [
-            ("bogus:1", "--fault `bogus:1`: unknown fault `bogus` (known: glitch, stuck, hang, nan, rearm)"),
+            ("bogus:1", "--fault `bogus:1`: unknown fault `bogus` (known: glitch, stuck, illegal, hang, nan, rearm)"),
             ("glitch:a", "--fault `glitch:a`: glitch takes a|b:T[:PULSES[:WIDTH[:GAP]]], got 1 fields"),
             ("glitch:a:0.1:1:1:1:1", "--fault `glitch:a:0.1:1:1:1:1`: glitch takes a|b:T[:PULSES[:WIDTH[:GAP]]], got 6 fields"),
             ("glitch:c:0.1", "--fault `glitch:c:0.1`: channel must be a or b, got `c`"),

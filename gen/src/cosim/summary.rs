@@ -266,8 +266,9 @@ mod tests {
         assert!((t.compute_time_s - 1e-5).abs() < 1e-18);
         // 5 reads of 9 cycles + a write of 7
         assert_eq!(t.bus_cycles, 5 * 9 + 7);
-        // latency + bus + compute + frame start 2 + 24-bit frame at sclk_div
-        let want = 90 + 52 + 900 + 2 + 24 * cfg.core.sclk_div;
+        // latency + 5 reads + compute + the write until its strobe is sampled
+        // high and registered (setup 2 + strobe 3 + 2) + frame start 2 + 24-bit frame
+        let want = 90 + 45 + 900 + 7 + 2 + 24 * cfg.core.sclk_div;
         assert_eq!(t.expected_delay_cycles, want);
     }
 }

@@ -13,24 +13,14 @@
 //!   appear with the rest or not at all.
 //! * [`estimate_bytes`] is printed before the run, the real size after it.
 //!
-//! TODO(waves): `testbench/src/cosim/waves.rs` (`Waves::new(path, (c0, c1),
-//! clock_hz, probe_available)`, a `CycleHook` whose clones share one
-//! recording; `Waves::finish() -> io::Result<WavesInfo>`;
-//! `waves::estimate_bytes(cycles, probe)`) is being written on another
-//! branch. Until it is merged, [`recorder`] returns `None` and
-//! [`estimate_bytes`] `None`; when it lands, replace the two bodies below
-//! (the rest of the command is already wired to them):
-//!
-//! ```text
-//!  recorder:       let w = Waves::new(path, (win.c0, win.c1), clock_hz, probe)?;
-//!                  Some(Recorder { hook: Box::new(w.clone()),
-//!                                  finish: Box::new(move || w.finish().map(|i| i.bytes)) })
-//!  estimate_bytes: Some(waves::estimate_bytes(win.c1 - win.c0, probe))
-//! ```
+//! * The recorder is [`jcservo_testbench::cosim::waves::Waves`]: a
+//!   [`CycleHook`] whose clones share one recording; its `finish` writes
+//!   `cosim.vcd` and `cosim.gtkw` (grouped: encoder, bus, DAC, loop).
 
 use std::io;
 use std::path::Path;
 
+use jcservo_testbench::cosim::waves::{self, Waves};
 use jcservo_testbench::cosim::world::CycleHook;
 
 use super::args::VcdWindow;
@@ -47,25 +37,23 @@ pub struct Recorder {
 }
 
 /// A recorder writing `path` (a `.vcd` in the staged directory) for the
-/// cycles of `win` at `clock_hz`, with the core's internals when `probe`;
-/// `None` while the waveform writer is not available (see the TODO above).
+/// cycles of `win` at `clock_hz`, with the core's internals when `probe`.
 pub fn recorder(
     path: &Path,
     win: &VcdWindow,
     clock_hz: f64,
     probe: bool,
 ) -> io::Result<Option<Recorder>> {
-    // TODO(waves): Waves::new(path, (win.c0, win.c1), clock_hz, probe) here.
-    let _ = (path, win, clock_hz, probe);
-    Ok(None)
+    let w = Waves::new(path, (win.c0, win.c1), clock_hz, probe)?;
+    Ok(Some(Recorder {
+        hook: Box::new(w.clone()),
+        finish: Box::new(move || w.finish().map(|i| i.bytes)),
+    }))
 }
 
-/// The expected VCD size for `win`, bytes (`None` while unknown, see the
-/// TODO above).
+/// The expected VCD size for `win`, bytes.
 pub fn estimate_bytes(win: &VcdWindow, probe: bool) -> Option<u64> {
-    // TODO(waves): Some(waves::estimate_bytes(win.c1 - win.c0, probe)) here.
-    let _ = (win, probe);
-    None
+    Some(waves::estimate_bytes(win.c1 - win.c0, probe))
 }
 
 /// `12.3 MB`: bytes in decimal megabytes.
@@ -77,10 +65,7 @@ pub fn megabytes(bytes: u64) -> String {
 pub fn estimate_line(win: &VcdWindow, estimate: Option<u64>) -> String {
     match estimate {
         Some(b) => format!("VCD window {}..{} s: ≈ {}", win.t0, win.t1, megabytes(b)),
-        None => format!(
-            "VCD window {}..{} s: size unknown (waveform writer not available yet, no VCD written)",
-            win.t0, win.t1
-        ),
+        None => format!("VCD window {}..{} s: size unknown", win.t0, win.t1),
     }
 }
 

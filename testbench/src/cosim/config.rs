@@ -148,12 +148,18 @@ impl CosimConfig {
         5 * self.timing.read.cycles() + self.timing.write.cycles()
     }
 
-    /// Expected tick → DAC update delay, cycles: latency, reads, compute,
-    /// the write, the core's frame start (2 cycles) and the 24-bit frame.
+    /// Expected tick → DAC update delay, cycles: latency, the five reads,
+    /// compute, the write up to the cycle after its strobe is first sampled
+    /// high again (setup + strobe + 2; the hold after it does not delay the
+    /// frame), the core's frame start (2 cycles) and the 24-bit frame.
     pub fn expected_delay_cycles(&self) -> u32 {
+        let w = self.timing.write;
         self.timing.irq_latency
-            + self.bus_cycles()
+            + 5 * self.timing.read.cycles()
             + self.timing.compute
+            + w.setup
+            + w.strobe
+            + 2
             + 2
             + jcservo_regs::DAC_FRAME_BITS * self.core.sclk_div
     }
