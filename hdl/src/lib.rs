@@ -7,6 +7,7 @@
 pub mod emit;
 pub mod flow;
 pub mod harness;
+pub mod live;
 
 pub mod dac;
 pub mod divider;

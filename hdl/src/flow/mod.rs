@@ -159,6 +159,14 @@ pub enum FlowError {
         /// What is allowed.
         msg: String,
     },
+    /// A built simulator library could not be loaded or has the wrong ABI.
+    #[error("cannot load {path}: {msg}")]
+    Load {
+        /// The shared library.
+        path: PathBuf,
+        /// What went wrong.
+        msg: String,
+    },
 }
 
 pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> FlowError + '_ {

@@ -1,0 +1,151 @@
+//! The build recipe of a [`super::VerilatorCore`] library.
+//!
+//! ```text
+//!   target/live/verilator-<hash>/
+//!     src/*.v        the design, copied (compile order on the command line)
+//!     wrapper.cpp    the C ABI (WRAPPER_CPP)
+//!     obj/           Verilator's C++ and objects (-Mdir obj)
+//!     build.log      the full Verilator + make + g++ output
+//!     libjc.so       the library (`verilator … -o ../libjc.so`)
+//! ```
+//!
+//! Rules:
+//! - hash = FNV-1a 64 ([`super::cache`]) over, each length-prefixed: the
+//!   recipe tag, `verilator --version`, every flag, the top name, the
+//!   wrapper text, then each file's name and text in compile order;
+//! - flags: `--cc --exe --build -j 2 -O3 --x-assign fast -Wno-fatal`, C++
+//!   at `-O2` with `-fPIC`, linked `-shared -Wl,-Bsymbolic`; the traced
+//!   variant adds `--trace -CFLAGS -DJC_TRACE` (so it hashes differently);
+//! - Verilator, make and g++ are required before anything else, so a
+//!   missing one is a [`FlowError::ToolMissing`] naming its package even
+//!   when a cached build exists.
+
+use super::cache::{ensure, live_root, BuildDir, Fnv1a};
+use crate::flow::{io_err, require_tool, run_tool, FlowError};
+use std::path::{Path, PathBuf};
+
+/// The C++ wrapper compiled into every library.
+pub const WRAPPER_CPP: &str = include_str!("wrapper.cpp");
+
+/// Recipe tag in the hash: bump when the build steps change.
+const RECIPE: &str = "jcservo-live-verilator v1";
+
+/// File name of the shared library inside a build directory.
+pub const LIBRARY: &str = "libjc.so";
+
+/// The Verilog sources of a design, kept so the traced variant can be built later.
+#[derive(Clone, Debug)]
+pub(crate) struct Sources {
+    pub(crate) top: String,
+    pub(crate) files: Vec<(String, String)>,
+}
+
+/// Verilator arguments before the top name and the sources.
+fn verilator_flags(traced: bool) -> Vec<String> {
+    // -Wno-fatal: warnings stay in build.log but do not stop a build (a
+    //   mutant may be ill-typed; lint cleanliness is flow::lint's job);
+    // OPT_FAST/OPT_SLOW/OPT_GLOBAL: Verilator's makefile puts its `-Os`
+    //   default after -CFLAGS, so the optimisation level is set there
+    let mut a: Vec<&str> = vec![
+        "--cc",
+        "--exe",
+        "--build",
+        "-j",
+        "2",
+        "-O3",
+        "--x-assign",
+        "fast",
+        "-Wno-fatal",
+        "--prefix",
+        "Vjc",
+        "-Mdir",
+        "obj",
+        "-CFLAGS",
+        "-fPIC",
+        "-MAKEFLAGS",
+        "OPT_FAST=-O2",
+        "-MAKEFLAGS",
+        "OPT_SLOW=-O2",
+        "-MAKEFLAGS",
+        "OPT_GLOBAL=-O2",
+        "-LDFLAGS",
+        "-shared",
+        "-LDFLAGS",
+        "-Wl,-Bsymbolic",
+        "-o",
+        "../libjc.so",
+    ];
+    if traced {
+        a.extend(["--trace", "-CFLAGS", "-DJC_TRACE"]);
+    }
+    a.into_iter().map(String::from).collect()
+}
+
+/// The content hash of a build (see the [module rules](self)).
+fn build_hash(s: &Sources, flags: &[String], version: &str) -> String {
+    let mut h = Fnv1a::default();
+    h.item(RECIPE.as_bytes()).item(version.as_bytes());
+    for f in flags {
+        h.item(f.as_bytes());
+    }
+    h.item(s.top.as_bytes()).item(WRAPPER_CPP.as_bytes());
+    for (name, text) in &s.files {
+        h.item(name.as_bytes()).item(text.as_bytes());
+    }
+    h.hex()
+}
+
+fn build_into(dir: &Path, s: &Sources, flags: &[String]) -> Result<(), FlowError> {
+    let src = dir.join("src");
+    std::fs::create_dir_all(&src).map_err(io_err(&src))?;
+    let mut args = flags.to_vec();
+    args.extend(["--top-module".to_string(), s.top.clone()]);
+    let wrapper = dir.join("wrapper.cpp");
+    std::fs::write(&wrapper, WRAPPER_CPP).map_err(io_err(&wrapper))?;
+    args.push(wrapper.to_string_lossy().into_owned());
+    for (name, text) in &s.files {
+        let p = src.join(name);
+        std::fs::write(&p, text).map_err(io_err(&p))?;
+        args.push(p.to_string_lossy().into_owned());
+    }
+    run_tool(dir, "build.log", "verilator", &args)?.check()?;
+    Ok(())
+}
+
+/// `verilator --version` (part of the hash: a new Verilator rebuilds).
+fn verilator_version() -> Result<String, FlowError> {
+    let exe = require_tool("verilator")?;
+    let out = std::process::Command::new(&exe)
+        .arg("--version")
+        .output()
+        .map_err(io_err(&exe))?;
+    if !out.status.success() {
+        return Err(FlowError::ToolFailed {
+            tool: "verilator".into(),
+            command: "verilator --version".into(),
+            status: out.status.to_string(),
+            log: PathBuf::new(),
+            tail: String::from_utf8_lossy(&out.stderr).into_owned(),
+        });
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// Builds (or finds) the library of `s` (see the [module rules](self)).
+pub(crate) fn library(s: &Sources, traced: bool) -> Result<BuildDir, FlowError> {
+    require_tool("verilator")?;
+    require_tool("make")?;
+    require_tool("g++")?;
+    let root = live_root();
+    std::fs::create_dir_all(&root).map_err(io_err(&root))?;
+    let version = verilator_version()?;
+    let flags = verilator_flags(traced);
+    let hash = build_hash(s, &flags, &version);
+    ensure(
+        &root,
+        "verilator",
+        &hash,
+        |d| d.join(LIBRARY).is_file(),
+        |d| build_into(d, s, &flags),
+    )
+}

@@ -1,0 +1,143 @@
+// jcservo-hdl live: C ABI around the Verilated `jcservo_core` (class Vjc).
+//
+// Loaded by jcservo_hdl::live::VerilatorCore through dlopen. One jc_cycle
+// call is one clock cycle in the model's step convention:
+//
+//   clk = 0; inputs = *in; eval();   -> *out = outputs during the cycle
+//   clk = 1;               eval();   -> one rising edge
+//
+// which is exactly how the vector bench (flow::tb::verilator_main) samples.
+// Built with -DJC_TRACE (and verilator --trace) the library can also write
+// Verilator's own VCD of every signal: time 2n = cycle n before its edge,
+// 2n+1 = after it.
+#include "Vjc.h"
+#include "verilated.h"
+#ifdef JC_TRACE
+#include "verilated_vcd_c.h"
+#endif
+#include <cstdint>
+
+#define JC_EXPORT extern "C" __attribute__((visibility("default")))
+
+// ABI version; bump whenever jc_in/jc_out or a signature changes.
+#define JC_ABI_VERSION 1u
+
+typedef struct {
+    uint32_t rst, enc_a, enc_b, emif_ce_n, emif_aoe_n, emif_are_n, emif_awe_n;
+    uint32_t emif_ea, emif_ed_in;
+} jc_in;
+
+typedef struct {
+    uint32_t emif_ed_out, emif_ed_oe, dac_sclk, dac_sync_n, dac_sdin, dsp_irq, drv_enable;
+} jc_out;
+
+struct jc_core {
+    VerilatedContext* ctx;
+    Vjc* top;
+#ifdef JC_TRACE
+    VerilatedVcdC* vcd;
+#endif
+    uint64_t cycle;
+};
+
+// (ABI version << 16) | (sizeof(jc_in) << 8) | sizeof(jc_out)
+JC_EXPORT uint32_t jc_abi(void) {
+    return (JC_ABI_VERSION << 16) | ((uint32_t)sizeof(jc_in) << 8) | (uint32_t)sizeof(jc_out);
+}
+
+// 1 if built with tracing support, 0 otherwise.
+JC_EXPORT int jc_has_trace(void) {
+#ifdef JC_TRACE
+    return 1;
+#else
+    return 0;
+#endif
+}
+
+JC_EXPORT void* jc_create(void) {
+    jc_core* c = new jc_core;
+    c->ctx = new VerilatedContext;
+#ifdef JC_TRACE
+    c->ctx->traceEverOn(true);
+    c->vcd = nullptr;
+#endif
+    c->top = new Vjc{c->ctx};
+    c->top->clk = 0;
+    c->cycle = 0;
+    return c;
+}
+
+static void jc_trace_close(jc_core* c) {
+#ifdef JC_TRACE
+    if (c->vcd) {
+        c->vcd->close();
+        delete c->vcd;
+        c->vcd = nullptr;
+    }
+#else
+    (void)c;
+#endif
+}
+
+JC_EXPORT void jc_destroy(void* p) {
+    if (!p) return;
+    jc_core* c = static_cast<jc_core*>(p);
+    c->top->final();
+    jc_trace_close(c);
+    delete c->top;
+    delete c->ctx;
+    delete c;
+}
+
+// path == NULL closes the trace. Returns 0 on success, -1 if the library
+// was built without tracing, -2 if the file could not be opened.
+JC_EXPORT int jc_trace(void* p, const char* path) {
+    jc_core* c = static_cast<jc_core*>(p);
+    jc_trace_close(c);
+    if (!path) return 0;
+#ifdef JC_TRACE
+    c->vcd = new VerilatedVcdC;
+    c->top->trace(c->vcd, 99);
+    c->vcd->open(path);
+    if (!c->vcd->isOpen()) {
+        delete c->vcd;
+        c->vcd = nullptr;
+        return -2;
+    }
+    return 0;
+#else
+    return -1;
+#endif
+}
+
+JC_EXPORT void jc_cycle(void* p, const jc_in* in, jc_out* out) {
+    jc_core* c = static_cast<jc_core*>(p);
+    Vjc* t = c->top;
+    t->clk = 0;
+    t->rst = in->rst & 1u;
+    t->enc_a = in->enc_a & 1u;
+    t->enc_b = in->enc_b & 1u;
+    t->emif_ce_n = in->emif_ce_n & 1u;
+    t->emif_aoe_n = in->emif_aoe_n & 1u;
+    t->emif_are_n = in->emif_are_n & 1u;
+    t->emif_awe_n = in->emif_awe_n & 1u;
+    t->emif_ea = in->emif_ea & 0x1fu;
+    t->emif_ed_in = in->emif_ed_in;
+    t->eval();
+#ifdef JC_TRACE
+    if (c->vcd) c->vcd->dump(2 * c->cycle);
+#endif
+    out->emif_ed_out = (uint32_t)t->emif_ed_out;
+    out->emif_ed_oe = (uint32_t)t->emif_ed_oe;
+    out->dac_sclk = (uint32_t)t->dac_sclk;
+    out->dac_sync_n = (uint32_t)t->dac_sync_n;
+    out->dac_sdin = (uint32_t)t->dac_sdin;
+    out->dsp_irq = (uint32_t)t->dsp_irq;
+    out->drv_enable = (uint32_t)t->drv_enable;
+    t->clk = 1;
+    t->eval();
+#ifdef JC_TRACE
+    if (c->vcd) c->vcd->dump(2 * c->cycle + 1);
+#endif
+    c->cycle++;
+}
