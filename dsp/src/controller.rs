@@ -19,6 +19,9 @@
 //!   measurement; a law or observer whose own output went non-finite (e.g.
 //!   from an overflowing but finite input) is reset, so clearing the fault
 //!   restarts it cleanly.
+//! * [`Controller::step_split`] gives the law and the observer separate
+//!   measurements of the same tick (law ◄ quiet, observer ◄ fast, see
+//!   [`crate::sensor::chain`]); [`Controller::step`] gives both the same.
 //! * No heap: the observer is a type parameter ([`NoObserver`] or any
 //!   [`Observer`], `Option<O>` for a run-time choice).
 
@@ -181,8 +184,24 @@ impl<O: Observer> Controller<O> {
 
     /// One sample for a full reference (r, ṙ, r̈).
     pub fn step_ref(&mut self, meas: &Measurement, r: &Reference) -> ControlOutput {
+        self.step_split(meas, meas, r)
+    }
+
+    /// One sample where the law and the observer read different
+    /// measurements of the same tick (e.g. [`crate::sensor::SensorChain`]'s
+    /// quiet law measurement and fast observer measurement).  Every rule
+    /// of [`Controller::step_ref`] holds; a non-finite value in either
+    /// measurement latches the fault.
+    pub fn step_split(
+        &mut self,
+        meas: &Measurement,
+        obs_meas: &Measurement,
+        r: &Reference,
+    ) -> ControlOutput {
         let ok = meas.theta.is_finite()
             && meas.omega.is_finite()
+            && obs_meas.theta.is_finite()
+            && obs_meas.omega.is_finite()
             && r.r.is_finite()
             && r.rd.is_finite()
             && r.rdd.is_finite();
@@ -222,7 +241,7 @@ impl<O: Observer> Controller<O> {
                 (u, sig)
             }
         };
-        let d_hat = self.obs.step(meas.theta, meas.omega, self.u_prev);
+        let d_hat = self.obs.step(obs_meas.theta, obs_meas.omega, self.u_prev);
         // a non-finite internal value must not survive a fault clear
         if !u_star.is_finite() {
             if let Law::Jctoc(j) = &mut self.law {
@@ -257,7 +276,49 @@ impl Output {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dob::{Dob, DobSpec};
     use crate::params::{JctocParams, Model};
+
+    #[test]
+    fn step_split_feeds_the_law_and_the_observer_their_own_measurement() {
+        // ground truth: the law and the observer stepped on their own with
+        // the measurement each should have seen
+        let m = Model::nominal();
+        let p = JctocParams::new(1024.0, 10.0).unwrap();
+        let spec = DobSpec::Idob { wn: 100.0 };
+        let dob = Dob::new(&spec, m.a, m.b, m.ts).unwrap();
+        let mut c =
+            Controller::with_observer(Law::Jctoc(Jctoc::new(p, m)), dob.clone(), Output::new());
+        let (mut law, mut obs) = (Jctoc::new(p, m), dob);
+        let r = Reference::step(2.0);
+        let mut u_prev = 0.0;
+        for k in 0..50 {
+            let lm = Measurement {
+                theta: 0.001 * k as f32,
+                omega: 0.1,
+            };
+            let om = Measurement {
+                theta: 0.0012 * k as f32,
+                omega: 0.13,
+            };
+            let o = c.step_split(&lm, &om, &r);
+            let u_star = law.step(lm.theta, lm.omega, &r);
+            let d_hat = obs.step(om.theta, om.omega, u_prev);
+            assert_eq!((o.u_star, o.d_hat), (u_star, d_hat), "sample {k}");
+            u_prev = o.u;
+        }
+        // a non-finite observer measurement latches the fault like a bad law one
+        let good = Measurement {
+            theta: 0.0,
+            omega: 0.0,
+        };
+        let bad = Measurement {
+            theta: f32::NAN,
+            omega: 0.0,
+        };
+        let o = c.step_split(&good, &bad, &r);
+        assert!(o.fault && o.code == MIDSCALE);
+    }
 
     #[test]
     fn nan_measurement_gives_midscale_and_latches() {

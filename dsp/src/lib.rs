@@ -6,7 +6,7 @@
 //!  POSITION, VELOCITY / EDGE_TIME, TICK_TIME        DAC_CODE
 //!        │                                              ▲
 //!        ▼                                              │
-//!   [sensor] ──θ, θ̇──► [controller::Controller] ──► [output]
+//!   [sensor] ──θ, θ̇ (law; DOB)──► [controller::Controller] ──► [output]
 //!                        law: [jctoc] | [pd] | [toc2]
 //!                        observer: [dob] (u = u* − d̂)
 //! ```
@@ -18,7 +18,7 @@
 //! | [`pd`] | PD by pole placement |
 //! | [`toc2`] | second-order TOC (identification experiment) |
 //! | [`dob`] | DC-IDOB disturbance observers |
-//! | [`sensor`] | POSITION unwrapping, Q16.16 velocity, DSP-side M/T |
+//! | [`sensor`] | POSITION unwrapping, Q16.16 velocity, DSP-side M/T, the `SensorChain` (registers → DOB and law measurements) |
 //! | [`output`] | volts → DAC code, clamp, latched NaN fault |
 //! | [`controller`] | one `step` per sample combining the above |
 #![no_std]

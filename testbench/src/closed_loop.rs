@@ -10,7 +10,12 @@
 //!
 //! # Timing
 //! Sample k is taken at t_k = k·Ts; the controller's output is applied over
-//! [t_k, t_k+1) (no computation delay).  Row k of the [`Trace`] holds the
+//! [t_k, t_k+1) (no computation delay, so the chain's DAC delay is 0).
+//! With an estimated sensor the chain is called once per tick as
+//! `chain.update(&Registers { position, velocity, edge_time, tick_time },
+//! u_applied_prev, d_hat_prev)` and its two measurements go to
+//! `Controller::step_split(&out.law, &out.observer, &reference)`; `u_applied_prev`
+//! and `d_hat_prev` are the previous tick's `ControlOutput::u` and `::d_hat`.  Row k of the [`Trace`] holds the
 //! plant state at t_k, the controller signals computed at t_k and the
 //! plant's mean acceleration / disturbance over [t_k, t_k+1).
 //!
@@ -37,11 +42,14 @@
 
 use jcservo_dsp::controller::{Controller, Law, Measurement};
 use jcservo_dsp::dob::{Dob, DobError, DobSpec};
+use jcservo_dsp::jctoc::Reference;
 use jcservo_dsp::jctoc::{Jctoc, Terminal};
 use jcservo_dsp::output::Output;
 use jcservo_dsp::params::{self, JctocParams, Model, ParamError, PdParams, Toc2Params};
 use jcservo_dsp::pd::Pd;
-use jcservo_dsp::sensor::{self, MtEstimator, PositionUnwrapper, Snapshot, StateEstimator};
+use jcservo_dsp::sensor::{
+    self, ChainConfig, MtEstimator, PositionUnwrapper, Registers, SensorChain, Snapshot,
+};
 use jcservo_dsp::toc2::Toc2;
 use serde::Serialize;
 
@@ -115,18 +123,19 @@ pub enum SensorConfig {
     /// estimate's lag at low speed).
     QuantisedMt,
     /// [`SensorConfig::QuantisedM`]'s registers read through the DSP-side
-    /// [`StateEstimator`] (observer of the plant model with the applied
-    /// voltage as input, triple pole at −ω_o, default
-    /// [`StateEstimator::DEFAULT_BANDWIDTH`]): the law and the observer see
-    /// θ̂, θ̂̇.  The estimator is driven by the count's cell centre
-    /// (count + ½)·2π/2¹⁸ only; the VELOCITY register is not needed.
-    /// Measured (r = 2, k = 512..2048, nominal plant): |e1| ≤ 0.6 count from
-    /// 1.3·t_f on, switching within 0.3 samples of ideal, a sub-count
-    /// dither of ≤ 0.03 V left in u (the bang-bang law on the estimate);
-    /// [`run_with_terminal`] removes most of that dither.
+    /// [`SensorChain`] (default [`ChainConfig`]): the observer gets the
+    /// chain's fast measurement (2-state observer with u_a + d̂ as input,
+    /// double pole at −10000 rad/s), the law its quiet one (a play of
+    /// ±2 counts / ±0.008 rad/s around a −1000 rad/s observer), through
+    /// [`Controller::step_split`](jcservo_dsp::Controller::step_split).  Only
+    /// POSITION is used; the VELOCITY register is not needed.  Measured
+    /// (r = 2, k = 1024, thesis triangle, max |e1| for t ≥ 1.2 s): T1O2 650
+    /// 4.0e-4, IMP 45 1.29e-4, IDOB 100 1.08e-2, T2O3 265 9.1e-4, MIMP 82
+    /// 4.4e-4 rad (ideal sensor 2.1e-4, 7.3e-5, 1.03e-2, 2.2e-4, 4.3e-4);
+    /// without disturbance and observer |e1| ≤ 0.1 count after t_f.
     QuantisedMEstimated,
     /// [`SensorConfig::QuantisedMt`]'s registers read through the same
-    /// [`StateEstimator`].  It uses the position only, so with an ideal
+    /// [`SensorChain`].  It uses the position only, so with an ideal
     /// encoder it behaves as [`SensorConfig::QuantisedMEstimated`]; the M/T
     /// estimate is still computed (as firmware would, for monitoring).
     QuantisedMtEstimated,
@@ -408,13 +417,18 @@ fn run_inner(
     let mut edge_time: u32 = 0;
     let mut last_count: Option<i64> = None;
     let clock = params::CLOCK_HZ as f64;
-    let mut est = if cfg.sensor.estimated() {
-        Some(StateEstimator::new(m, StateEstimator::DEFAULT_BANDWIDTH)?)
+    let mut chain = if cfg.sensor.estimated() {
+        let origin = (counts0 as f64 * RAD_PER_COUNT) as f32; // lower edge of the start cell
+        let cc = ChainConfig {
+            origin,
+            ..ChainConfig::default()
+        };
+        Some(SensorChain::new(m, cc)?)
     } else {
         None
     };
-    let half_count = (0.5 * RAD_PER_COUNT) as f32;
-    let mut u_prev = 0.0f32;
+    let mut regs = Registers::default();
+    let (mut u_prev, mut d_prev) = (0.0f32, 0.0f32);
     for i in 0..n {
         let t = i as f64 * cfg.ts;
         let (th, w) = (plant.theta(), plant.omega());
@@ -431,6 +445,11 @@ fn run_inner(
                 let dc = prev_counts.map(|p| cu - p).unwrap_or(0);
                 prev_counts = Some(cu);
                 let vel_reg = ((dc as i32) as i64).wrapping_shl(16) as i32;
+                regs = Registers {
+                    position: reg,
+                    velocity: vel_reg,
+                    ..regs
+                };
                 Measurement {
                     theta: (cfg.plant.theta0 + sensor::counts_to_rad(cu) as f64) as f32,
                     omega: sensor::velocity_q16_to_rad_s(vel_reg, m.ts),
@@ -455,6 +474,12 @@ fn run_inner(
                 last_count = Some(c);
                 let reg = c as i32;
                 let cu = unwrap.update(reg);
+                regs = Registers {
+                    position: reg,
+                    velocity: 0,
+                    edge_time,
+                    tick_time: tick,
+                };
                 let v = mt.update(&Snapshot {
                     position: reg,
                     edge_time,
@@ -466,19 +491,15 @@ fn run_inner(
                 }
             }
         };
-        let meas = match est.as_mut() {
-            Some(e) => {
-                // cell centre of the count: θ0 + (count + ½)·q
-                let (th_hat, w_hat) = e.update(meas.theta + half_count, u_prev);
-                Measurement {
-                    theta: th_hat,
-                    omega: w_hat,
-                }
+        let (meas, obs_meas) = match chain.as_mut() {
+            Some(c) => {
+                let out = c.update(&regs, u_prev, d_prev);
+                (out.law, out.observer)
             }
-            None => meas,
+            None => (meas, meas),
         };
-        let o = ctl.step(&meas, cfg.r as f32);
-        u_prev = o.u;
+        let o = ctl.step_split(&meas, &obs_meas, &Reference::step(cfg.r as f32));
+        (u_prev, d_prev) = (o.u, o.d_hat);
         let iv = plant.advance(o.u as f64, &dfn);
         tr.t.push(t);
         tr.r.push(cfg.r);

@@ -8,7 +8,7 @@
 //!   triangle's own harmonics that every good observer must reproduce in u,
 //!   so the chattering orderings are checked with the quantised sensor
 //!   (2¹⁸ counts/rev, Q16.16 M-method velocity), the noise source the
-//!   hardware had.
+//!   hardware had, both raw and read through the DSP-side `SensorChain`.
 //! * ITSE.  The SPEC's ITSE (∫t·e1² over the whole run) is dominated by the
 //!   2-rad move; the thesis's tabulated ITSE values (~1e-9) are far below
 //!   what the move alone gives (≈ 0.057 rad²s² on the ideal plant), so they
@@ -123,26 +123,32 @@ fn coulomb_friction_stalls_jctoc_and_idob_settles() {
 // Exp 4-1 .. 4-4
 // ---------------------------------------------------------------------------
 
+/// The quantised sensors the chattering orderings are checked with: the raw
+/// registers, and the registers read through the DSP-side `SensorChain`.
+const QUANTISED: [SensorConfig; 2] = [SensorConfig::QuantisedM, SensorConfig::QuantisedMEstimated];
+
 #[test]
 fn exp_4_1_idob_100_vs_t1o2_650() {
-    let (idob, t1o2) = pair(
-        DobSpec::Idob { wn: 100.0 },
-        DobSpec::T1o2 { wn: 650.0 },
-        SensorConfig::QuantisedM,
-    );
-    assert!(
-        similar(idob.itse, t1o2.itse, 0.1),
-        "ITSE {} vs {}",
-        idob.itse,
-        t1o2.itse
-    );
-    for i in 0..3 {
-        assert!(
-            t1o2.ci[i] < idob.ci[i],
-            "CI[{i}] T1O2 {} vs IDOB {}",
-            t1o2.ci[i],
-            idob.ci[i]
+    for sensor in QUANTISED {
+        let (idob, t1o2) = pair(
+            DobSpec::Idob { wn: 100.0 },
+            DobSpec::T1o2 { wn: 650.0 },
+            sensor,
         );
+        assert!(
+            similar(idob.itse, t1o2.itse, 0.1),
+            "{sensor:?} ITSE {} vs {}",
+            idob.itse,
+            t1o2.itse
+        );
+        for i in 0..3 {
+            assert!(
+                t1o2.ci[i] < idob.ci[i],
+                "{sensor:?} CI[{i}] T1O2 {} vs IDOB {}",
+                t1o2.ci[i],
+                idob.ci[i]
+            );
+        }
     }
     // ideal sensor: the same ITSE relation
     let (a, b) = pair(
@@ -160,7 +166,7 @@ fn exp_4_1_idob_100_vs_t1o2_650() {
 
 #[test]
 fn exp_4_2_t1o2_650_vs_t2o3_265() {
-    for sensor in [SensorConfig::Ideal, SensorConfig::QuantisedM] {
+    for sensor in [SensorConfig::Ideal, QUANTISED[0], QUANTISED[1]] {
         let (t1o2, t2o3) = pair(
             DobSpec::T1o2 { wn: 650.0 },
             DobSpec::T2o3 { wn: 265.0 },
@@ -172,7 +178,7 @@ fn exp_4_2_t1o2_650_vs_t2o3_265() {
             t2o3.itse,
             t1o2.itse
         );
-        if sensor == SensorConfig::QuantisedM {
+        if sensor != SensorConfig::Ideal {
             for i in 0..3 {
                 assert!(
                     t2o3.ci[i] < t1o2.ci[i],
@@ -195,7 +201,7 @@ fn exp_4_2_t1o2_650_vs_t2o3_265() {
 
 #[test]
 fn exp_4_3_t1o2_650_vs_imp_45() {
-    for sensor in [SensorConfig::Ideal, SensorConfig::QuantisedM] {
+    for sensor in [SensorConfig::Ideal, QUANTISED[0], QUANTISED[1]] {
         let (t1o2, imp) = pair(
             DobSpec::T1o2 { wn: 650.0 },
             DobSpec::Imp { wn: 45.0, w: W10 },
@@ -227,23 +233,25 @@ fn exp_4_3_t1o2_650_vs_imp_45() {
 
 #[test]
 fn exp_4_4_imp_45_vs_mimp_82() {
-    let (imp, mimp) = pair(
-        DobSpec::Imp { wn: 45.0, w: W10 },
-        DobSpec::Mimp { wn: 82.0, w: W10 },
-        SensorConfig::QuantisedM,
-    );
-    assert!(
-        similar(imp.itse, mimp.itse, 0.1),
-        "ITSE {} vs {}",
-        imp.itse,
-        mimp.itse
-    );
-    for i in 0..3 {
-        assert!(
-            mimp.ci[i] < 0.5 * imp.ci[i],
-            "CI[{i}] MIMP {} vs IMP {}",
-            mimp.ci[i],
-            imp.ci[i]
+    for sensor in QUANTISED {
+        let (imp, mimp) = pair(
+            DobSpec::Imp { wn: 45.0, w: W10 },
+            DobSpec::Mimp { wn: 82.0, w: W10 },
+            sensor,
         );
+        assert!(
+            similar(imp.itse, mimp.itse, 0.1),
+            "{sensor:?} ITSE {} vs {}",
+            imp.itse,
+            mimp.itse
+        );
+        for i in 0..3 {
+            assert!(
+                mimp.ci[i] < 0.5 * imp.ci[i],
+                "{sensor:?} CI[{i}] MIMP {} vs IMP {}",
+                mimp.ci[i],
+                imp.ci[i]
+            );
+        }
     }
 }
