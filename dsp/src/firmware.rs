@@ -52,7 +52,7 @@
 use jcservo_regs as regs;
 
 use crate::bus::Bus;
-use crate::controller::{ControlOutput, Controller, Measurement, Observer};
+use crate::controller::{ControlOutput, Controller, Observer};
 use crate::frontend::{Frontend, RegSample, Sensed};
 use crate::jctoc::Reference;
 use crate::monitor::Monitor;
@@ -176,6 +176,7 @@ pub struct Firmware<O: Observer> {
     state: State,
     u_last: f32,
     u_before: f32,
+    d_hat_last: f32,
     frames: u32,
     inject_nan: bool,
 }
@@ -196,6 +197,7 @@ impl<O: Observer> Firmware<O> {
             state: State::Idle,
             u_last: 0.0,
             u_before: 0.0,
+            d_hat_last: 0.0,
             frames: 0,
             inject_nan: false,
         }
@@ -268,6 +270,7 @@ impl<O: Observer> Firmware<O> {
         }
         self.u_last = 0.0;
         self.u_before = 0.0;
+        self.d_hat_last = 0.0;
         self.state = State::Running;
     }
 
@@ -306,7 +309,9 @@ impl<O: Observer> Firmware<O> {
         }
         if matches!(self.state, State::Faulted(_)) {
             // drive off: keep tracking the coasting axis with 0 V applied
-            let sensed = self.fe.from_registers(regs_read, u_prev);
+            let sensed = self
+                .fe
+                .from_registers(regs_read, self.u_last, self.d_hat_last);
             self.ctl.shift(sensed.shift);
             if let Some(m) = self.mon.as_mut() {
                 m.shift(sensed.shift);
@@ -319,22 +324,22 @@ impl<O: Observer> Firmware<O> {
         if self.state != State::Running {
             return s;
         }
-        let mut sensed = self.fe.from_registers(regs_read, u_prev);
+        let mut sensed = self
+            .fe
+            .from_registers(regs_read, self.u_last, self.d_hat_last);
         self.ctl.shift(sensed.shift);
         if let Some(m) = self.mon.as_mut() {
             m.shift(sensed.shift);
         }
         if core::mem::take(&mut self.inject_nan) {
-            sensed.theta = f32::NAN;
+            sensed.law.theta = f32::NAN;
         }
         s.sensed = sensed;
         s.r_rel = self.fe.reference(target);
         self.ctl.set_applied_prev(u_prev);
-        let out = self.ctl.step_ref(
-            &Measurement {
-                theta: sensed.theta,
-                omega: sensed.omega,
-            },
+        let out = self.ctl.step_split(
+            &sensed.law,
+            &sensed.observer,
             &Reference {
                 r: s.r_rel,
                 rd,
@@ -342,10 +347,15 @@ impl<O: Observer> Firmware<O> {
             },
         );
         s.out = out;
+        self.d_hat_last = if out.d_hat.is_finite() {
+            out.d_hat
+        } else {
+            0.0
+        };
         let implausible = match self.mon.as_mut() {
             Some(m) if !out.fault => {
                 let raw = self.fe.frame().to_rel(sensed.position);
-                m.update(raw, sensed.omega, u_prev)
+                m.update(raw, sensed.observer.omega, u_prev)
             }
             _ => false,
         };

@@ -5,8 +5,8 @@
 //!  POSITION ─► unwrap (i64) ─► + home ─► Counts ──► Frame (origin near θ) ─► θ_rel ──┐
 //!  VELOCITY ─► Q16.16 → rad/s ───────────────┐                                       │
 //!  EDGE_TIME, TICK_TIME ─► DSP-side M/T ─────┼─► velocity source ─► θ̇ ─────────────┤
-//!  applied u (prev. period) ─► StateEstimator ┘   (Register | DspMt | Estimator)     ▼
-//!                                                                         Sensed { θ_rel, θ̇, shift }
+//!  u, d̂ (prev. sample) ─► SensorChain ───────┘   (Register | DspMt | Estimator)     ▼
+//!                                              Sensed { law: θ_rel, θ̇; observer: θ_rel, θ̇; shift }
 //! ```
 //!
 //! One copy of the sensor arithmetic: the register-level firmware
@@ -26,15 +26,23 @@
 //!     period, M or M/T per the core's CONTROL.VEL_MODE);
 //!   - [`VelocitySource::DspMt`]: the DSP-side M/T from EDGE_TIME/TICK_TIME
 //!     ([`MtEstimator`]);
-//!   - [`VelocitySource::Estimator`]: θ and θ̇ both from the plant-model
-//!     [`StateEstimator`], fed the count's cell centre and the applied voltage.
+//!   - [`VelocitySource::Estimator`]: the [`SensorChain`]: a fast plant-model
+//!     observer (u + d̂ as known input) for the disturbance observer and a
+//!     quiet one (a play around a slower observer) for the law; positions
+//!     come back relative to the present count and are placed in the frame
+//!     here, so no f32 ever holds an absolute position.
+//! * The law and the observer may get different measurements
+//!   ([`Sensed::law`], [`Sensed::observer`]; the same except with the
+//!   chain); pass them to [`crate::Controller::step_split`].
 //! * A reading that cannot be formed (an ideal θ that is not finite) is
 //!   passed on as NaN; the controller's output stage then latches its fault.
 
+use crate::controller::Measurement;
 use crate::params::{Model, ParamError};
 use crate::position::{Counts, Frame};
 use crate::sensor::{
-    velocity_q16_to_rad_s, MtEstimator, PositionUnwrapper, Snapshot, StateEstimator, RAD_PER_COUNT,
+    velocity_q16_to_rad_s, ChainConfig, MtEstimator, PositionUnwrapper, Registers, SensorChain,
+    Snapshot,
 };
 
 /// One tick's register snapshot, as the firmware read it.
@@ -59,7 +67,7 @@ pub enum VelocitySource {
     Register,
     /// DSP-side M/T from EDGE_TIME and TICK_TIME.
     DspMt,
-    /// The plant-model state estimator (θ too).
+    /// The measurement chain ([`SensorChain`]; θ too).
     #[default]
     Estimator,
 }
@@ -71,8 +79,9 @@ pub struct FrontendConfig {
     pub velocity: VelocitySource,
     /// Absolute count of POSITION = 0.
     pub home: i64,
-    /// State-estimator bandwidth ω_o, rad/s.
-    pub estimator_bandwidth: f32,
+    /// The measurement chain's design (its `origin` is not used: positions
+    /// are placed in the frame here).
+    pub chain: ChainConfig,
     /// DSP-side M/T standstill timeout, clock cycles.
     pub mt_timeout: u32,
 }
@@ -82,7 +91,7 @@ impl Default for FrontendConfig {
         Self {
             velocity: VelocitySource::Estimator,
             home: 0,
-            estimator_bandwidth: StateEstimator::DEFAULT_BANDWIDTH,
+            chain: ChainConfig::default(),
             mt_timeout: MtEstimator::DEFAULT_TIMEOUT,
         }
     }
@@ -91,10 +100,10 @@ impl Default for FrontendConfig {
 /// What the law and the observer get for one tick.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sensed {
-    /// θ relative to the frame's origin, rad.
-    pub theta: f32,
-    /// θ̇, rad/s.
-    pub omega: f32,
+    /// For the law: θ relative to the frame's origin (rad) and θ̇ (rad/s).
+    pub law: Measurement,
+    /// For the disturbance observer (the same as `law` except with the chain).
+    pub observer: Measurement,
     /// The measured absolute position (whole counts; fraction 0 from registers).
     pub position: Counts,
     /// The frame moved by this much (rad) before this reading; 0 mostly.
@@ -109,7 +118,7 @@ pub struct Frontend {
     cfg: FrontendConfig,
     unwrap: PositionUnwrapper,
     mt: MtEstimator,
-    est: Option<StateEstimator>,
+    chain: Option<SensorChain>,
     frame: Frame,
     started: bool,
 }
@@ -117,15 +126,15 @@ pub struct Frontend {
 impl Frontend {
     /// A front end for the controller's model `m`.
     pub fn new(cfg: FrontendConfig, m: Model) -> Result<Self, ParamError> {
-        let est = match cfg.velocity {
-            VelocitySource::Estimator => Some(StateEstimator::new(m, cfg.estimator_bandwidth)?),
+        let chain = match cfg.velocity {
+            VelocitySource::Estimator => Some(SensorChain::new(m, cfg.chain)?),
             _ => None,
         };
         Ok(Self {
             cfg,
             unwrap: PositionUnwrapper::new(),
             mt: MtEstimator::new(cfg.mt_timeout),
-            est,
+            chain,
             frame: Frame::default(),
             started: false,
         })
@@ -150,8 +159,8 @@ impl Frontend {
     pub fn restart(&mut self) {
         self.unwrap = PositionUnwrapper::new();
         self.mt = MtEstimator::new(self.cfg.mt_timeout);
-        if let Some(e) = self.est.as_mut() {
-            e.reset();
+        if let Some(c) = self.chain.as_mut() {
+            c.reset();
         }
         self.started = false;
     }
@@ -162,42 +171,54 @@ impl Frontend {
             self.frame = Frame::at(present);
             return 0.0;
         }
-        let shift = self.frame.follow(present);
-        if shift != 0.0 {
-            if let Some(e) = self.est.as_mut() {
-                e.shift(shift);
-            }
-        }
-        shift
+        self.frame.follow(present)
     }
 
-    /// One tick from the registers; `u_applied_prev` is the voltage the plant
-    /// got over the period that just ended (for the estimator).
-    pub fn from_registers(&mut self, s: &RegSample, u_applied_prev: f32) -> Sensed {
-        let counts = self.cfg.home + self.unwrap.update(s.position);
-        let shift = self.locate(counts);
-        let position = Counts::new(counts);
-        let theta_raw = self.frame.to_rel(position);
+    /// One tick from the registers. `u_prev` is the voltage written in the
+    /// previous sample (applied from a DAC delay after its tick on; the
+    /// chain splits the period itself) and `d_hat_prev` the observer's
+    /// estimate then (0 without observer).
+    pub fn from_registers(&mut self, s: &RegSample, u_prev: f32, d_hat_prev: f32) -> Sensed {
         let mt_omega = self.mt.update(&Snapshot {
             position: s.position,
             edge_time: s.edge_time,
             tick_time: s.tick_time,
         });
-        let (theta, omega) = match (self.cfg.velocity, self.est.as_mut()) {
-            (VelocitySource::Register, _) => (
-                theta_raw,
-                velocity_q16_to_rad_s(s.velocity, crate::params::TS),
-            ),
-            (VelocitySource::DspMt, _) => (theta_raw, mt_omega),
-            (VelocitySource::Estimator, Some(e)) => {
-                // the count is a cell [n, n+1)·q: feed its centre
-                e.update(theta_raw + 0.5 * RAD_PER_COUNT, u_applied_prev)
-            }
-            (VelocitySource::Estimator, None) => unreachable!("built with an estimator"),
+        if let Some(c) = self.chain.as_mut() {
+            let regs = Registers {
+                position: s.position,
+                velocity: s.velocity,
+                edge_time: s.edge_time,
+                tick_time: s.tick_time,
+            };
+            let (n, out) = c.update_local(&regs, u_prev, d_hat_prev);
+            let counts = self.cfg.home + n;
+            let shift = self.locate(counts);
+            let base = self.frame.to_rel(Counts::new(counts));
+            let at = |m: Measurement| Measurement {
+                theta: base + m.theta,
+                omega: m.omega,
+            };
+            return Sensed {
+                law: at(out.law),
+                observer: at(out.observer),
+                position: Counts::new(counts),
+                shift,
+                mt_omega,
+            };
+        }
+        let counts = self.cfg.home + self.unwrap.update(s.position);
+        let shift = self.locate(counts);
+        let position = Counts::new(counts);
+        let theta = self.frame.to_rel(position);
+        let omega = match self.cfg.velocity {
+            VelocitySource::DspMt => mt_omega,
+            _ => velocity_q16_to_rad_s(s.velocity, crate::params::TS),
         };
+        let m = Measurement { theta, omega };
         Sensed {
-            theta,
-            omega,
+            law: m,
+            observer: m,
             position,
             shift,
             mt_omega,
@@ -207,16 +228,24 @@ impl Frontend {
     /// One tick from an ideal sensor: the absolute position `pos` and θ̇.
     pub fn from_ideal(&mut self, pos: Option<Counts>, omega: f32) -> Sensed {
         let Some(pos) = pos else {
-            return Sensed {
+            let m = Measurement {
                 theta: f32::NAN,
                 omega,
+            };
+            return Sensed {
+                law: m,
+                observer: m,
                 ..Sensed::default()
             };
         };
         let shift = self.locate(pos.whole);
-        Sensed {
+        let m = Measurement {
             theta: self.frame.to_rel(pos),
             omega,
+        };
+        Sensed {
+            law: m,
+            observer: m,
             position: pos,
             shift,
             mt_omega: omega,
@@ -227,6 +256,7 @@ impl Frontend {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sensor::RAD_PER_COUNT;
 
     fn fe(v: VelocitySource, home: i64) -> Frontend {
         Frontend::new(
@@ -245,8 +275,8 @@ mod tests {
         // home at 10⁶ revolutions; POSITION wraps through i32 on the way
         let home = 262_144_000_000i64;
         let mut f = fe(VelocitySource::Register, home);
-        let s = f.from_registers(&RegSample::default(), 0.0);
-        assert_eq!(s.theta, 0.0);
+        let s = f.from_registers(&RegSample::default(), 0.0, 0.0);
+        assert_eq!(s.law.theta, 0.0);
         assert_eq!(s.position.whole, home);
         // reference 2 rad ahead, in counts
         let target = Counts::new(home + 83_443);
@@ -259,9 +289,10 @@ mod tests {
                 ..RegSample::default()
             },
             0.0,
+            0.0,
         );
-        assert!((s.theta - RAD_PER_COUNT).abs() < 1e-9);
-        assert!((s.omega - RAD_PER_COUNT / crate::params::TS).abs() < 1e-3);
+        assert!((s.law.theta - RAD_PER_COUNT).abs() < 1e-9);
+        assert!((s.law.omega - RAD_PER_COUNT / crate::params::TS).abs() < 1e-3);
         // far away: the frame re-bases and says by how much
         let far = i32::MAX;
         let s = f.from_registers(
@@ -270,10 +301,11 @@ mod tests {
                 ..RegSample::default()
             },
             0.0,
+            0.0,
         );
         assert!(s.shift > 0.0);
         assert_eq!(f.frame().origin(), home + far as i64);
-        assert_eq!(s.theta, 0.0);
+        assert_eq!(s.law.theta, 0.0);
         // past the i32 wrap the count keeps increasing
         let s = f.from_registers(
             &RegSample {
@@ -281,15 +313,16 @@ mod tests {
                 ..RegSample::default()
             },
             0.0,
+            0.0,
         );
         assert_eq!(s.position.whole, home + far as i64 + 10);
-        assert!((s.theta - 10.0 * RAD_PER_COUNT).abs() < 1e-9);
+        assert!((s.law.theta - 10.0 * RAD_PER_COUNT).abs() < 1e-9);
     }
 
     #[test]
     fn estimator_is_moved_with_the_frame() {
         let mut f = fe(VelocitySource::Estimator, 0);
-        f.from_registers(&RegSample::default(), 0.0);
+        f.from_registers(&RegSample::default(), 0.0, 0.0);
         // settle at the edge of the window (no re-base yet) ...
         let at = |n: i64| RegSample {
             position: n as i32,
@@ -297,30 +330,32 @@ mod tests {
         };
         let edge = Frame::REBASE_COUNTS;
         for _ in 0..3000 {
-            let s = f.from_registers(&at(edge), 0.0);
+            let s = f.from_registers(&at(edge), 0.0, 0.0);
             assert_eq!(s.shift, 0.0);
         }
         // ... then one count further: the frame re-bases, and the estimate
         // stays on the measurement in the new frame instead of jumping by
         // the shift (1.57 rad)
-        let s = f.from_registers(&at(edge + 1), 0.0);
+        let s = f.from_registers(&at(edge + 1), 0.0, 0.0);
         assert!((s.shift - (edge + 1) as f32 * RAD_PER_COUNT).abs() < 1e-6);
-        assert!(
-            s.theta.abs() < 2.0 * RAD_PER_COUNT,
-            "θ̂ in the new frame: {} rad",
-            s.theta
-        );
+        for m in [s.law, s.observer] {
+            assert!(
+                (m.theta - 0.5 * RAD_PER_COUNT).abs() < 2.0 * RAD_PER_COUNT,
+                "θ̂ in the new frame: {} rad",
+                m.theta
+            );
+        }
     }
 
     #[test]
     fn ideal_nan_is_passed_on() {
         let mut f = fe(VelocitySource::Register, 0);
-        assert!(f.from_ideal(None, 0.0).theta.is_nan());
+        assert!(f.from_ideal(None, 0.0).law.theta.is_nan());
         let p = Counts::from_f64(1234.5).unwrap();
         // the origin is the first reading's whole count
         let s = f.from_ideal(Some(p), 1.0);
-        assert!((s.theta - 0.5 * RAD_PER_COUNT).abs() < 1e-9);
+        assert!((s.law.theta - 0.5 * RAD_PER_COUNT).abs() < 1e-9);
         let s = f.from_ideal(Counts::from_f64(1236.0), 1.0);
-        assert!((s.theta - 2.0 * RAD_PER_COUNT).abs() < 1e-9);
+        assert!((s.law.theta - 2.0 * RAD_PER_COUNT).abs() < 1e-9);
     }
 }

@@ -6,7 +6,7 @@
 //!  POSITION, VELOCITY / EDGE_TIME, TICK_TIME        DAC_CODE
 //!        │                                              ▲
 //!        ▼                                              │
-//!   [sensor] ──θ, θ̇──► [controller::Controller] ──► [output]
+//!   [sensor] ──θ, θ̇ (law; DOB)──► [controller::Controller] ──► [output]
 //!                        law: [jctoc] | [pd] | [toc2]
 //!                        observer: [dob] (u = u* − d̂)
 //! ```
@@ -19,7 +19,7 @@
 //! | [`toc2`] | second-order TOC (identification experiment) |
 //! | [`dob`] | DC-IDOB disturbance observers |
 //! | [`frontend`] | registers (or an ideal sensor) → what the law and observer see |
-//! | [`sensor`] | POSITION unwrapping, Q16.16 velocity, DSP-side M/T |
+//! | [`sensor`] | POSITION unwrapping, Q16.16 velocity, DSP-side M/T, the `SensorChain` (registers → DOB and law measurements) |
 //! | [`output`] | volts → DAC code, clamp, latched NaN fault |
 //! | [`position`] | positions as i64 counts + fraction, the law's small frame |
 //! | [`bus`] | the firmware's register bus (EMIF on the DSP, a bus-functional master in co-simulation) |

@@ -51,7 +51,7 @@
 //! * max_abs_jerk: max over k of |ā_{k+1} − ā_k|/Ts where ā_k is the
 //!   plant's mean acceleration over period k (see [`crate::plant`]).
 
-use jcservo_dsp::controller::{ControlOutput, Controller, Law, Measurement};
+use jcservo_dsp::controller::{ControlOutput, Controller, Law};
 use jcservo_dsp::dob::{Dob, DobError, DobSpec};
 use jcservo_dsp::frontend::{Frontend, FrontendConfig, RegSample, VelocitySource};
 use jcservo_dsp::jctoc::{Jctoc, Reference, Terminal};
@@ -482,26 +482,23 @@ fn run_inner(
     let dfn = move |t: f64| dist.at(t);
     let step_every = (n / 100).max(1);
     let mut regs = Registers::default();
+    let (mut u_prev, mut d_hat_prev) = (0.0f32, 0.0f32);
     for i in 0..n {
         let t = i as f64 * cfg.ts;
         let (th, w) = (plant.theta(), plant.omega());
         let sensed = match cfg.sensor {
             SensorConfig::Ideal => fe.from_ideal(counts_of(th), w as f32),
-            _ => {
-                let u_prev = ctl.applied_prev();
-                fe.from_registers(&regs.read(th, w, t, cfg.ts), u_prev)
-            }
+            _ => fe.from_registers(&regs.read(th, w, t, cfg.ts), u_prev, d_hat_prev),
         };
         ctl.shift(sensed.shift);
         let r_abs = cfg.target_at(t);
         let target = counts_of(r_abs).unwrap_or_default();
-        let o = ctl.step_ref(
-            &Measurement {
-                theta: sensed.theta,
-                omega: sensed.omega,
-            },
+        let o = ctl.step_split(
+            &sensed.law,
+            &sensed.observer,
             &Reference::step(fe.reference(target)),
         );
+        (u_prev, d_hat_prev) = (o.u, o.d_hat);
         let iv = plant.advance(o.u as f64, &dfn);
         let mut w_row = row(t, r_abs, th, w, &o);
         w_row.acc = iv.mean_acc;

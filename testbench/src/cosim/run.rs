@@ -165,8 +165,10 @@ fn describe(c: FaultCause) -> String {
 pub fn firmware(cfg: &CosimConfig) -> Result<Firmware<Option<Dob>>, String> {
     let m = cfg.lp.model().map_err(|e| e.to_string())?;
     let ctl = cfg.lp.controller(None).map_err(|e| e.to_string())?;
+    let delay = (cfg.expected_delay_cycles() as f64 / f64::from(cfg.core.clk_hz)) as f32;
     let mut fc = cfg.lp.frontend_config();
     fc.home = super::super::closed_loop::encoder_count(cfg.lp.plant.theta0);
+    fc.chain.dac_delay = delay;
     let fe = Frontend::new(fc, m).map_err(|e| e.to_string())?;
     let mon = match &cfg.monitor {
         Some(mc) => Some(Monitor::new(*mc, m).map_err(|e| e.to_string())?),
@@ -177,7 +179,7 @@ pub fn firmware(cfg: &CosimConfig) -> Result<Firmware<Option<Dob>>, String> {
         qerr_fault: cfg.qerr_fault,
         dac_limit: jcservo_regs::DAC_LIMIT_RESET,
         watchdog: cfg.watchdog,
-        actuation_delay: (cfg.expected_delay_cycles() as f64 / f64::from(cfg.core.clk_hz)) as f32,
+        actuation_delay: delay,
     };
     Ok(Firmware::new(fw_cfg, ctl, fe, mon))
 }
