@@ -13,7 +13,13 @@ fn main() {
         lp.observer = Some(obs.parse::<DobSpec>().unwrap());
         lp.disturbance = Disturbance::thesis_triangle();
         lp.duration = 2.0;
-        let (r, _) = run(&CosimConfig::new(lp), JcservoCore::new(&CoreConfig::default()).unwrap(), None, &mut |_| {}).unwrap();
+        let (r, _) = run(
+            &CosimConfig::new(lp),
+            JcservoCore::new(&CoreConfig::default()).unwrap(),
+            None,
+            &mut |_| {},
+        )
+        .unwrap();
         let tr = &r.trace;
         let ss = indices::max_ss_error(&tr.t, &tr.e1, 1.2).unwrap();
         let itse = indices::itse(&tr.t, &tr.e1);

@@ -1,16 +1,18 @@
-//! `jcservo_core` glue for the HDL flows: emit both languages, map the
-//! model's `CoreIn`/`CoreOut` to vector columns, record long vectors.
+//! `jcservo_core` glue for the HDL flows: the stimulus side (`CoreStim` →
+//! `CoreIn`, long recordings) lives here; emission and the model's I/O as
+//! vector columns moved to [`jcservo_hdl::flow::core_io`] and are
+//! re-exported under their old paths.
 
 use crate::core_vectors::record;
 use crate::stimulus::{CoreStim, StimConfig};
-use jcservo_hdl::emit::{self, Emitted, Header};
-use jcservo_hdl::flow::{emitted, DesignPorts, FlowError, VectorFile};
+use jcservo_hdl::emit::{Emitted, Header};
+use jcservo_hdl::flow::core_io::check_ports;
+use jcservo_hdl::flow::{DesignPorts, FlowError, VectorFile};
 use jcservo_model::config::CoreConfig;
-use jcservo_model::core::{CoreIn, CoreOut, JcservoCore};
-use std::path::{Path, PathBuf};
+use jcservo_model::core::{CoreIn, JcservoCore};
+use std::path::Path;
 
-/// Top module/entity name of the emitted core.
-pub const TOP: &str = "jcservo_core";
+pub use jcservo_hdl::flow::core_io::{out_value, write_core, TOP};
 
 /// The model's inputs for one stimulus cycle.
 pub fn core_in(s: &CoreStim) -> CoreIn {
@@ -27,20 +29,6 @@ pub fn core_in(s: &CoreStim) -> CoreIn {
     }
 }
 
-/// The value of output port `name` in `o` (SPEC §2 names), if it is one.
-pub fn out_value(o: &CoreOut, name: &str) -> Option<u32> {
-    Some(match name {
-        "emif_ed_out" => o.emif_ed_out,
-        "emif_ed_oe" => o.emif_ed_oe as u32,
-        "dac_sclk" => o.dac_sclk as u32,
-        "dac_sync_n" => o.dac_sync_n as u32,
-        "dac_sdin" => o.dac_sdin as u32,
-        "dsp_irq" => o.dsp_irq as u32,
-        "drv_enable" => o.drv_enable as u32,
-        _ => return None,
-    })
-}
-
 /// Stimulus parameters derived from a core configuration.
 pub fn stim_config(c: &CoreConfig) -> StimConfig {
     StimConfig {
@@ -50,29 +38,14 @@ pub fn stim_config(c: &CoreConfig) -> StimConfig {
     }
 }
 
-/// Both languages of the core for `cfg` (Verilog first).
+/// Both languages of the core for `cfg` (Verilog first), generator
+/// `jcservo-tests`.
 pub fn emit_core(cfg: &CoreConfig) -> Result<(Emitted, Emitted), String> {
-    let hdl = jcservo_hdl::core::JcservoCore::new(cfg).map_err(|e| e.to_string())?;
     let header = Header {
         generator: "jcservo-tests".into(),
         lines: vec![format!("{cfg:?}")],
     };
-    let mut v = emit::emit_all(&hdl, TOP, &header).map_err(|e| e.to_string())?;
-    let x = v.pop().ok_or("no VHDL")?;
-    let v = v.pop().ok_or("no Verilog")?;
-    Ok((v, x))
-}
-
-/// Writes both languages under `dir`; returns (Verilog files, VHDL files), compile order.
-pub fn write_core(
-    v: &Emitted,
-    x: &Emitted,
-    dir: &Path,
-) -> Result<(Vec<PathBuf>, Vec<PathBuf>), FlowError> {
-    Ok((
-        emitted::write_files(v, &dir.join("verilog"))?,
-        emitted::write_files(x, &dir.join("vhdl"))?,
-    ))
+    jcservo_hdl::flow::core_io::emit_core(cfg, &header)
 }
 
 /// Records `cycles` cycles of the model core under stimulus `seed` into `path`.
@@ -83,23 +56,7 @@ pub fn record_core(
     cycles: u64,
     seed: u64,
 ) -> Result<VectorFile, FlowError> {
-    let probe = CoreOut {
-        emif_ed_out: 0,
-        emif_ed_oe: false,
-        dac_sclk: false,
-        dac_sync_n: false,
-        dac_sdin: false,
-        dsp_irq: false,
-        drv_enable: false,
-    };
-    for p in &d.outputs {
-        if out_value(&probe, &p.name).is_none() {
-            return Err(FlowError::BadPort {
-                port: p.name.clone(),
-                msg: "output unknown to the model's CoreOut".into(),
-            });
-        }
-    }
+    check_ports(d)?;
     let mut m = JcservoCore::new(cfg).map_err(|e| FlowError::BadArg {
         param: "cfg".into(),
         msg: e.to_string(),

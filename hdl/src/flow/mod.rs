@@ -30,6 +30,7 @@
 //! ```
 //!
 //! Submodules:
+//! - [`core_io`]: `jcservo_core` emission and the model's I/O as vector columns;
 //! - [`emitted`]: writing an emitted design and deriving its bench interface;
 //! - [`vectors`]: per-cycle input/output records and their hex file format;
 //! - [`tb`]: self-checking test bench generators (Verilog, VHDL-2008, C++ for Verilator);
@@ -38,6 +39,7 @@
 //! - [`formal`]: VHDL-vs-Verilog equivalence proofs;
 //! - [`synth`]: iCE40 and Xilinx synthesis figures.
 
+pub mod core_io;
 pub mod emitted;
 pub mod formal;
 pub mod lint;

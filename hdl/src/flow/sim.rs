@@ -9,6 +9,11 @@
 //! - anything else (compile error, crash, `JCSERVO_TB_ERROR`, wrong cycle
 //!   count) → `Err(FlowError::…)` with the log tail.
 //!
+//! [`Bench::run_with_waves`] also has the simulator write its own waveform
+//! of the design (Icarus: a VCD of every signal under the DUT, GHDL: its VCD
+//! of the whole bench; Verilator benches are built without tracing and
+//! refuse). It is off in [`Bench::run`].
+//!
 //! A missing simulator is `Err(FlowError::ToolMissing)`, never a skip. The
 //! work directory is deleted after a pass and kept (path in the report or
 //! error) otherwise.
@@ -17,7 +22,7 @@ use super::tb::{check_path, verilator_main, verilog_tb, vhdl_tb, DesignPorts, Vh
 use super::vectors::VectorFile;
 use super::{abs_paths, require_tool, run_tool, tail_lines, FlowError, ToolRun, WorkDir};
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Which simulator ran.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -92,6 +97,8 @@ pub struct SimReport {
     pub loop_seconds: Option<f64>,
     /// The kept work directory (on a mismatch), for inspection.
     pub kept_dir: Option<PathBuf>,
+    /// The simulator's own waveform, when one was asked for.
+    pub waves: Option<PathBuf>,
 }
 
 impl SimReport {
@@ -305,36 +312,52 @@ impl Bench {
 
     /// Runs the bench on `v` (whose columns must be the design's ports).
     pub fn run(&self, v: &VectorFile) -> Result<SimReport, FlowError> {
+        self.run_inner(v, None)
+    }
+
+    /// Like [`Bench::run`], and the simulator writes its own VCD of the
+    /// design to `waves` (an absolute path without quotes, backslashes or
+    /// newlines; created or truncated): Icarus dumps every signal under the
+    /// DUT, GHDL every signal of the bench. Verilator benches have no
+    /// tracing: an error.
+    pub fn run_with_waves(&self, v: &VectorFile, waves: &Path) -> Result<SimReport, FlowError> {
+        self.run_inner(v, Some(waves))
+    }
+
+    fn run_inner(&self, v: &VectorFile, waves: Option<&Path>) -> Result<SimReport, FlowError> {
         check_vectors(&self.design, v)?;
-        let path = check_path(&v.path)?;
+        let path = check_path("vectors path", &v.path)?;
+        let wpath = waves_arg(self.simulator, waves)?;
         let top = &self.design.top;
         let log = format!(
             "run-{}.log",
             RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
         );
         let run = match self.simulator {
-            Simulator::Icarus => run_tool(
-                self.wd.path(),
-                &log,
-                "vvp",
-                &["-n".into(), "sim.vvp".into(), format!("+vectors={path}")],
-            )?,
+            Simulator::Icarus => {
+                let mut args = vec!["-n".into(), "sim.vvp".into(), format!("+vectors={path}")];
+                if let Some(w) = &wpath {
+                    args.push(format!("+waves={w}"));
+                }
+                run_tool(self.wd.path(), &log, "vvp", &args)?
+            }
             Simulator::Verilator => {
                 let exe = self.wd.path().join("obj").join("vsim");
                 run_tool(self.wd.path(), &log, &exe.to_string_lossy(), &[path])?
             }
-            Simulator::Ghdl => run_tool(
-                self.wd.path(),
-                &log,
-                "ghdl",
-                &[
+            Simulator::Ghdl => {
+                let mut args = vec![
                     "-r".into(),
                     "--std=08".into(),
                     format!("tb_{top}"),
                     "--ieee-asserts=disable".into(),
                     format!("-gvectors={path}"),
-                ],
-            )?,
+                ];
+                if let Some(w) = &wpath {
+                    args.push(format!("--vcd={w}"));
+                }
+                run_tool(self.wd.path(), &log, "ghdl", &args)?
+            }
         };
         let loop_seconds = run
             .output
@@ -343,6 +366,15 @@ impl Bench {
             .and_then(|s| s.trim().parse().ok());
         let outcome =
             parse_outcome(self.simulator, &run, v.cycles).inspect_err(|_| keep(&self.wd))?;
+        if let Some(w) = waves.filter(|w| !w.is_file()) {
+            keep(&self.wd);
+            return Err(FlowError::SimFailed {
+                simulator: self.simulator.to_string(),
+                msg: format!("the waveform {} was not written", w.display()),
+                log: run.log.clone(),
+                tail: tail_lines(&run.output, 30),
+            });
+        }
         let kept_dir = match outcome {
             SimOutcome::Pass { .. } => None,
             SimOutcome::Mismatch(_) => {
@@ -357,8 +389,29 @@ impl Bench {
             run_seconds: run.seconds,
             loop_seconds,
             kept_dir,
+            waves: waves.map(Path::to_path_buf),
         })
     }
+}
+
+/// Validates a waveform path for `sim`: absolute, plain, and not Verilator.
+fn waves_arg(sim: Simulator, waves: Option<&Path>) -> Result<Option<String>, FlowError> {
+    Ok(match waves {
+        None => None,
+        Some(_) if sim == Simulator::Verilator => {
+            return Err(FlowError::BadArg {
+                param: "waves".into(),
+                msg: "Verilator benches are built without tracing; use Icarus or GHDL for the simulator's own waveform".into(),
+            })
+        }
+        Some(w) if !w.is_absolute() => {
+            return Err(FlowError::BadArg {
+                param: "waves".into(),
+                msg: format!("`{}` must be an absolute path (the simulator runs in its work directory)", w.display()),
+            })
+        }
+        Some(w) => Some(check_path("waves", w)?),
+    })
 }
 
 static RUNS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
@@ -400,4 +453,31 @@ pub fn run_ghdl(
 ) -> Result<SimReport, FlowError> {
     check_vectors(d, v)?;
     Bench::ghdl(files, d, style)?.run(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waves_paths_are_checked() {
+        assert_eq!(waves_arg(Simulator::Icarus, None).unwrap(), None);
+        assert_eq!(waves_arg(Simulator::Verilator, None).unwrap(), None);
+        assert_eq!(
+            waves_arg(Simulator::Ghdl, Some(Path::new("/w/g.vcd"))).unwrap(),
+            Some("/w/g.vcd".to_string())
+        );
+        assert_eq!(
+            waves_arg(Simulator::Verilator, Some(Path::new("/w/v.vcd")))
+                .unwrap_err()
+                .to_string(),
+            "invalid argument `waves`: Verilator benches are built without tracing; use Icarus or GHDL for the simulator's own waveform"
+        );
+        assert_eq!(
+            waves_arg(Simulator::Icarus, Some(Path::new("w.vcd")))
+                .unwrap_err()
+                .to_string(),
+            "invalid argument `waves`: `w.vcd` must be an absolute path (the simulator runs in its work directory)"
+        );
+    }
 }

@@ -19,6 +19,13 @@
 //! - After the last line it prints `JCSERVO_TB_PASS cycles=<n>`.
 //! - A malformed vector line prints `JCSERVO_TB_ERROR …` and stops.
 //!
+//! - Waveforms are off by default. The Verilog bench dumps every signal of
+//!   the design under test (`$dumpvars(0, dut)`, all levels) into the VCD
+//!   named by the run-time plusarg `+waves=<path>` when it is given; GHDL
+//!   writes its VCD of the whole bench when run with `--vcd=<path>` (see
+//!   [`super::sim::Bench::run_with_waves`]). Bench time: one cycle = 2 ns
+//!   (1 ns low, 1 ns high), so cycle n's rising edge is at (2n + 1) ns.
+//!
 //! Signal names inside the benches are prefixed (`p_` driven inputs, `q_`
 //! observed outputs, `e_` expected values, `tb_` bench internals) so they
 //! never clash with a port name in either language.
@@ -81,11 +88,11 @@ impl DesignPorts {
     }
 }
 
-pub(crate) fn check_path(p: &Path) -> Result<String, FlowError> {
+pub(crate) fn check_path(param: &str, p: &Path) -> Result<String, FlowError> {
     let s = p.to_string_lossy().into_owned();
     if s.contains('"') || s.contains('\\') || s.contains('\n') {
         return Err(FlowError::BadArg {
-            param: "vectors path".into(),
+            param: param.into(),
             msg: format!("`{s}` must not contain quotes, backslashes or newlines"),
         });
     }
@@ -103,7 +110,8 @@ fn vrange(w: u32) -> String {
 }
 
 /// A Verilog-2005 test bench module `tb_<top>`; the vector file is given at
-/// run time as the plusarg `+vectors=<path>`.
+/// run time as the plusarg `+vectors=<path>`, and the optional plusarg
+/// `+waves=<path>` dumps the design under test into that VCD.
 pub fn verilog_tb(d: &DesignPorts) -> String {
     let mut s = String::new();
     let n = d.inputs.len() + d.outputs.len();
@@ -121,7 +129,11 @@ pub fn verilog_tb(d: &DesignPorts) -> String {
         "  integer tb_fd;\n  integer tb_n;\n  integer tb_cycle;\n  integer tb_done;"
     )
     .unwrap();
-    writeln!(s, "  reg [8*4096-1:0] tb_path;").unwrap();
+    writeln!(
+        s,
+        "  reg [8*4096-1:0] tb_path;\n  reg [8*4096-1:0] tb_wpath;"
+    )
+    .unwrap();
     for p in &d.inputs {
         writeln!(s, "  reg {}p_{};", vrange(p.width), p.name).unwrap();
     }
@@ -134,6 +146,11 @@ pub fn verilog_tb(d: &DesignPorts) -> String {
     conns.extend(d.outputs.iter().map(|p| format!(".{0}(q_{0})", p.name)));
     writeln!(s, "  {} dut (\n    {}\n  );", d.top, conns.join(",\n    ")).unwrap();
     writeln!(s, "  initial begin").unwrap();
+    writeln!(
+        s,
+        "    if ($value$plusargs(\"waves=%s\", tb_wpath)) begin\n      $dumpfile(tb_wpath);\n      $dumpvars(0, dut);\n    end"
+    )
+    .unwrap();
     writeln!(
         s,
         "    if (!$value$plusargs(\"vectors=%s\", tb_path)) begin"

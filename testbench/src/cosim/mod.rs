@@ -2,7 +2,8 @@
 //! physics (an event-driven plant, the encoder A/B it produces, the
 //! encoder's faults), the rig around the core ([`world`]: DAC, driver, a
 //! bus-functional EMIF master), the loop itself ([`run`]: firmware
-//! interrupts with their real delays) and its waveform ([`waves`]).
+//! interrupts with their real delays), its waveform ([`waves`]) and the
+//! HDL in the loop by replay of a recorded window ([`replay`]).
 //!
 //! ```text
 //!            DAC frames → v (driver + disturbance)
@@ -28,6 +29,7 @@ pub mod config;
 pub mod encoder;
 pub mod motion;
 pub mod plant;
+pub mod replay;
 pub mod run;
 pub mod waves;
 pub mod world;

@@ -57,6 +57,38 @@ pub trait CycleHook {
     fn cycle(&mut self, tap: Tap<'_>);
 }
 
+/// Several per-cycle observers as one (the World carries a single hook):
+/// each sees every cycle, in vector order.
+///
+/// ```text
+/// world.set_hook(Some(Box::new(Hooks(vec![Box::new(waves.clone()), Box::new(rec.clone())]))));
+/// ```
+#[derive(Default)]
+pub struct Hooks(pub Vec<Box<dyn CycleHook>>);
+
+impl CycleHook for Hooks {
+    fn cycle(&mut self, tap: Tap<'_>) {
+        let Tap {
+            cycle,
+            i,
+            o,
+            probe,
+            analog,
+            motion,
+        } = tap;
+        for h in &mut self.0 {
+            h.cycle(Tap {
+                cycle,
+                i,
+                o,
+                probe,
+                analog,
+                motion: &mut *motion,
+            });
+        }
+    }
+}
+
 /// The analog side at a cycle, and the loop's latest values, for waveforms.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Analog {
