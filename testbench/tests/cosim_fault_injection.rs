@@ -21,6 +21,11 @@
 //! firmware's interrupt keeps its five reads (and its measured latency), and
 //! the read also works after a hang. The measured trip times are printed
 //! (`cargo test --test cosim_fault_injection -- --nocapture`).
+//!
+//! Each case leaves its waveform, a few ms around the event, in
+//! `target/vcd/cosim_fault_<case>.vcd` with a `.gtkw` beside it
+//! (`fault_rig::cosim_vcd`); the tests check that the window shows the
+//! event, the midscale frame and the fall of `drv_enable`.
 
 use std::f64::consts::TAU;
 
@@ -93,8 +98,14 @@ fn glitches_shorter_than_the_filter_change_nothing_moving_or_at_rest() {
     // moving: 0.05 s .. 0.19 s of the step (θ̇ from ≈ 1 to ≈ 10 rad/s)
     let mut cfg = thesis(0.2);
     cfg.encoder.glitches = glitches(tick0, cycle(0.05), cycle(0.19));
-    // VCD: cosim::waves::Waves around cycle(0.1) (glitched edges, filter output)
-    let moving = cosim(&cfg);
+    // the waveform: glitched edges and the filter's output, mid-move
+    let vcd = Vcd::secs("glitches_moving", 0.0995, 0.1015);
+    assert!(cfg
+        .encoder
+        .glitches
+        .iter()
+        .all(|g| g.start < vcd.from && g.start + 128 * u64::from(g.pulses) > vcd.to));
+    let moving = cosim_vcd(&cfg, &[vcd]);
     let k = row_at(&moving, cycle(0.05));
     let moved =
         (moving.regs.position[moving.regs.position.len() - 1] - moving.regs.position[k]) as f64;
@@ -111,8 +122,10 @@ fn glitches_shorter_than_the_filter_change_nothing_moving_or_at_rest() {
     let tick0 = quiet.regs.irq_cycle[0];
     let mut cfg = hold(th0, 0.05);
     cfg.encoder.glitches = glitches(tick0, cycle(0.005), cycle(0.05));
-    // VCD: cosim::waves::Waves over the whole hold
-    let rest = cosim(&cfg);
+    // the waveform: the first glitches at rest
+    let vcd = Vcd::secs("glitches_rest", 0.004, 0.007);
+    assert!(cfg.encoder.glitches.iter().all(|g| shows(&vcd, g.start)));
+    let rest = cosim_vcd(&cfg, &[vcd]);
     assert_same_positions(&rest, &quiet, "at rest");
     assert!(rest.regs.position.iter().all(|&p| p == 0));
     println!(
@@ -126,8 +139,9 @@ fn glitches_shorter_than_the_filter_change_nothing_moving_or_at_rest() {
 // 2. a stuck channel
 // ---------------------------------------------------------------------------
 
-/// Channel A frozen (Hold) from `at` s during the step; run until `at + 0.03`.
-fn stuck_run(at: f64) -> CosimRun {
+/// Channel A frozen (Hold) from `at` s during the step; run until `at + 0.03`,
+/// leaving the waveform `vcd`.
+fn stuck_run(at: f64, vcd: &Vcd) -> CosimRun {
     let mut cfg = thesis(at + 0.03);
     cfg.encoder.stuck.push(StuckChannel {
         channel: Channel::A,
@@ -135,8 +149,7 @@ fn stuck_run(at: f64) -> CosimRun {
         end: None,
         level: StuckLevel::Hold,
     });
-    // VCD: cosim::waves::Waves from cycle(at) − 1 ms to the trip + 1 ms
-    cosim(&cfg)
+    cosim_vcd(&cfg, std::slice::from_ref(vcd))
 }
 
 #[test]
@@ -150,12 +163,34 @@ fn a_stuck_channel_trips_the_monitor_and_the_plant_coasts() {
     // the fault ≈ 17, 5 and 2 periods before the end of a monitor window
     for late in [0u32, 12, 15] {
         let at = 0.15 + f64::from(late) * TS;
-        let r = stuck_run(at);
+        let c_f = cycle(at);
+        // Trip rule (monitor docs): windows end at rows 64·j (the first
+        // starts at row 0). A loss p periods before the window end implies
+        // ≈ θ̇·p·Ts/G_W volts there: above max_d (p > m*) it trips at that
+        // end, below it at the next one; so never later than W + m* rows.
+        // Predicted from the unfaulted run, which the faulted one equals up
+        // to the fault's row (checked below), so that the waveform's window
+        // can end just after the trip.
+        let base = baseline();
+        let k_f = row_at(base, c_f);
+        let w_f = base.trace.omega[k_f];
+        let e = (k_f as u64).div_ceil(window) * window;
+        let p = (base.regs.irq_cycle[e as usize] - c_f) as f64 / PERIOD as f64;
+        let m_star = max_d * g_w / (w_f.abs() * TS);
+        let expected = if p > 1.25 * m_star {
+            e - k_f as u64
+        } else {
+            assert!(p < 0.8 * m_star, "p = {p} too close to m* = {m_star}");
+            e - k_f as u64 + window
+        };
+        let after_trip = base.regs.irq_cycle[k_f + expected as usize + 1];
+        let vcd = Vcd::cycles(format!("stuck_{late}"), c_f - MS / 2, after_trip + MS / 2);
+        let r = stuck_run(at, &vcd);
         let s = &r.stats;
         assert_clean(s, &r);
-        let c_f = cycle(at);
-        let k_f = row_at(&r, c_f);
-        let w_f = r.trace.omega[k_f];
+        assert_eq!(row_at(&r, c_f), k_f);
+        assert_eq!(r.trace.omega[k_f], w_f, "differs from the unfaulted run");
+        assert_eq!(r.regs.irq_cycle[..=k_f], base.regs.irq_cycle[..=k_f]);
         let mid = midscale_after(&r, c_f).expect("a midscale frame after the fault");
         let off = *s.drive_off_cycles.first().expect("drv_enable fell");
         assert_eq!(s.drive_off_cycles.len(), 1);
@@ -182,19 +217,6 @@ fn a_stuck_channel_trips_the_monitor_and_the_plant_coasts() {
         }
         let turned = (r.trace.theta[k_trip] - r.trace.theta[k_f]) / Q;
         assert!(turned > 50.0, "plant turned {turned} counts");
-        // Trip rule (monitor docs): windows end at rows 64·j (the first
-        // starts at row 0). A loss p periods before the window end implies
-        // ≈ θ̇·p·Ts/G_W volts there: above max_d (p > m*) it trips at that
-        // end, below it at the next one; so never later than W + m* rows.
-        let e = (k_f as u64).div_ceil(window) * window;
-        let p = (r.regs.irq_cycle[e as usize] - c_f) as f64 / PERIOD as f64;
-        let m_star = max_d * g_w / (w_f.abs() * TS);
-        let expected = if p > 1.25 * m_star {
-            e - k_f as u64
-        } else {
-            assert!(p < 0.8 * m_star, "p = {p} too close to m* = {m_star}");
-            e - k_f as u64 + window
-        };
         println!(
             "  loss {p:.2} periods before the window end (m* = {m_star:.2}): trip after {trip_rows} \
              rows, expected {expected}; bound W + m* = {:.1}",
@@ -217,6 +239,8 @@ fn a_stuck_channel_trips_the_monitor_and_the_plant_coasts() {
         // the plant coasts (θ̇ decays by a only)
         assert_coasts(&r, off, k_trip + 1);
         assert!(r.trace.omega[r.trace.t.len() - 1] > 0.99 * w_f);
+        // the waveform shows the loss, the drive going off and midscale
+        assert!(shows(&vcd, c_f) && shows(&vcd, off) && shows(&vcd, mid.cycle));
     }
 }
 
@@ -230,9 +254,19 @@ fn no_false_trip_dithering_on_a_count_boundary() {
         omega: TAU * 5.0,
         phase: 0.0,
     };
-    // VCD: cosim::waves::Waves over the hold
-    let r = cosim(&cfg);
+    // the waveform: two early boundary crossings (found in this run)
+    let vcd = Vcd::secs("dither", 0.0085, 0.0115);
+    let r = cosim_vcd(&cfg, std::slice::from_ref(&vcd));
     assert_no_trip(&r, "dither");
+    let shown = rows_in(&r, &vcd);
+    let p = &r.regs.position;
+    assert!(
+        (shown.start + 1..shown.end)
+            .filter(|&k| p[k] != p[k - 1])
+            .count()
+            >= 2,
+        "the waveform shows no count change"
+    );
     let p = &r.regs.position;
     let (lo, hi) = (p.iter().min().unwrap(), p.iter().max().unwrap());
     let crossings = p.windows(2).filter(|w| w[0] != w[1]).count();
@@ -258,8 +292,10 @@ fn no_false_trip_in_the_thesis_triangle_with_idob() {
     let mut cfg = thesis(0.6);
     cfg.lp.disturbance = Disturbance::thesis_triangle();
     cfg.lp.observer = Some("idob:100".parse::<DobSpec>().unwrap());
-    // VCD: cosim::waves::Waves over the move
-    let r = cosim(&cfg);
+    // the waveform: reset, start-up and the first interrupts of the move
+    let vcd = Vcd::cycles("triangle_idob", 0, cycle(0.003));
+    let r = cosim_vcd(&cfg, std::slice::from_ref(&vcd));
+    assert!(rows_in(&r, &vcd).len() > 30);
     assert_no_trip(&r, "triangle + IDOB");
     // and it is the same loop: the floating one (no bus, no delays) with the
     // same sensor chain follows the same path (the terminal stage rocks by
@@ -292,8 +328,8 @@ fn a_hung_firmware_trips_the_watchdog_after_watchdog_silent_periods() {
     cfg.faults.push(LoopFault::DspHang { at: 0.15 });
     let wd = u64::from(cfg.watchdog);
     assert_eq!(wd, 8);
-    // VCD: cosim::waves::Waves from 0.149 s to the end
-    let r = cosim(&cfg);
+    let vcd = Vcd::secs("hang", 0.1495, 0.1525);
+    let r = cosim_vcd(&cfg, std::slice::from_ref(&vcd));
     let s = &r.stats;
     assert_clean(s, &r);
     let kl = r.regs.dac_write_cycle.iter().rposition(|&c| c > 0).unwrap();
@@ -343,6 +379,8 @@ fn a_hung_firmware_trips_the_watchdog_after_watchdog_silent_periods() {
     assert_eq!(s.end_status & both, both, "STATUS {:#x}", s.end_status);
     assert_eq!(s.end_status & regs::STATUS_QUAD_ERR, 0);
     assert_coasts(&r, off, row_at(&r, off));
+    // the waveform: last write, silent periods, the trip and midscale
+    assert!(shows(&vcd, w_c) && shows(&vcd, off) && shows(&vcd, mid.cycle));
 }
 
 // ---------------------------------------------------------------------------
@@ -354,8 +392,11 @@ fn a_nan_from_the_law_stops_at_once_latches_and_rearm_restores_driving() {
     let mut cfg = thesis(0.6);
     cfg.faults.push(LoopFault::LawNan { at: 0.15 });
     cfg.faults.push(LoopFault::Rearm { at: 0.17 });
-    // VCD: cosim::waves::Waves from 0.149 s to 0.175 s
-    let r = cosim(&cfg);
+    let vcds = [
+        Vcd::secs("nan", 0.1495, 0.1515),
+        Vcd::secs("rearm", 0.1695, 0.1715),
+    ];
+    let r = cosim_vcd(&cfg, &vcds);
     let s = &r.stats;
     assert_clean(s, &r);
     let k_n = row_at(&r, cycle(0.15));
@@ -400,6 +441,10 @@ fn a_nan_from_the_law_stops_at_once_latches_and_rearm_restores_driving() {
     assert_eq!(s.final_state, "running");
     assert_eq!(s.end_control, regs::CONTROL_OUT_EN | regs::CONTROL_VEL_MODE);
     assert_eq!(s.end_status & regs::STATUS_FAULT, 0);
+    // the waveforms: the trip, and the re-arm with the first codes after it
+    assert!(shows(&vcds[0], mid.cycle) && shows(&vcds[0], off));
+    assert!(shows(&vcds[1], re));
+    assert!(data_frames(&r).any(|f| shows(&vcds[1], f.cycle) && u32::from(f.data) != MID));
     let last = r.trace.theta.len() - 1;
     println!(
         "  re-armed at {:.3} s coasting at {:.3} rad/s; at 0.6 s θ = {:.6} rad (target 2), θ̇ = {:.4}",
@@ -418,7 +463,7 @@ fn a_nan_from_the_law_stops_at_once_latches_and_rearm_restores_driving() {
 // 5. illegal transitions at speed
 // ---------------------------------------------------------------------------
 
-fn illegal_run(qerr_fault: bool) -> CosimRun {
+fn illegal_run(qerr_fault: bool, vcd: &Vcd) -> CosimRun {
     let mut cfg = thesis(0.162);
     cfg.qerr_fault = qerr_fault;
     cfg.encoder.illegal.push(IllegalBurst {
@@ -426,8 +471,8 @@ fn illegal_run(qerr_fault: bool) -> CosimRun {
         count: 5,
         gap: 90_000,
     });
-    // VCD: cosim::waves::Waves from 0.1499 s to 0.156 s
-    cosim(&cfg)
+    assert!((0..5).all(|j| shows(vcd, cycle(0.15) + j * 90_000)));
+    cosim_vcd(&cfg, std::slice::from_ref(vcd))
 }
 
 #[test]
@@ -435,7 +480,9 @@ fn illegal_transitions_at_speed_are_counted_once_and_fault_only_with_qerr_fault(
     let events = 5u32;
     let clean = baseline();
     for q in [false, true] {
-        let r = illegal_run(q);
+        let name = if q { "illegal_qerr" } else { "illegal" };
+        let vcd = Vcd::secs(name, 0.1495, 0.1545);
+        let r = illegal_run(q, &vcd);
         let s = &r.stats;
         assert_clean(s, &r);
         let c0 = cycle(0.15);
@@ -491,6 +538,7 @@ fn illegal_transitions_at_speed_are_counted_once_and_fault_only_with_qerr_fault(
                 .filter(|f| f.cycle > off)
                 .all(|f| u32::from(f.data) == MID));
             assert_coasts(&r, off, k0);
+            assert!(shows(&vcd, off) && shows(&vcd, mid.cycle));
         }
     }
 }

@@ -218,7 +218,7 @@ mod tests {
         assert!((per_sample - 2500.0).abs() < 1e-6, "{per_sample}");
         let w = max_abs_jerk_window(&tr, 16).unwrap();
         // the quantisation adds at most one step per window: 0.25/(16·ts) = 156
-        assert!(w >= 1000.0 - 1e-6 && w <= 1000.0 + 156.3, "{w}");
+        assert!((1000.0 - 1e-6..=1000.0 + 156.3).contains(&w), "{w}");
         assert!(max_abs_jerk_window(&with_acc(vec![0.0; 20], ts), 16).is_none());
     }
 }

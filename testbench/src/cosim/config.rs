@@ -119,6 +119,9 @@ pub struct CosimConfig {
     pub faults: Vec<LoopFault>,
     /// Reset held for this many cycles at the start.
     pub reset_cycles: u32,
+    /// Keep every EMIF access of the run in [`super::run::CosimRun::bus`]
+    /// (default false: about 16 bytes per access, 6–8 per sample period).
+    pub record_bus: bool,
 }
 
 impl CosimConfig {
@@ -140,6 +143,7 @@ impl CosimConfig {
             dac_settling: 0.0,
             faults: Vec::new(),
             reset_cycles: 4,
+            record_bus: false,
         }
     }
 

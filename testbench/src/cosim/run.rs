@@ -32,6 +32,22 @@
 //! STATUS, QUAD_ERRORS and CONTROL once more over the EMIF, as a debugger on
 //! the DSP's bus would ([`CosimStats::end_status`], …): reads have no side
 //! effects (SPEC §2), and this also works after the firmware hung.
+//!
+//! # The bus log
+//! With [`CosimConfig::record_bus`], [`CosimRun::bus`] holds every EMIF
+//! access of the run in bus order, each with its start cycle and the value
+//! read or written: the start-up (ID read, DAC_LIMIT, WATCHDOG, CONTROL
+//! writes), per interrupt the re-arm writes if any, the five snapshot reads
+//! and the fault or DAC_CODE writes, and the three end-of-run reads. It is
+//! not decimated by `record_every`. With the DAC frames and their cycles it
+//! is what a second core backend must reproduce bit for bit:
+//!
+//! ```text
+//!   bus:    cycle  R/W  addr  value      frames:  cycle(SYNC↑)  cmd  data
+//!           4      R    0x00  0x4A435356          …
+//!           13     W    0x09  DAC_LIMIT
+//!           …
+//! ```
 
 use jcservo_dsp::dob::Dob;
 use jcservo_dsp::firmware::{FaultCause, Firmware, FirmwareConfig, State};
@@ -44,7 +60,7 @@ use serde::Serialize;
 
 use super::config::{CosimConfig, LoopFault};
 use super::motion::Motion;
-use super::world::{CycleHook, EmifMaster, World};
+use super::world::{BusOp, CycleHook, EmifMaster, World};
 use crate::closed_loop::{counts_of, row, Trace};
 use crate::fpga::DacFrame;
 
@@ -149,6 +165,9 @@ pub struct CosimRun {
     pub stats: CosimStats,
     /// Every frame the DAC's receiver decoded, in order (control and data).
     pub frames: Vec<DacFrame>,
+    /// Every EMIF access in bus order (empty unless
+    /// [`CosimConfig::record_bus`]; see the [module docs](self)).
+    pub bus: Vec<BusOp>,
 }
 
 fn describe(c: FaultCause) -> String {
@@ -209,6 +228,7 @@ pub fn run<C: CoreCycle>(
     let end = (cfg.lp.duration * clock).round() as u64;
     let period = u64::from(cfg.core.sample_div);
 
+    let mut bus_log = cfg.record_bus.then(Vec::new);
     // --- reset and start-up ---
     for _ in 0..cfg.reset_cycles {
         world.step(CoreIn {
@@ -223,7 +243,9 @@ pub fn run<C: CoreCycle>(
             write: t.write,
             log: Vec::new(),
         };
-        fw.start(&mut bus).map_err(|e| e.to_string())?;
+        let started = fw.start(&mut bus).map_err(|e| e.to_string());
+        keep(&mut bus_log, &mut bus.log);
+        started?;
     }
 
     let n_est = (end / period) as usize + 1;
@@ -336,6 +358,7 @@ pub fn run<C: CoreCycle>(
             bus.world.idle(u64::from(t.compute));
             let wr_c = bus.world.cycle;
             fw.actuate(&mut bus, &s.cmd);
+            keep(&mut bus_log, &mut bus.log);
             stats.isr_runs += 1;
             last_status = rs.status;
             if rs.status & jcservo_regs::STATUS_FAULT != 0 && stats.core_fault_at.is_none() {
@@ -427,6 +450,7 @@ pub fn run<C: CoreCycle>(
         stats.end_status = bus.read(jcservo_regs::ADDR_STATUS);
         stats.end_quad_errors = bus.read(jcservo_regs::ADDR_QUAD_ERRORS);
         stats.end_control = bus.read(jcservo_regs::ADDR_CONTROL);
+        keep(&mut bus_log, &mut bus.log);
     }
     let frames = std::mem::take(&mut world.dac.frames);
     let hook = world.set_hook(None);
@@ -436,9 +460,18 @@ pub fn run<C: CoreCycle>(
             regs,
             stats,
             frames,
+            bus: bus_log.unwrap_or_default(),
         },
         hook,
     ))
+}
+
+/// Moves a master's accesses into the run's log, when it keeps one.
+fn keep(log: &mut Option<Vec<BusOp>>, ops: &mut Vec<BusOp>) {
+    match log {
+        Some(l) => l.append(ops),
+        None => ops.clear(),
+    }
 }
 
 fn truncate_regs(r: &mut RegTrace, n: usize) {

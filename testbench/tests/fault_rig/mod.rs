@@ -1,19 +1,33 @@
-//! Shared helpers of `cosim_fault_injection.rs`: the rig's runs, the
-//! receiver's frames, and the closed-form checks (coasting plant, jerk bound).
+//! Shared helpers of `cosim_fault_injection.rs`: the rig's runs (with their
+//! waveforms), the receiver's frames, and the closed-form checks (coasting
+//! plant, jerk bound).
+//!
+//! # Waveforms
+//! [`cosim_vcd`] runs a case with one [`Waves`] per [`Vcd`] window, fanned
+//! out from the rig's single hook, each writing
+//! `target/vcd/cosim_fault_<case>.vcd` and its `.gtkw` with the core's
+//! internals. The windows are a few ms around the event (≈ 63 bytes and
+//! well under 1 µs of recording per cycle), so a case's files stay at tens of
+//! MB and add a fraction of a second.
 
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
 use jcservo_model::config::CoreConfig;
 use jcservo_model::core::JcservoCore;
+use jcservo_model::trace::trace_dir;
 use jcservo_regs as regs;
 use jcservo_testbench::closed_loop::{LawConfig, LoopConfig};
 use jcservo_testbench::cosim::config::CosimConfig;
 use jcservo_testbench::cosim::run::{run, CosimRun, CosimStats};
+use jcservo_testbench::cosim::waves::{Waves, WavesInfo};
+use jcservo_testbench::cosim::world::{CycleHook, Tap};
 use jcservo_testbench::fpga::DacFrame;
 
 /// FPGA clock, Hz (SPEC §1).
 pub const CLK: f64 = 90e6;
+/// One millisecond, cycles.
+pub const MS: u64 = 90_000;
 /// Sample period, cycles (SPEC §1).
 pub const PERIOD: u64 = 8192;
 /// Sample period, s.
@@ -30,6 +44,92 @@ pub const FRAME_CYCLES: u64 = 24 * 4;
 pub fn cosim(cfg: &CosimConfig) -> CosimRun {
     let core = JcservoCore::new(&CoreConfig::default()).unwrap();
     run(cfg, core, None, &mut |_| {}).unwrap().0
+}
+
+/// One waveform of a case: cycles `from..to` into `cosim_fault_<case>.vcd`.
+pub struct Vcd {
+    pub case: String,
+    pub from: u64,
+    pub to: u64,
+}
+
+impl Vcd {
+    /// Cycles of `t0..t1` s.
+    pub fn secs(case: impl Into<String>, t0: f64, t1: f64) -> Vcd {
+        Vcd::cycles(case, cycle(t0), cycle(t1))
+    }
+
+    /// Cycles `from..to`.
+    pub fn cycles(case: impl Into<String>, from: u64, to: u64) -> Vcd {
+        Vcd {
+            case: case.into(),
+            from,
+            to,
+        }
+    }
+}
+
+/// Several recordings behind the rig's one hook.
+struct Fan(Vec<Waves>);
+
+impl CycleHook for Fan {
+    fn cycle(&mut self, tap: Tap<'_>) {
+        for w in &mut self.0 {
+            w.cycle(Tap {
+                cycle: tap.cycle,
+                i: tap.i,
+                o: tap.o,
+                probe: tap.probe,
+                analog: tap.analog,
+                motion: &mut *tap.motion,
+            });
+        }
+    }
+}
+
+/// [`cosim`] leaving the waveforms `vcds`; each file is checked to exist,
+/// to be the size reported, to hold exactly its window's cycles, and to have
+/// its non-empty `.gtkw` beside it.
+pub fn cosim_vcd(cfg: &CosimConfig, vcds: &[Vcd]) -> CosimRun {
+    let waves: Vec<Waves> = vcds
+        .iter()
+        .map(|v| {
+            let path = trace_dir().join(format!("cosim_fault_{}.vcd", v.case));
+            Waves::new(&path, (v.from, v.to), CLK, true).unwrap()
+        })
+        .collect();
+    let core = JcservoCore::new(&CoreConfig::default()).unwrap();
+    let fan = Fan(waves.clone());
+    let (r, hook) = run(cfg, core, Some(Box::new(fan)), &mut |_| {}).unwrap();
+    drop(hook);
+    for (v, w) in vcds.iter().zip(waves) {
+        let info: WavesInfo = w.finish().unwrap();
+        let len = std::fs::metadata(&info.vcd).unwrap().len();
+        assert!(len > 0 && len == info.bytes, "{}: {len} bytes", v.case);
+        assert!(std::fs::metadata(&info.gtkw).unwrap().len() > 0);
+        assert_eq!(info.first_cycle, Some(v.from), "{}", v.case);
+        assert_eq!(info.cycles, v.to - v.from, "{}: window not run", v.case);
+        println!(
+            "  {}: {} cycles, {:.1} MB",
+            info.vcd.display(),
+            info.cycles,
+            info.bytes as f64 / 1e6
+        );
+    }
+    r
+}
+
+/// Rows whose interrupt lies in `vcd`'s window.
+pub fn rows_in(run: &CosimRun, vcd: &Vcd) -> std::ops::Range<usize> {
+    let ic = &run.regs.irq_cycle;
+    let a = ic.iter().position(|&c| c >= vcd.from).unwrap_or(ic.len());
+    let b = ic.iter().position(|&c| c >= vcd.to).unwrap_or(ic.len());
+    a..b
+}
+
+/// `c` lies in `vcd`'s window.
+pub fn shows(vcd: &Vcd, c: u64) -> bool {
+    (vcd.from..vcd.to).contains(&c)
 }
 
 /// The thesis step (r = 2 rad, k = 1024) through the rig, `duration` s.
