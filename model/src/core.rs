@@ -17,6 +17,11 @@
 //! combinationally. STATUS is assembled from registered bits, so there is no
 //! combinational loop through the register bank.
 //!
+//! Fast-forward ([`JcservoCore::advance`]): with the inputs held, the core
+//! jumps in closed form to the next cycle in which an output can change; the
+//! contract and which blocks still step per cycle are in the docs of
+//! `advance`.
+//!
 //! STATUS = `quad_err`·bit0 | `wdt_trip`·bit1 | DAC busy·bit2 |
 //! `overspeed`·bit3 | `fault`·bit4 (`regs::STATUS_*`).
 
@@ -28,6 +33,8 @@ use crate::fault::{FaultUnit, FaultUnitIn, FaultUnitOut};
 use crate::regs;
 use crate::sampler::{Sampler, SamplerIn, SamplerOut};
 use crate::trace::{SigDef, Val};
+
+mod fast;
 
 // ---------------------------------------------------------------------------
 // Ports (SPEC §2 contract)
@@ -93,7 +100,7 @@ pub struct CoreOut {
 }
 
 /// Internal signals of one cycle, for traces and white-box tests.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CoreProbe {
     /// Encoder block outputs.
     pub encoder: EncoderOut,
@@ -113,8 +120,10 @@ pub struct CoreProbe {
 // The core
 // ---------------------------------------------------------------------------
 
-/// Cycle-accurate model of `jcservo_core`.
-#[derive(Clone, Debug)]
+/// Cycle-accurate model of `jcservo_core`: [`step`](Self::step) is the
+/// bit-exact reference, [`advance`](Self::advance) the event-driven path
+/// (fast-forward over cycles in which no output changes, module `fast`).
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct JcservoCore {
     config_word: u32,
     encoder: Encoder,

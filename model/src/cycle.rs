@@ -14,6 +14,8 @@
 //! The contract is the model's step convention: [`CoreCycle::cycle`]
 //! returns the outputs during the cycle for inputs `i` (a function of the
 //! registers and `i`), then advances every register by one rising edge.
+//! [`CoreCycle::advance`] is the fast-forward: `n` cycles with `i` held,
+//! all with the same outputs (one cycle by default; the model jumps).
 
 use crate::core::{CoreIn, CoreOut, CoreProbe, JcservoCore};
 
@@ -21,6 +23,18 @@ use crate::core::{CoreIn, CoreOut, CoreProbe, JcservoCore};
 pub trait CoreCycle {
     /// Outputs during this cycle for inputs `i`, then one rising clock edge.
     fn cycle(&mut self, i: &CoreIn) -> CoreOut;
+    /// Runs `n` cycles with `i` held, `1 ≤ n ≤ max_cycles`, all showing the
+    /// returned outputs (the contract of [`JcservoCore::advance`]). The
+    /// default steps one cycle, so HDL backends work unchanged; the model
+    /// jumps. Panics with `"advance: max_cycles must be at least 1, got 0"`
+    /// for `max_cycles = 0`.
+    fn advance(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
+        assert!(
+            max_cycles >= 1,
+            "advance: max_cycles must be at least 1, got {max_cycles}"
+        );
+        (1, self.cycle(i))
+    }
     /// Short backend name for messages: "model", "verilator", ...
     fn backend(&self) -> &'static str;
     /// Internal signals of the last cycle, where the backend has them.
@@ -32,6 +46,10 @@ pub trait CoreCycle {
 impl CoreCycle for JcservoCore {
     fn cycle(&mut self, i: &CoreIn) -> CoreOut {
         self.step(i)
+    }
+
+    fn advance(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
+        JcservoCore::advance(self, i, max_cycles)
     }
 
     fn backend(&self) -> &'static str {
@@ -46,6 +64,10 @@ impl CoreCycle for JcservoCore {
 impl<T: CoreCycle + ?Sized> CoreCycle for Box<T> {
     fn cycle(&mut self, i: &CoreIn) -> CoreOut {
         (**self).cycle(i)
+    }
+
+    fn advance(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
+        (**self).advance(i, max_cycles)
     }
 
     fn backend(&self) -> &'static str {

@@ -62,6 +62,7 @@
 
 use std::fmt;
 
+use crate::event::{check_skip, NEVER};
 use crate::regs::{self, DAC_MIDSCALE as MIDSCALE};
 
 // ---------------------------------------------------------------------------
@@ -224,6 +225,38 @@ impl DacMaster {
         out
     }
 
+    /// Cycles (from this one) with unchanged outputs for `i` held
+    /// ([`crate::event`]): in a frame, the cycles left in the present SCLK
+    /// half period (`h − hcnt`; every half-period boundary moves SCLK,
+    /// SYNC, SDIN or `busy`, except 48 → 49 in the gap, which is stepped
+    /// anyway); idle: [`NEVER`], or 1 on `start` or in reset. The frame's
+    /// 24 bits are in the shift register from the start, so nothing but
+    /// `hcnt` moves inside a half period.
+    pub fn next_event(&self, i: &DacMasterIn) -> u64 {
+        if i.rst || (!self.active && i.start) {
+            1
+        } else if self.active {
+            u64::from(self.half_cycles - self.hcnt)
+        } else {
+            NEVER
+        }
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]).
+    pub fn skip(&mut self, i: &DacMasterIn, n: u64) {
+        check_skip(n, self.next_event(i));
+        self.jump(n);
+    }
+
+    /// [`skip`](Self::skip) without the check, closed form: `hcnt ← hcnt + n`
+    /// in a frame.
+    #[inline]
+    pub(crate) fn jump(&mut self, n: u64) {
+        if self.active {
+            self.hcnt += n as u8;
+        }
+    }
+
     /// Half-period index within the frame (0..=49; 48, 49 = gap).
     pub fn half(&self) -> u8 {
         self.half
@@ -346,6 +379,36 @@ impl DacControl {
             word,
         });
         out
+    }
+
+    /// Cycles (from this one) with unchanged outputs for `i` held
+    /// ([`crate::event`]): 1 in reset, on a DAC_CODE write, when
+    /// `drv_enable` differs from last cycle's (a fall requests midscale),
+    /// and when a frame starts now (master idle with the reset sequence
+    /// not done or a request pending); else the master's.
+    pub fn next_event(&self, i: &DacControlIn) -> u64 {
+        let idle = !self.master.active;
+        if i.rst
+            || i.dac_code_wr
+            || self.en_prev != i.drv_enable
+            || (idle && (self.init != INIT_DONE || self.pend))
+        {
+            1
+        } else {
+            self.master.next_event(&DacMasterIn::default())
+        }
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]).
+    pub fn skip(&mut self, i: &DacControlIn, n: u64) {
+        check_skip(n, self.next_event(i));
+        self.jump(n);
+    }
+
+    /// [`skip`](Self::skip) without the check: the master's closed form.
+    #[inline]
+    pub(crate) fn jump(&mut self, n: u64) {
+        self.master.jump(n);
     }
 
     /// The frame shifter.

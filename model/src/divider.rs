@@ -47,6 +47,8 @@ pub const DIV_LATENCY: u32 = 33;
 
 const MASK33: u64 = (1u64 << 33) - 1;
 
+use crate::event::{check_skip, NEVER};
+
 /// Divider inputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct DividerIn {
@@ -78,7 +80,7 @@ pub struct DividerOut {
 // ---------------------------------------------------------------------------
 
 /// Cycle model of the sequential divider (registers only).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Divider {
     rem: u64,
     lo: u32,
@@ -96,15 +98,65 @@ impl Divider {
         Divider::default()
     }
 
-    /// Outputs during this cycle, then one rising clock edge.
+    /// Outputs during the current cycle (registers only).
     #[inline]
-    pub fn step(&mut self, i: &DividerIn) -> DividerOut {
-        let out = DividerOut {
+    pub fn outputs(&self) -> DividerOut {
+        DividerOut {
             busy: self.busy,
             done: self.done,
             quotient: self.quot,
             overflow: self.ovf,
-        };
+        }
+    }
+
+    /// One restoring iteration (a busy cycle).
+    #[inline]
+    fn iterate(&mut self) {
+        let r = ((self.rem << 1) | (self.lo >> 31) as u64) & MASK33;
+        let ge = r >= self.dv as u64;
+        self.rem = if ge { r - self.dv as u64 } else { r };
+        self.quot = (self.quot << 1) | ge as u32;
+        self.lo <<= 1;
+    }
+
+    // -- fast-forward (crate::event) ----------------------------------------
+
+    /// Cycles (from this one) with `busy`, `done` and `overflow` unchanged
+    /// ([`crate::event`]); while busy, `quotient` is exempt (it holds the
+    /// partial quotient, which nothing may use before `done`). Busy with
+    /// `count` iterations done: `32 − count` (the remaining steps); 1 on
+    /// `start`, in reset and in the `done` cycle; idle: [`NEVER`].
+    pub fn next_event(&self, i: &DividerIn) -> u64 {
+        if i.rst || i.start || self.done {
+            1
+        } else if self.busy {
+            32 - u64::from(self.count)
+        } else {
+            NEVER
+        }
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]).
+    pub fn skip(&mut self, i: &DividerIn, n: u64) {
+        check_skip(n, self.next_event(i));
+        self.jump(n);
+    }
+
+    /// [`skip`](Self::skip) without the check: `n` bare iterations while
+    /// busy (no strobes, no state machine), nothing when idle.
+    pub(crate) fn jump(&mut self, n: u64) {
+        if self.busy {
+            for _ in 0..n {
+                self.iterate();
+            }
+            self.count += n as u8;
+        }
+    }
+
+    /// Outputs during this cycle, then one rising clock edge.
+    #[inline]
+    pub fn step(&mut self, i: &DividerIn) -> DividerOut {
+        let out = self.outputs();
         if i.rst {
             *self = Divider::default();
         } else if i.start {
@@ -118,11 +170,7 @@ impl Divider {
             self.done = false;
             self.ovf = hi >= i.divisor as u64;
         } else if self.busy {
-            let r = ((self.rem << 1) | (self.lo >> 31) as u64) & MASK33;
-            let ge = r >= self.dv as u64;
-            self.rem = if ge { r - self.dv as u64 } else { r };
-            self.quot = (self.quot << 1) | ge as u32;
-            self.lo <<= 1;
+            self.iterate();
             if self.count == 31 {
                 self.busy = false;
                 self.done = true;
@@ -144,5 +192,55 @@ impl Divider {
     /// Iteration counter (0..=31), for traces.
     pub fn count(&self) -> u8 {
         self.count
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// From every cycle of a division (and the idle cycles around it),
+    /// `skip` equals stepping, `next_event` is the cycle `done` rises, and
+    /// the quotient is ⌊N/d⌋ (exact integer division, the ground truth).
+    #[test]
+    fn skip_matches_stepping_through_a_division() {
+        let (num, den) = (0x0000_1234_5678_9ABCu64, 0x0003_0F0Fu32);
+        let mut d = Divider::new();
+        d.step(&DividerIn {
+            rst: true,
+            ..Default::default()
+        });
+        let idle = DividerIn::default();
+        assert_eq!(d.next_event(&idle), NEVER);
+        d.step(&DividerIn {
+            start: true,
+            dividend: num,
+            divisor: den,
+            ..Default::default()
+        });
+        for c in 0..40u64 {
+            let e = d.next_event(&idle);
+            let mut r = d.clone();
+            let first_done = (0..40u64).find(|_| r.step(&idle).done);
+            if c < 32 {
+                assert_eq!(e, 32 - c, "cycle {c} of the division");
+                assert_eq!(first_done, Some(e));
+            }
+            for m in 0..e.min(40) {
+                let mut a = d.clone();
+                a.skip(&idle, m);
+                let mut b = d.clone();
+                for _ in 0..m {
+                    b.step(&idle);
+                }
+                assert_eq!(a, b, "cycle {c}, skip {m}");
+            }
+            let o = d.step(&idle);
+            if o.done {
+                assert_eq!(u64::from(o.quotient), num / u64::from(den));
+                assert!(!o.overflow);
+            }
+        }
+        assert_eq!(d.next_event(&idle), NEVER);
     }
 }

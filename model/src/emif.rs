@@ -83,6 +83,7 @@
 //! All outputs are register outputs: [`EmifRegs::outputs`] gives them
 //! without inputs, so a composite can evaluate this block first.
 
+use crate::event::{check_skip, NEVER};
 use crate::regs;
 
 // ---------------------------------------------------------------------------
@@ -276,6 +277,46 @@ impl EmifRegs {
         next.s_ed = i.emif_ed_in;
         *self = next;
         out
+    }
+
+    // ---- fast-forward (crate::event) ----
+
+    /// Cycles (from this one) with unchanged outputs for `i` held
+    /// ([`crate::event`]): [`NEVER`] when the next edge would load every
+    /// register with its present value — no write committing, no pulse
+    /// high, the bus sampling registers and the read data already what the
+    /// held bus and read values give (an idle bus, a write strobe held low,
+    /// or a read strobe held low on a constant register); else 1 (the
+    /// cycles of a bus access in which something moves, and reset).
+    pub fn next_event(&self, i: &EmifRegsIn) -> u64 {
+        if i.rst || self.dac_code_wr || self.clear || self.control_wr {
+            return 1;
+        }
+        let rd = !i.emif_ce_n && !i.emif_aoe_n && !i.emif_are_n;
+        let drive = self.s_rd && rd;
+        let at_rest = !(self.s_wr && i.emif_awe_n)
+            && self.s_rd == rd
+            && self.s_wr == (!i.emif_ce_n && !i.emif_awe_n)
+            && self.s_ea == i.emif_ea & 0x1f
+            && self.s_ed == i.emif_ed_in
+            && self.oe == drive
+            && self.data
+                == if drive {
+                    self.read_value(self.s_ea, i)
+                } else {
+                    0
+                };
+        if at_rest {
+            NEVER
+        } else {
+            1
+        }
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]):
+    /// at the fixed point nothing changes.
+    pub fn skip(&mut self, i: &EmifRegsIn, n: u64) {
+        check_skip(n, self.next_event(i));
     }
 
     // ---- read-only accessors for traces ----

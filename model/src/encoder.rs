@@ -71,6 +71,7 @@
 //! `edge_pulse`.
 
 use crate::config::ConfigError;
+use crate::event::check_skip;
 use crate::filter::{EncFilter, EncFilterIn};
 use crate::quad::{QuadDecoder, QuadDecoderIn, QuadDecoderOut};
 
@@ -165,14 +166,7 @@ impl Encoder {
     /// Output during this cycle, then one rising clock edge.
     #[inline]
     pub fn step(&mut self, i: &EncoderIn) -> EncoderOut {
-        let out = EncoderOut {
-            position: self.position,
-            now: self.now,
-            edge_pulse: self.edge,
-            edge_time: self.edge_time,
-            qerr: self.qerr,
-            overspeed: self.overspeed,
-        };
+        let out = self.outputs();
         let fa = self
             .fa
             .step(&EncFilterIn {
@@ -224,6 +218,98 @@ impl Encoder {
         out
     }
 
+    /// Outputs during the current cycle (registers only).
+    pub fn outputs(&self) -> EncoderOut {
+        EncoderOut {
+            position: self.position,
+            now: self.now,
+            edge_pulse: self.edge,
+            edge_time: self.edge_time,
+            qerr: self.qerr,
+            overspeed: self.overspeed,
+        }
+    }
+
+    // -- fast-forward (crate::event) ----------------------------------------
+
+    /// Cycles (from this one) with unchanged outputs for `i` held
+    /// ([`crate::event`]); `now` is exempt (it counts, see
+    /// [`skip`](Self::skip)). 1 in reset, in a cycle showing a pulse
+    /// (`edge_pulse`, `qerr`, `overspeed` fall next), or when the decoder
+    /// sees a change now; else one more than the filters' own
+    /// `next_event` (a filtered change shows on the outputs one cycle after
+    /// it reaches the decoder).
+    ///
+    /// ```text
+    ///  cycle      0 .. E-2   E-1        E
+    ///  fa, fb     constant   changes    -
+    ///  decoder    quiet      up/dn/qerr -
+    ///  outputs    constant   constant   position, edge_pulse, ...
+    /// ```
+    pub fn next_event(&self, i: &EncoderIn) -> u64 {
+        if i.rst || self.edge || self.qerr || self.overspeed {
+            return 1;
+        }
+        let q = self.quad.next_event(&QuadDecoderIn {
+            rst: self.arm != 0,
+            a: self.fa.y(),
+            b: self.fb.y(),
+        });
+        if q == 1 {
+            return 1;
+        }
+        let fa = self.fa.next_event(&EncFilterIn {
+            rst: false,
+            x: i.enc_a,
+        });
+        let fb = self.fb.next_event(&EncFilterIn {
+            rst: false,
+            x: i.enc_b,
+        });
+        fa.min(fb).saturating_add(1)
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]).
+    pub fn skip(&mut self, i: &EncoderIn, n: u64) {
+        check_skip(n, self.next_event(i));
+        self.jump(i, n);
+    }
+
+    /// [`skip`](Self::skip) without the check, closed form: the filters
+    /// settle (at most N + 3 steps each), the decoder tracks the constant
+    /// filtered level (held in reset for the first `min(arm, n)` cycles),
+    /// `arm ← arm − min(arm, n)`, `now ← now + n` (wrapping); nothing is
+    /// counted.
+    pub(crate) fn jump(&mut self, i: &EncoderIn, n: u64) {
+        if n == 0 {
+            return;
+        }
+        let (ya, yb) = (self.fa.y(), self.fb.y());
+        self.fa.jump(
+            &EncFilterIn {
+                rst: false,
+                x: i.enc_a,
+            },
+            n,
+        );
+        self.fb.jump(
+            &EncFilterIn {
+                rst: false,
+                x: i.enc_b,
+            },
+            n,
+        );
+        let held = n.min(u64::from(self.arm));
+        let q = |rst| QuadDecoderIn { rst, a: ya, b: yb };
+        self.quad.jump(&q(true), held);
+        self.quad.jump(&q(false), n - held);
+        self.arm -= held as u8;
+        self.now = self.now.wrapping_add(n as u32);
+        self.last_fa = ya;
+        self.last_fb = yb;
+        self.last_q = QuadDecoderOut::default();
+    }
+
     // -- internal state for traces ------------------------------------------
 
     /// Filtered (a, b) of the cycle just stepped.
@@ -251,6 +337,74 @@ impl Encoder {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Against stepping: random encoder levels (steps, glitches, illegal
+    /// jumps, resets) bring the block into every kind of state; for every
+    /// held input there, the first change of the outputs (all but `now`) is
+    /// no earlier than `next_event`, and `skip(n)` equals n steps.
+    #[test]
+    fn next_event_and_skip_agree_with_stepping() {
+        let mut seed = 0xD1B5_4A32_D192_ED03u64;
+        for n in [0u8, 2, 7] {
+            let mut e = Encoder::new(n).unwrap();
+            let (mut a, mut b) = (false, false);
+            let (mut tight, mut rest) = (0, 0);
+            for c in 0..3000 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                match seed % 16 {
+                    0 => a = !a,
+                    1 => b = !b,
+                    2 => (a, b) = (!a, !b),
+                    _ => {}
+                }
+                e.step(&EncoderIn {
+                    rst: c < 2 || seed.is_multiple_of(997),
+                    enc_a: a,
+                    enc_b: b,
+                });
+                let i = EncoderIn {
+                    rst: false,
+                    enc_a: a ^ (seed & 0x100 != 0),
+                    enc_b: b,
+                };
+                let ev = e.next_event(&i);
+                let mut r = e.clone();
+                let o0 = r.step(&i);
+                let same = |o: &EncoderOut| EncoderOut { now: o0.now, ..*o } == o0;
+                let first = (1..60u64).find(|_| !same(&r.step(&i)));
+                match first {
+                    Some(k) => {
+                        assert!(ev <= k, "N={n} next_event {ev} > first change {k}");
+                        tight += u64::from(ev == k);
+                    }
+                    // a lower bound may stop early (a filtered change
+                    // absorbed while arming is not an output change)
+                    None => rest += u64::from(ev == crate::event::NEVER),
+                }
+                for m in [0, 1, 2, 3, 5, 9, 17, 40, 1 << 20, 1 << 33] {
+                    if m < ev {
+                        let mut x = e.clone();
+                        x.skip(&i, m);
+                        let mut y = e.clone();
+                        for _ in 0..m.min(200) {
+                            y.step(&i);
+                        }
+                        if m > 200 {
+                            // at rest: only `now` and the arming counter move
+                            y.now = y.now.wrapping_add((m - 200) as u32);
+                        }
+                        assert_eq!(x, y, "N={n} m={m}");
+                    }
+                }
+            }
+            assert!(
+                tight > 100 && rest > 100,
+                "N={n}: {tight} exact, {rest} at rest"
+            );
+        }
+    }
 
     #[test]
     fn filter_len_out_of_range_is_rejected() {

@@ -85,6 +85,8 @@
 //! depends on the input `out_en` (combinationally, through `drv_enable`)
 //! and on the registers.
 
+use crate::event::{check_skip, NEVER};
+
 // ---------------------------------------------------------------------------
 // Ports
 // ---------------------------------------------------------------------------
@@ -229,6 +231,40 @@ impl FaultUnit {
             self.armed = true;
         }
         out
+    }
+
+    // -- fast-forward (crate::event) ----------------------------------------
+
+    /// Cycles (from this one) with unchanged outputs for `i` held
+    /// ([`crate::event`]). Every event of this block is an input pulse
+    /// (`tick`, `qerr`, `overspeed`, `dac_code_wr`, `clear`, `control_wr`):
+    /// with none of them the registers reach a fixed point after one edge
+    /// (`wd_q`, `wd_due` follow WATCHDOG; `armed` falls with OUT_EN; the
+    /// watchdog is reloaded while the output is off), so this is [`NEVER`]
+    /// at that fixed point and 1 otherwise (and in reset or on a pulse).
+    /// The watchdog's check is the next `tick`: the sampler's event.
+    pub fn next_event(&self, i: &FaultUnitIn) -> u64 {
+        let pulse = i.tick || i.qerr || i.overspeed || i.dac_code_wr || i.clear || i.control_wr;
+        if i.rst || pulse {
+            return 1;
+        }
+        let en = i.out_en && self.armed && !self.fault;
+        let reload = !en || self.wd_q == 0;
+        let at_rest = (!reload || (self.wd_next == 1 && self.wd_seen))
+            && self.wd_due == (u64::from(self.wd_next) >= u64::from(i.watchdog))
+            && self.wd_q == i.watchdog
+            && (!self.armed || (i.out_en && !self.fault));
+        if at_rest {
+            NEVER
+        } else {
+            1
+        }
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]):
+    /// at the fixed point nothing changes.
+    pub fn skip(&mut self, i: &FaultUnitIn, n: u64) {
+        check_skip(n, self.next_event(i));
     }
 
     /// Silent sample periods counted so far by the watchdog (`wd_next − 1`;

@@ -43,6 +43,7 @@
 //! ```
 
 use crate::config::ConfigError;
+use crate::event::{check_skip, NEVER};
 
 // ---------------------------------------------------------------------------
 // Ports
@@ -132,6 +133,64 @@ impl EncFilter {
         out
     }
 
+    // -- fast-forward (crate::event) ----------------------------------------
+
+    /// At rest for input `x`: a fixed point of [`step`](Self::step).
+    fn settled(&self, x: bool) -> bool {
+        self.s1 == x && self.s2 == x && self.yr == x && self.cnt == 0
+    }
+
+    /// The output this cycle.
+    pub(crate) fn y(&self) -> bool {
+        if self.n == 0 {
+            self.s2
+        } else {
+            self.yr
+        }
+    }
+
+    /// Cycles (from this one) during which `y` keeps its present value with
+    /// `i` held ([`crate::event`]). At rest ([`NEVER`]) once `s1 = s2 = yr =
+    /// x` and `cnt = 0`; otherwise found by stepping a copy, at most
+    /// N + 3 cycles (2 synchroniser + N count + 1 to clear `cnt`).
+    pub fn next_event(&self, i: &EncFilterIn) -> u64 {
+        if i.rst {
+            return 1;
+        }
+        if self.settled(i.x) {
+            return NEVER;
+        }
+        let y0 = self.y();
+        let mut f = self.clone();
+        let mut k = 0;
+        loop {
+            f.step(i);
+            k += 1;
+            if f.y() != y0 {
+                return k;
+            }
+            if f.settled(i.x) {
+                return NEVER;
+            }
+        }
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]).
+    pub fn skip(&mut self, i: &EncFilterIn, n: u64) {
+        check_skip(n, self.next_event(i));
+        self.jump(i, n);
+    }
+
+    /// [`skip`](Self::skip) without the check: steps until at rest (at most
+    /// N + 3 cycles), then nothing changes — exact for every `n`.
+    pub(crate) fn jump(&mut self, i: &EncFilterIn, n: u64) {
+        let mut left = n;
+        while left != 0 && !self.settled(i.x) {
+            self.step(i);
+            left -= 1;
+        }
+    }
+
     // -- internal state for traces ------------------------------------------
 
     /// First synchroniser flip-flop.
@@ -155,6 +214,77 @@ impl EncFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Against stepping: from every reachable state (random x sequences),
+    /// for both levels held, `next_event` is exactly the first output change
+    /// (or none within 40 cycles) and `skip(n)` equals n steps for every
+    /// admissible n.
+    #[test]
+    fn next_event_and_skip_agree_with_stepping() {
+        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        for n in [0u8, 1, 3, 15] {
+            let mut f = EncFilter::new(n).unwrap();
+            f.step(&EncFilterIn {
+                rst: true,
+                x: false,
+            });
+            for _ in 0..400 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                let x = seed & 1 == 1;
+                f.step(&EncFilterIn { rst: false, x });
+                for held in [false, true] {
+                    let i = EncFilterIn {
+                        rst: false,
+                        x: held,
+                    };
+                    let e = f.next_event(&i);
+                    let mut r = f.clone();
+                    let y0 = r.step(&i).y;
+                    let mut first = None;
+                    for k in 1..40u64 {
+                        if r.step(&i).y != y0 && first.is_none() {
+                            first = Some(k);
+                        }
+                    }
+                    match first {
+                        Some(k) => assert_eq!(e, k, "N={n}"),
+                        None => assert_eq!(e, NEVER, "N={n}"),
+                    }
+                    for m in 0..e.min(25) {
+                        let mut a = f.clone();
+                        a.skip(&i, m);
+                        let mut b = f.clone();
+                        for _ in 0..m {
+                            b.step(&i);
+                        }
+                        assert_eq!(a, b, "N={n} m={m}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn skip_past_the_next_event_is_rejected() {
+        let mut f = EncFilter::new(3).unwrap();
+        f.step(&EncFilterIn {
+            rst: true,
+            x: false,
+        });
+        let i = EncFilterIn {
+            rst: false,
+            x: true,
+        };
+        // the change of cycle 0 shows on y in cycle k + N + 2 = 5 (module docs)
+        assert_eq!(f.next_event(&i), 5);
+        let e = std::panic::catch_unwind(move || f.clone().skip(&i, 5)).unwrap_err();
+        assert_eq!(
+            e.downcast_ref::<String>().unwrap(),
+            "skip: n must be below next_event = 5, got 5"
+        );
+    }
 
     #[test]
     fn filter_len_out_of_range_is_rejected() {

@@ -24,6 +24,7 @@ pub mod dac;
 pub mod divider;
 pub mod emif;
 pub mod encoder;
+pub mod event;
 pub mod fault;
 pub mod filter;
 pub mod quad;

@@ -40,6 +40,7 @@
 //! `← min(since + 1, OC)`. Latency: 0 cycles (combinational outputs).
 
 use crate::config::ConfigError;
+use crate::event::{check_skip, NEVER};
 
 // ---------------------------------------------------------------------------
 // Ports
@@ -133,6 +134,41 @@ impl QuadDecoder {
         out
     }
 
+    // -- fast-forward (crate::event) ----------------------------------------
+
+    /// Cycles (from this one) with unchanged outputs for `i` held
+    /// ([`crate::event`]): 1 when (a, b) differs from `prev` outside reset
+    /// (a change is decoded now), else [`NEVER`] (all outputs 0; also in
+    /// reset, which this block jumps).
+    pub fn next_event(&self, i: &QuadDecoderIn) -> u64 {
+        if !i.rst && (i.a, i.b) != (self.prev_a, self.prev_b) {
+            1
+        } else {
+            NEVER
+        }
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]).
+    pub fn skip(&mut self, i: &QuadDecoderIn, n: u64) {
+        check_skip(n, self.next_event(i));
+        self.jump(i, n);
+    }
+
+    /// [`skip`](Self::skip) without the check, closed form: `prev ← (a, b)`;
+    /// `since ← OC` in reset, else `min(since + n, OC)`.
+    pub(crate) fn jump(&mut self, i: &QuadDecoderIn, n: u64) {
+        if n == 0 {
+            return;
+        }
+        self.prev_a = i.a;
+        self.prev_b = i.b;
+        self.since = if i.rst {
+            self.oc
+        } else {
+            (u64::from(self.since) + n).min(u64::from(self.oc)) as u8
+        };
+    }
+
     // -- internal state for traces ------------------------------------------
 
     /// Previous-state register (a, b).
@@ -148,6 +184,49 @@ impl QuadDecoder {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Against stepping, from states reached by random input sequences:
+    /// every held input, every admissible n up to 40.
+    #[test]
+    fn next_event_and_skip_agree_with_stepping() {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut q = QuadDecoder::new(5).unwrap();
+        for _ in 0..300 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let r = seed;
+            q.step(&QuadDecoderIn {
+                rst: r & 0x70 == 0,
+                a: r & 1 == 1,
+                b: r & 2 == 2,
+            });
+            for held in 0..8u8 {
+                let i = QuadDecoderIn {
+                    rst: held & 4 != 0,
+                    a: held & 1 != 0,
+                    b: held & 2 != 0,
+                };
+                let e = q.next_event(&i);
+                let mut s = q.clone();
+                let o0 = s.step(&i);
+                let changes = (1..40).any(|_| s.step(&i) != o0);
+                assert_eq!(e == NEVER, !changes);
+                if e != NEVER {
+                    assert_eq!(e, 1);
+                }
+                for m in 0..e.min(40) {
+                    let mut a = q.clone();
+                    a.skip(&i, m);
+                    let mut b = q.clone();
+                    for _ in 0..m {
+                        b.step(&i);
+                    }
+                    assert_eq!(a, b, "m={m}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn overspeed_cycles_out_of_range_is_rejected() {

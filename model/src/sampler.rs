@@ -49,6 +49,7 @@
 use fixed::types::I16F16;
 use thiserror::Error;
 
+use crate::event::check_skip;
 use crate::timer::{SampleTimer, SampleTimerIn};
 use crate::velocity::{VelocityEstimator, VelocityIn};
 
@@ -201,7 +202,7 @@ pub struct SamplerOut {
 // ---------------------------------------------------------------------------
 
 /// Cycle model of the sampler.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Sampler {
     irq_cycles: u32,
     timer: SampleTimer,
@@ -287,6 +288,71 @@ impl Sampler {
             self.irq_cnt = self.irq_cnt.saturating_sub(1);
         }
         out
+    }
+
+    /// Outputs during the current cycle (registers only).
+    pub fn outputs(&self) -> SamplerOut {
+        SamplerOut {
+            snap_position: self.snap_pos,
+            snap_velocity: self.est.velocity_reg(),
+            snap_sample_count: self.snap_count,
+            snap_edge_time: self.snap_edge,
+            snap_tick_time: self.snap_tick,
+            tick: self.tick,
+            dsp_irq: self.irq_cnt != 0,
+        }
+    }
+
+    // -- fast-forward (crate::event) ----------------------------------------
+
+    /// Cycles (from this one) with unchanged outputs for `i` held
+    /// ([`crate::event`]): the least of the timer's distance to the next
+    /// capture, the estimator's (1 while a computation is in flight), the
+    /// `irq_cycles` counter's distance to `dsp_irq` falling, and 1 in a
+    /// `tick` cycle or in reset.
+    ///
+    /// ```text
+    ///  tick  C+40 ... dsp_irq high irq_cycles ... quiet ... capture C+S
+    ///   1      min(irq counter, timer)             timer
+    /// ```
+    pub fn next_event(&self, i: &SamplerIn) -> u64 {
+        if i.rst || self.tick {
+            return 1;
+        }
+        let t = self.timer.next_event(&SampleTimerIn { rst: false });
+        let e = self.est.next_event(&self.est_in(i));
+        let irq = if self.irq_cnt == 0 {
+            crate::event::NEVER
+        } else {
+            u64::from(self.irq_cnt)
+        };
+        t.min(e).min(irq)
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]).
+    pub fn skip(&mut self, i: &SamplerIn, n: u64) {
+        check_skip(n, self.next_event(i));
+        self.jump(n);
+    }
+
+    /// [`skip`](Self::skip) without the check, closed form: the timer
+    /// counts, the irq counter counts down, nothing else moves.
+    #[inline]
+    pub(crate) fn jump(&mut self, n: u64) {
+        self.timer.jump(n);
+        self.irq_cnt = u64::from(self.irq_cnt).saturating_sub(n) as u32;
+    }
+
+    /// The estimator's inputs this cycle.
+    fn est_in(&self, i: &SamplerIn) -> VelocityIn {
+        VelocityIn {
+            rst: i.rst,
+            capture: self.timer.capture(),
+            position: i.position,
+            edge_time: i.edge_time,
+            now: i.now,
+            vel_mode: i.vel_mode,
+        }
     }
 
     /// The velocity estimator, for traces.

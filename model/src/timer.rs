@@ -16,6 +16,7 @@
 //! capture strobe comes straight from a flip-flop; it equals
 //! `count == S−1` in every cycle (both are 0 at power-up).
 
+use crate::event::check_skip;
 use crate::sampler::{check_sample_div, SamplerParamError};
 
 // ---------------------------------------------------------------------------
@@ -41,7 +42,7 @@ pub struct SampleTimerOut {
 // ---------------------------------------------------------------------------
 
 /// Cycle model of the sample timer.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SampleTimer {
     last: u32,
     count: u32,
@@ -76,5 +77,66 @@ impl SampleTimer {
     /// The counter register, for traces.
     pub fn count(&self) -> u32 {
         self.count
+    }
+
+    // -- fast-forward (crate::event) ----------------------------------------
+
+    /// Cycles (from this one) with `capture` unchanged ([`crate::event`]):
+    /// `S − 1 − count` cycles with `capture = 0` before the capture cycle;
+    /// 1 in the capture cycle and in reset.
+    pub fn next_event(&self, i: &SampleTimerIn) -> u64 {
+        if i.rst || self.cap {
+            1
+        } else {
+            u64::from(self.last - self.count)
+        }
+    }
+
+    /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]).
+    pub fn skip(&mut self, i: &SampleTimerIn, n: u64) {
+        check_skip(n, self.next_event(i));
+        self.jump(n);
+    }
+
+    /// [`skip`](Self::skip) without the check, closed form: `count ← count + n`.
+    #[inline]
+    pub(crate) fn jump(&mut self, n: u64) {
+        self.count += n as u32;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The capture is every S-th cycle after reset (module docs), so
+    /// `next_event` from any cycle is the distance to the next one, and
+    /// `skip` lands where stepping does.
+    #[test]
+    fn next_event_is_the_distance_to_the_capture_and_skip_matches_stepping() {
+        let s = 64u32;
+        let mut t = SampleTimer::new(s).unwrap();
+        t.step(&SampleTimerIn { rst: true });
+        let run = SampleTimerIn { rst: false };
+        for c in 1..(3 * u64::from(s)) {
+            // cycle c after the reset cycle; captures at c = k·S
+            let expect = if c % u64::from(s) == 0 {
+                1
+            } else {
+                u64::from(s) - c % u64::from(s)
+            };
+            assert_eq!(t.next_event(&run), expect, "cycle {c}");
+            for m in 0..expect {
+                let mut a = t.clone();
+                a.skip(&run, m);
+                let mut b = t.clone();
+                for _ in 0..m {
+                    assert!(!b.step(&run).capture);
+                }
+                assert_eq!(a, b);
+            }
+            assert_eq!(t.step(&run).capture, c % u64::from(s) == 0);
+        }
+        assert_eq!(t.next_event(&SampleTimerIn { rst: true }), 1);
     }
 }

@@ -1,0 +1,193 @@
+//! Fast-forward of the whole core (issue 9): [`JcservoCore::advance`] and
+//! [`JcservoCore::next_event`].
+//!
+//! The contract, and which blocks still step per cycle, are documented
+//! on [`JcservoCore::advance`].
+
+use super::{status_word, CoreIn, CoreOut, JcservoCore};
+use crate::dac::DacControlIn;
+use crate::emif::EmifRegsIn;
+use crate::encoder::EncoderIn;
+use crate::fault::FaultUnitIn;
+use crate::sampler::SamplerIn;
+
+impl JcservoCore {
+    /// Runs `n` cycles (1 ≤ n ≤ `max_cycles`) with `i` held and returns
+    /// `n` and the outputs of the last one; every cycle run has those same
+    /// outputs, and the state is that of `n` calls of [`step`](Self::step).
+    ///
+    /// # Contract
+    ///
+    /// `advance(i, max)` runs `n` cycles with the inputs `i` held, `1 ≤ n ≤ max`,
+    /// and returns `n` and the outputs of the last cycle run:
+    ///
+    /// ```text
+    ///  cycle        0     1    ...   n-1  │  n (next call)
+    ///  inputs       i     i    ...    i   │  caller's choice
+    ///  outputs      o     o    ...    o   │  may differ from o
+    ///               └─ jumped (closed form) ┘└ stepped: o, probe ┘
+    ///  returns (n, o); state == n × step(i), probe == that of cycle n-1
+    /// ```
+    ///
+    /// * **Every cycle run shows the same outputs `o`** (all of [`CoreOut`]:
+    ///   `emif_ed_*`, the DAC's SCLK/SYNC/SDIN, `dsp_irq`, `drv_enable`). So the
+    ///   caller sees every output change: it happens, if at all, in the first
+    ///   cycle of a later call.
+    /// * `n` is as large as the blocks can prove (see below), but it is a lower
+    ///   bound of the constant-output run: the next call may show the same `o`
+    ///   again (e.g. after an internal event such as an encoder count or a
+    ///   capture, which changes registers but no output).
+    /// * The state after the call is bit-identical to `n` calls of
+    ///   [`JcservoCore::step`] (registers, trace probe), which stays the
+    ///   reference.
+    /// * `max ≥ 1`, else a panic `"advance: max_cycles must be at least 1, got 0"`.
+    ///
+    /// How the co-simulation uses it: between its own events (encoder edge,
+    /// firmware bus operation, plant sample) it holds the bus idle and the
+    /// encoder levels constant and calls `advance(i, cycles_to_my_next_event)`
+    /// until that many cycles have run; it reacts to each returned `o`. Bus
+    /// cycles are stepped by the EMIF block (`n = 1` while a strobe moves).
+    ///
+    /// # How far: [`next_event`](Self::next_event)
+    ///
+    /// `next_event(i)` is the least of the blocks' own
+    /// ([`crate::event`]), each evaluated with its inputs of this cycle (which
+    /// stay constant while every block's outputs do; `now` is only latched at a
+    /// capture, the sample timer's event):
+    ///
+    /// ```text
+    ///  block        at rest (jumps)                       steps per cycle
+    ///  EmifRegs     bus idle / strobe held steady         bus edges, write pulses
+    ///  Encoder      filters settled or counting (N+3 max)  decode + pulse cycles
+    ///               now += n, arm count-down
+    ///  Sampler      timer to next capture, irq count-down  tick, capture→publish
+    ///                                                     (≈ 45 cycles: pipeline,
+    ///                                                      divider, settling)
+    ///  FaultUnit    no pulse in (watchdog checks at tick)  pulses, WATCHDOG change
+    ///  DacControl   master idle / inside an SCLK half      request, frame start,
+    ///               period (hcnt += n)                     half-period boundaries
+    /// ```
+    ///
+    /// A held reset is not jumped block by block: `advance` steps it and, once
+    /// a step leaves every register as it was (a fixed point, reached after a
+    /// few reset cycles), returns `n = max` for the rest.
+    pub fn advance(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
+        assert!(
+            max_cycles >= 1,
+            "advance: max_cycles must be at least 1, got {max_cycles}"
+        );
+        if i.rst {
+            return self.advance_reset(i, max_cycles);
+        }
+        let n = self.next_event(i).min(max_cycles);
+        if n > 1 {
+            self.jump(i, n - 1);
+        }
+        (n, self.step(i))
+    }
+
+    /// Cycles (from this one) during which the outputs stay those of this
+    /// cycle with `i` held, as proven by the blocks (≥ 1; a lower bound;
+    /// [`crate::event::NEVER`] when the whole core is at rest). 1 in reset.
+    pub fn next_event(&self, i: &CoreIn) -> u64 {
+        if i.rst {
+            return 1;
+        }
+        let e = self.encoder.outputs();
+        let r = self.regs.outputs();
+        let s = self.sampler.outputs();
+        let fi = FaultUnitIn {
+            rst: false,
+            tick: s.tick,
+            out_en: r.out_en,
+            qerr_fault: r.qerr_fault,
+            qerr: e.qerr,
+            overspeed: e.overspeed,
+            dac_code_wr: r.dac_code_wr,
+            clear: r.clear,
+            control_wr: r.control_wr,
+            watchdog: r.watchdog,
+        };
+        let f = self.fault.outputs(&fi);
+        let d = self.dac.outputs();
+        let mut n = self.fault.next_event(&fi);
+        if n == 1 {
+            return 1;
+        }
+        n = n.min(self.dac.next_event(&DacControlIn {
+            rst: false,
+            dac_code: r.dac_code,
+            dac_code_wr: r.dac_code_wr,
+            dac_limit: r.dac_limit,
+            drv_enable: f.drv_enable,
+        }));
+        if n == 1 {
+            return 1;
+        }
+        n = n.min(self.sampler.next_event(&SamplerIn {
+            rst: false,
+            position: e.position,
+            edge_time: e.edge_time,
+            now: e.now,
+            vel_mode: r.vel_mode,
+        }));
+        if n == 1 {
+            return 1;
+        }
+        n = n.min(self.regs.next_event(&EmifRegsIn {
+            rst: false,
+            emif_ce_n: i.emif_ce_n,
+            emif_aoe_n: i.emif_aoe_n,
+            emif_are_n: i.emif_are_n,
+            emif_awe_n: i.emif_awe_n,
+            emif_ea: i.emif_ea,
+            emif_ed_in: i.emif_ed_in,
+            status: status_word(&f, &d),
+            position: s.snap_position,
+            velocity: s.snap_velocity.to_bits() as u32,
+            sample_count: s.snap_sample_count,
+            quad_errors: f.quad_errors,
+            edge_time: s.snap_edge_time,
+            tick_time: s.snap_tick_time,
+            config_word: self.config_word,
+        }));
+        if n == 1 {
+            return 1;
+        }
+        n.min(self.encoder.next_event(&EncoderIn {
+            rst: false,
+            enc_a: i.enc_a,
+            enc_b: i.enc_b,
+        }))
+    }
+
+    /// `n` cycles in closed form, `n < next_event(i)`: the blocks that move
+    /// at rest (encoder counters and filters, sample timer and irq counter,
+    /// DAC half-period counter); the fault unit and the register bank are
+    /// at a fixed point.
+    fn jump(&mut self, i: &CoreIn, n: u64) {
+        self.encoder.jump(
+            &EncoderIn {
+                rst: false,
+                enc_a: i.enc_a,
+                enc_b: i.enc_b,
+            },
+            n,
+        );
+        self.sampler.jump(n);
+        self.dac.jump(n);
+    }
+
+    /// A held reset: one step, then `max_cycles` at once if that step left
+    /// every register unchanged (a fixed point: all further cycles repeat it).
+    fn advance_reset(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
+        let before = self.clone();
+        let o = self.step(i);
+        let fixed = self.encoder == before.encoder
+            && self.sampler == before.sampler
+            && self.regs == before.regs
+            && self.fault == before.fault
+            && self.dac == before.dac;
+        (if fixed { max_cycles } else { 1 }, o)
+    }
+}

@@ -1,0 +1,394 @@
+//! Fast-forward proof (issue 9): `JcservoCore::advance` against
+//! `JcservoCore::step`, the bit-exact reference.
+//!
+//! ```text
+//!  random programme ─► piecewise-constant segments (CoreIn, hold h cycles)
+//!        │                          │
+//!        ▼                          ▼
+//!   stepped core: h × step     fast core: advance(i, left) until h cycles
+//!        │                          │  (every call: n cycles, all showing o)
+//!        └──── compare ─────────────┘
+//!   * the output waveform: every cycle at which any output changes, and its value
+//!   * every register read (the cycles with emif_ed_oe and their data)
+//!   * the whole core (every register and the trace probe) after each segment
+//! ```
+//!
+//! The programme mixes what the co-simulation does: encoder steps at random
+//! speeds (down to a few cycles apart: overspeed), glitches up to N + 2
+//! cycles, illegal two-step jumps, EMIF reads and writes at random times
+//! (CONTROL with OUT_EN / VEL_MODE / QERR_FAULT / CLEAR, DAC_CODE during
+//! frames, DAC_LIMIT, WATCHDOG including 0 and 1 so the watchdog trips),
+//! other CE spaces driving the shared strobes, address and data lines,
+//! resets of random length, and long idle holds, on random configurations.
+
+use jcservo_model::config::CoreConfig;
+use jcservo_model::core::{CoreIn, CoreOut, JcservoCore};
+use jcservo_model::cycle::CoreCycle;
+use jcservo_model::regs;
+use proptest::prelude::*;
+
+/// One step of the random programme.
+#[derive(Clone, Debug)]
+enum Op {
+    /// Hold everything for this many cycles.
+    Wait(u64),
+    /// One encoder step (+1 / −1), then hold.
+    Step(bool, u64),
+    /// A run of `count` steps `gap` cycles apart (fast motion, overspeed).
+    Burst(bool, u8, u64),
+    /// A pulse of the other level on A (false) or B (true), `len` cycles.
+    Glitch(bool, u64),
+    /// Both channels flip (illegal transition), then hold.
+    Illegal(u64),
+    /// A read strobe of `len` cycles at a word address.
+    Read(u8, u64),
+    /// A write: `low` cycles of AWE low, then the high sample.
+    Write(u8, u32, u64),
+    /// Reset held for `len` cycles.
+    Reset(u64),
+    /// Another CE space on the shared bus (`emif_ce_n` high): strobes,
+    /// address and data move, `len` cycles.
+    Foreign(bool, u8, u32, u64),
+}
+
+fn hold() -> impl Strategy<Value = u64> {
+    prop_oneof![1u64..8, 8u64..200, 200u64..3000]
+}
+
+fn write() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        (0u32..16, any::<bool>(), 1u64..4).prop_map(|(bits, clear, low)| {
+            let mut d = bits & 7;
+            if clear && bits & 8 != 0 {
+                d |= regs::CONTROL_CLEAR;
+            }
+            Op::Write(regs::ADDR_CONTROL, d, low)
+        }),
+        (any::<u16>(), 1u64..4).prop_map(|(c, low)| Op::Write(
+            regs::ADDR_DAC_CODE,
+            u32::from(c),
+            low
+        )),
+        (0u32..0x9000, 1u64..4).prop_map(|(v, low)| Op::Write(regs::ADDR_DAC_LIMIT, v, low)),
+        (0u32..4, 1u64..4).prop_map(|(v, low)| Op::Write(regs::ADDR_WATCHDOG, v, low)),
+    ]
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        3 => hold().prop_map(Op::Wait),
+        4 => (any::<bool>(), hold()).prop_map(|(u, h)| Op::Step(u, h)),
+        2 => (any::<bool>(), 2u8..40, 1u64..30).prop_map(|(u, c, g)| Op::Burst(u, c, g)),
+        2 => (any::<bool>(), 1u64..18).prop_map(|(ch, l)| Op::Glitch(ch, l)),
+        1 => hold().prop_map(Op::Illegal),
+        3 => (0u8..16, 1u64..8).prop_map(|(a, l)| Op::Read(a, l)),
+        4 => write(),
+        1 => (1u64..12).prop_map(Op::Reset),
+        2 => (any::<bool>(), 0u8..32, any::<u32>(), 1u64..6)
+            .prop_map(|(w, a, d, l)| Op::Foreign(w, a, d, l)),
+    ]
+}
+
+/// Expands a programme into (inputs, hold) segments.
+fn segments(ops: &[Op]) -> Vec<(CoreIn, u64)> {
+    const GRAY: [(bool, bool); 4] = [(false, false), (true, false), (true, true), (false, true)];
+    let mut count: i64 = 0;
+    let enc = |count: i64| {
+        let (a, b) = GRAY[count.rem_euclid(4) as usize];
+        CoreIn {
+            enc_a: a,
+            enc_b: b,
+            ..CoreIn::default()
+        }
+    };
+    let mut v = vec![(
+        CoreIn {
+            rst: true,
+            ..CoreIn::default()
+        },
+        3,
+    )];
+    for op in ops {
+        match *op {
+            Op::Wait(h) => v.push((enc(count), h)),
+            Op::Step(up, h) => {
+                count += if up { 1 } else { -1 };
+                v.push((enc(count), h));
+            }
+            Op::Burst(up, n, gap) => {
+                for _ in 0..n {
+                    count += if up { 1 } else { -1 };
+                    v.push((enc(count), gap));
+                }
+            }
+            Op::Glitch(on_b, len) => {
+                let mut g = enc(count);
+                if on_b {
+                    g.enc_b = !g.enc_b;
+                } else {
+                    g.enc_a = !g.enc_a;
+                }
+                v.push((g, len));
+                v.push((enc(count), 1));
+            }
+            Op::Illegal(h) => {
+                count += 2;
+                v.push((enc(count), h));
+            }
+            Op::Read(addr, len) => {
+                let i = CoreIn {
+                    emif_ce_n: false,
+                    emif_aoe_n: false,
+                    emif_are_n: false,
+                    emif_ea: addr,
+                    ..enc(count)
+                };
+                v.push((i, len));
+                v.push((enc(count), 2));
+            }
+            Op::Write(addr, data, low) => {
+                let i = CoreIn {
+                    emif_ce_n: false,
+                    emif_awe_n: false,
+                    emif_ea: addr,
+                    emif_ed_in: data,
+                    ..enc(count)
+                };
+                v.push((i, low));
+                v.push((
+                    CoreIn {
+                        emif_awe_n: true,
+                        ..i
+                    },
+                    1,
+                ));
+                v.push((enc(count), 1));
+            }
+            Op::Foreign(write, addr, data, len) => {
+                let i = CoreIn {
+                    emif_aoe_n: write,
+                    emif_are_n: write,
+                    emif_awe_n: !write,
+                    emif_ea: addr,
+                    emif_ed_in: data,
+                    ..enc(count)
+                };
+                v.push((i, len));
+            }
+            Op::Reset(len) => v.push((
+                CoreIn {
+                    rst: true,
+                    ..enc(count)
+                },
+                len,
+            )),
+        }
+    }
+    v
+}
+
+/// What a run shows: output changes (cycle, outputs) and register reads
+/// (cycle, data) — the same bookkeeping for both cores.
+#[derive(Debug, Default, PartialEq, Eq)]
+struct Seen {
+    changes: Vec<(u64, CoreOut)>,
+    reads: Vec<(u64, u32)>,
+}
+
+impl Seen {
+    /// `n` cycles from `t` all showing `o`.
+    fn record(&mut self, t: u64, n: u64, o: CoreOut) {
+        if self.changes.last().map(|c| c.1) != Some(o) {
+            self.changes.push((t, o));
+        }
+        if o.emif_ed_oe {
+            for k in 0..n {
+                self.reads.push((t + k, o.emif_ed_out));
+            }
+        }
+    }
+}
+
+/// Calls and cycles of the fast run, in all and in holds of ≥ 1000 cycles.
+struct Stats {
+    cycles: u64,
+    calls: u64,
+    long_cycles: u64,
+    long_calls: u64,
+}
+
+fn run(cfg: &CoreConfig, ops: &[Op]) -> Result<Stats, TestCaseError> {
+    let mut stepped = JcservoCore::new(cfg).unwrap();
+    let mut fast = JcservoCore::new(cfg).unwrap();
+    let (mut seen_s, mut seen_f) = (Seen::default(), Seen::default());
+    let mut t = 0u64;
+    let (mut calls, mut long_cycles, mut long_calls) = (0u64, 0u64, 0u64);
+    for (seg, (i, h)) in segments(ops).into_iter().enumerate() {
+        for k in 0..h {
+            let o = stepped.step(&i);
+            seen_s.record(t + k, 1, o);
+        }
+        let mut done = 0;
+        let calls_before = calls;
+        while done < h {
+            let (n, o) = fast.advance(&i, h - done);
+            prop_assert!(n >= 1 && n <= h - done, "advance ran {n} of {}", h - done);
+            seen_f.record(t + done, n, o);
+            done += n;
+            calls += 1;
+        }
+        t += h;
+        if h >= 1000 {
+            long_cycles += h;
+            long_calls += calls - calls_before;
+        }
+        prop_assert_eq!(&seen_f, &seen_s, "waveform after segment {} ({:?})", seg, i);
+        prop_assert!(fast == stepped, "state after segment {} ({:?})", seg, i);
+    }
+    Ok(Stats {
+        cycles: t,
+        calls,
+        long_cycles,
+        long_calls,
+    })
+}
+
+fn config() -> impl Strategy<Value = CoreConfig> {
+    (
+        prop_oneof![Just(256u32), Just(512)],
+        0u8..=15,
+        prop_oneof![Just(2u32), Just(4), Just(6), Just(10)],
+        4u32..=64,
+        1u32..=6,
+        2u8..=16,
+    )
+        .prop_map(
+            |(sample_div, filter_len, sclk_div, irq, still, bits)| CoreConfig {
+                sample_div,
+                filter_len,
+                sclk_div,
+                irq_cycles: irq,
+                standstill_periods: still,
+                vel_count_bits: bits,
+                max_speed_rad_s: 1.0,
+                ..CoreConfig::default()
+            },
+        )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 384, ..ProptestConfig::default() })]
+
+    /// Random programmes on random configurations: the fast-forwarded core
+    /// shows the stepped core's waveform, reads and state, while jumping.
+    #[test]
+    fn advance_is_bit_identical_to_stepping(cfg in config(), ops in prop::collection::vec(op(), 20..120)) {
+        let st = run(&cfg, &ops)?;
+        // it does jump: in a long hold at most a sample pipeline and a DAC
+        // frame per period step, far fewer calls than cycles
+        prop_assert!(
+            st.long_calls * 2 <= st.long_cycles,
+            "{} calls for {} cycles of long holds",
+            st.long_calls,
+            st.long_cycles
+        );
+    }
+}
+
+/// The default configuration, a long DSP-like programme with the output
+/// enabled: per sample period DAC_CODE writes (frames), reads, a few encoder
+/// steps; also watchdog trips and a reset in the middle of a frame.
+#[test]
+fn servo_like_programme_at_the_default_configuration() {
+    let cfg = CoreConfig::default();
+    let mut ops = vec![Op::Write(regs::ADDR_CONTROL, regs::CONTROL_OUT_EN, 2)];
+    for k in 0..40u32 {
+        ops.push(Op::Wait(3000));
+        ops.push(Op::Step(k % 3 != 0, 700));
+        ops.push(Op::Read(regs::ADDR_POSITION, 5));
+        ops.push(Op::Read(regs::ADDR_VELOCITY, 5));
+        ops.push(Op::Write(regs::ADDR_DAC_CODE, 0x8000 + 37 * k, 3));
+        ops.push(Op::Wait(40));
+        ops.push(Op::Write(regs::ADDR_DAC_CODE, 0x7000 + k, 2));
+        if k == 20 {
+            ops.push(Op::Reset(2));
+            ops.push(Op::Write(regs::ADDR_CONTROL, regs::CONTROL_OUT_EN, 2));
+        }
+        if k == 30 {
+            ops.push(Op::Write(regs::ADDR_WATCHDOG, 1, 1));
+            ops.push(Op::Wait(30_000));
+        }
+    }
+    let st = run(&cfg, &ops).unwrap();
+    assert!(
+        st.calls * 10 < st.cycles,
+        "{} calls for {} cycles",
+        st.calls,
+        st.cycles
+    );
+}
+
+#[test]
+fn zero_max_cycles_is_rejected_by_the_model_and_the_trait_default() {
+    struct OneCycle(JcservoCore);
+    impl CoreCycle for OneCycle {
+        fn cycle(&mut self, i: &CoreIn) -> CoreOut {
+            self.0.step(i)
+        }
+        fn backend(&self) -> &'static str {
+            "one-cycle"
+        }
+    }
+    let cfg = CoreConfig::default();
+    let msg = |e: Box<dyn std::any::Any + Send>| e.downcast_ref::<String>().cloned().unwrap();
+    let mut m = JcservoCore::new(&cfg).unwrap();
+    let e = std::panic::catch_unwind(move || m.advance(&CoreIn::default(), 0)).unwrap_err();
+    assert_eq!(msg(e), "advance: max_cycles must be at least 1, got 0");
+    let mut d = OneCycle(JcservoCore::new(&cfg).unwrap());
+    let e = std::panic::catch_unwind(move || d.advance(&CoreIn::default(), 0)).unwrap_err();
+    assert_eq!(msg(e), "advance: max_cycles must be at least 1, got 0");
+}
+
+/// The trait's default steps exactly one cycle (HDL backends); the model
+/// through `dyn CoreCycle` jumps like the inherent method.
+#[test]
+fn trait_default_steps_one_cycle_and_the_model_overrides_it() {
+    struct OneCycle(JcservoCore);
+    impl CoreCycle for OneCycle {
+        fn cycle(&mut self, i: &CoreIn) -> CoreOut {
+            self.0.step(i)
+        }
+        fn backend(&self) -> &'static str {
+            "one-cycle"
+        }
+    }
+    let cfg = CoreConfig::default();
+    let rst = CoreIn {
+        rst: true,
+        ..CoreIn::default()
+    };
+    let idle = CoreIn::default();
+    let mut d = OneCycle(JcservoCore::new(&cfg).unwrap());
+    let mut b: Box<dyn CoreCycle> = Box::new(JcservoCore::new(&cfg).unwrap());
+    let mut r = JcservoCore::new(&cfg).unwrap();
+    for _ in 0..3 {
+        d.cycle(&rst);
+        b.cycle(&rst);
+        r.step(&rst);
+    }
+    let (n, o) = d.advance(&idle, 1000);
+    assert_eq!((n, o), (1, r.step(&idle)));
+    // at the default configuration the first event after reset is the DAC's
+    // control frame start, then SCLK half periods of sclk_div / 2 cycles
+    b.cycle(&idle);
+    let mut total = 1;
+    while total < 5000 {
+        let (n, _) = b.advance(&idle, 5000 - total);
+        total += n;
+    }
+    for _ in 1..5000 {
+        r.step(&idle);
+    }
+    let (nb, ob) = b.advance(&idle, 1);
+    assert_eq!((nb, ob), (1, r.step(&idle)));
+}
