@@ -222,7 +222,7 @@ fn irq(fw: &mut Firmware<NoObserver>, b: &mut Regs) -> jcservo_dsp::firmware::Sa
 
 /// The independent front end's view of the registers read, fed `u` V.
 fn truth(fe: &mut Frontend, s: &RegSample, u: f32) -> Sensed {
-    fe.from_registers(s, u)
+    fe.from_registers(s, u, 0.0)
 }
 
 #[test]
@@ -287,9 +287,9 @@ fn faulted_interrupts_keep_reading_feed_zero_volts_write_nothing_and_rearm_resum
     // the estimator followed the coasting axis: θ̇ ≈ 40 counts per period
     let coast = 40.0 * std::f32::consts::TAU / 262_144.0 / TS;
     assert!(
-        (last.omega - coast).abs() < 0.01 * coast,
+        (last.law.omega - coast).abs() < 0.01 * coast,
         "tracked θ̇ {} vs {coast}",
-        last.omega
+        last.law.omega
     );
     // re-arm: CLEAR, the arming word; the next interrupt drives again from
     // the tracked motion (the front end not restarted)
@@ -318,13 +318,13 @@ fn faulted_interrupts_keep_reading_feed_zero_volts_write_nothing_and_rearm_resum
     assert_eq!(s.sensed, truth(&mut fe, &s.regs, 0.0));
     // a front end restarted at the re-arm would have seen the axis at rest
     let mut fresh = frontend(VelocitySource::Estimator);
-    let from_rest = fresh.from_registers(&s.regs, 0.0);
+    let from_rest = fresh.from_registers(&s.regs, 0.0, 0.0);
     assert!(
-        (s.sensed.omega - coast).abs() < 0.2 * coast,
+        (s.sensed.law.omega - coast).abs() < 0.2 * coast,
         "after the re-arm θ̇ {} vs {coast}",
-        s.sensed.omega
+        s.sensed.law.omega
     );
-    assert!((from_rest.omega - coast).abs() > 0.5 * coast);
+    assert!((from_rest.law.omega - coast).abs() > 0.5 * coast);
 }
 
 #[test]
