@@ -149,8 +149,10 @@ fn short_run_writes_every_file_with_step_columns_then_raw_registers() {
     );
     let s = summary(&out);
 
-    // every file; the VCD pair once the waveform writer is wired in
-    let mut want = vec![
+    // every file, the waveform pair included (default window 0..3 ms)
+    let want = vec![
+        "cosim.gtkw",
+        "cosim.vcd",
         "dac.png",
         "effort.png",
         "error.png",
@@ -158,11 +160,19 @@ fn short_run_writes_every_file_with_step_columns_then_raw_registers() {
         "switching.png",
         "trace.csv",
     ];
-    if !s["vcd"]["path"].is_null() {
-        want.extend(["cosim.gtkw", "cosim.vcd"]);
-        want.sort();
-    }
     assert_eq!(entries(&out), want);
+    // the save file opens the VCD where it is now, not in the staging dir
+    let gtkw = std::fs::read_to_string(out.join("cosim.gtkw")).unwrap();
+    let dump = gtkw
+        .lines()
+        .find_map(|l| l.strip_prefix("[dumpfile] \""))
+        .and_then(|l| l.strip_suffix('"'))
+        .expect("a [dumpfile] line");
+    assert_eq!(
+        std::path::Path::new(dump),
+        std::path::absolute(out.join("cosim.vcd")).unwrap()
+    );
+    assert!(std::path::Path::new(dump).is_file());
     for f in ["dac.png", "effort.png", "error.png", "switching.png"] {
         assert!(is_png(&out.join(f)), "{f}");
     }

@@ -142,7 +142,11 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
     let recorder = match &setup.vcd {
         Some(w) => {
             let path = stage.path(vcd::VCD_FILE).map_err(|e| io(&e))?;
-            vcd::recorder(&path, w, clock, probe).map_err(|e| io(&e))?
+            // the .gtkw names the VCD where it will be once DIR is in place
+            let dest = std::path::absolute(&a.out)
+                .unwrap_or_else(|_| a.out.clone())
+                .join(vcd::VCD_FILE);
+            vcd::recorder(&path, &dest, w, clock, probe).map_err(|e| io(&e))?
         }
         None => None,
     };

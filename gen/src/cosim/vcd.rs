@@ -37,14 +37,17 @@ pub struct Recorder {
 }
 
 /// A recorder writing `path` (a `.vcd` in the staged directory) for the
-/// cycles of `win` at `clock_hz`, with the core's internals when `probe`.
+/// cycles of `win` at `clock_hz`, with the core's internals when `probe`;
+/// the `.gtkw` names `dest`, where the VCD is once the directory is in place.
 pub fn recorder(
     path: &Path,
+    dest: &Path,
     win: &VcdWindow,
     clock_hz: f64,
     probe: bool,
 ) -> io::Result<Option<Recorder>> {
     let w = Waves::new(path, (win.c0, win.c1), clock_hz, probe)?;
+    w.set_dumpfile(dest)?;
     Ok(Some(Recorder {
         hook: Box::new(w.clone()),
         finish: Box::new(move || w.finish().map(|i| i.bytes)),

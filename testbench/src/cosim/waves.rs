@@ -123,6 +123,7 @@ pub struct WavesInfo {
 struct Recorder {
     trace: Trace,
     gtkw: PathBuf,
+    dumpfile: Option<PathBuf>,
     window: (u64, u64),
     probe: bool,
     /// Indices into `TRACE_SIGNALS` written (ports, then internals if probe).
@@ -183,6 +184,7 @@ impl Waves {
         let rec = Recorder {
             trace,
             gtkw: path.with_extension("gtkw"),
+            dumpfile: None,
             window,
             probe: probe_available,
             core_idx,
@@ -213,6 +215,16 @@ impl Waves {
         Ok(())
     }
 
+    /// The path the `.gtkw` names as its dump file, when the VCD is written
+    /// somewhere else first (e.g. a staging directory renamed into place
+    /// later); default: where it is written.
+    pub fn set_dumpfile(&self, final_vcd: &Path) -> io::Result<()> {
+        let mut g = self.inner.borrow_mut();
+        let rec = g.as_mut().ok_or_else(finished)?;
+        rec.dumpfile = Some(final_vcd.to_path_buf());
+        Ok(())
+    }
+
     /// Cycles recorded so far (0 after [`Waves::finish`]).
     pub fn cycles(&self) -> u64 {
         self.inner.borrow().as_ref().map_or(0, |r| r.cycles)
@@ -225,6 +237,7 @@ impl Waves {
         let Recorder {
             trace,
             gtkw,
+            dumpfile,
             first,
             cycles,
             err,
@@ -238,7 +251,7 @@ impl Waves {
         let start = first.and_then(|c| trace.clock().rise_ps(c));
         let end = trace.end_ps();
         let vcd = trace.finish()?;
-        let mut g = save_file(&vcd, probe);
+        let mut g = save_file(dumpfile.as_deref().unwrap_or(&vcd), probe);
         if let Some(start) = start.filter(|&s| s < end) {
             g = g.time_range(start, end);
         }
