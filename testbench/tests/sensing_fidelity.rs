@@ -6,20 +6,23 @@
 //! Ground truth is the same loop with the ideal sensor, run here: the
 //! target for max |e1| over t ≥ 1.2 s is max(2 × ideal, 5 counts).
 //!
-//! Measured (rad; ideal → quantised through the chain; before the chain,
-//! with the 3-state estimator at 200 rad/s):
+//! Measured (rad; ideal → quantised through the chain with its default
+//! band ±1.5 counts / ±0.012 rad/s; the earlier band ±2 / ±0.008; before
+//! the chain, the 3-state estimator at 200 rad/s):
 //!
-//! | observer | ideal | chain | before |
-//! |---|---|---|---|
-//! | T1O2 650 | 2.106e-4 | 4.00e-4 | 8.89e-3 |
-//! | IMP 45, 20π | 7.26e-5 | 1.29e-4 | 1.63e-3 |
-//! | IDOB 100 | 1.029e-2 | 1.08e-2 | 2.63e-2 |
-//! | T2O3 265 | 2.24e-4 | 9.13e-4 | 2.44e-3 |
-//! | MIMP 82, 20π | 4.26e-4 | 4.39e-4 | 1.93e-3 |
+//! | observer | ideal | chain | band ±2 / 0.008 | before |
+//! |---|---|---|---|---|
+//! | T1O2 650 | 2.106e-4 | 4.19e-4 | 3.96e-4 | 8.89e-3 |
+//! | IMP 45, 20π | 7.23e-5 | 1.14e-4 | 1.32e-4 | 1.63e-3 |
+//! | IDOB 100 | 1.029e-2 | 1.10e-2 | 1.10e-2 | 2.63e-2 |
+//! | T2O3 265 | 2.24e-4 | 5.96e-4 | 9.10e-4 | 2.44e-3 |
+//! | MIMP 82, 20π | 4.24e-4 | 3.93e-4 | 4.45e-4 | 1.93e-3 |
 //!
-//! T2O3 misses its target (4.1 × ideal instead of 2 ×): see the report in
-//! `dsp/src/sensor/chain.rs`.  Its test asserts what is reached (≤ 5 ×
-//! ideal, and better than before by 2.5 ×), so a regression still fails.
+//! T1O2 meets its target here by 0.5 % only: at r = 1.98 and 2.02 it is
+//! 4.44 … 4.50e-4 (2.1 × ideal), with either band.  T2O3 misses its target
+//! (2.66 × ideal instead of 2 ×; 2.7 … 3.9 × over r = 1.95 … 2.05): see
+//! `dsp/src/sensor/chain.rs`.  Its test asserts the best reached (≤ 3 ×
+//! ideal, labelled as such), so a regression still fails.
 
 use jcservo_dsp::dob::DobSpec;
 use jcservo_testbench::closed_loop::{self, LawConfig, LoopConfig, SensorConfig, Trace};
@@ -65,16 +68,14 @@ fn quantised_chain_holds_the_thesis_triangle_within_twice_the_ideal_error() {
 }
 
 #[test]
-fn t2o3_through_the_chain_is_within_five_times_the_ideal_error() {
-    // The target (2 × ideal) is NOT reached: the measured 9.1e-4 rad is
-    // 4.1 × ideal.  Bound: 5 × ideal, and at least 2.5 × better than the
-    // 3-state estimator's 2.44e-3 rad.
+fn t2o3_through_the_chain_holds_the_best_achieved_three_times_the_ideal_error() {
+    // NOT the target (2 × ideal): the best reached, measured 5.96e-4 rad =
+    // 2.66 × ideal, pinned at 3 × ideal.
     let spec = DobSpec::T2o3 { wn: 265.0 };
     let ideal = max_ss(&run(Some(spec), SensorConfig::Ideal, true));
     let got = max_ss(&run(Some(spec), SensorConfig::QuantisedMEstimated, true));
     eprintln!("T2O3 265: ideal {ideal:.3e}, chain {got:.3e} rad");
-    assert!(got <= 5.0 * ideal, "T2O3: {got:.3e} vs ideal {ideal:.3e}");
-    assert!(got <= 2.44e-3 / 2.5, "T2O3: {got:.3e}");
+    assert!(got <= 3.0 * ideal, "T2O3: {got:.3e} vs ideal {ideal:.3e}");
 }
 
 #[test]

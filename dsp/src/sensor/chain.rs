@@ -26,7 +26,8 @@
 //!   gets a *play* (backlash) operator around a second, slower observer
 //!   (default ω_l = 1000 rad/s): between ticks the law's state follows the
 //!   model exactly (known inputs), and it is dragged only when the observer
-//!   leaves a band of ±`band_counts` counts / ±`band_omega` rad/s around it;
+//!   leaves a band of ±`band_counts` counts / ±`band_omega` rad/s around it
+//!   (default ±1.5 counts / ±0.012 rad/s);
 //!   `bleed` pulls it slowly (a fraction per tick) onto the observer so no
 //!   offset inside the band persists.  A real disturbance transient leaves
 //!   the band within a few ticks and passes at the observer's speed; the
@@ -56,23 +57,50 @@
 //!  let o = controller.step_split(&out.law, &out.observer, &reference);
 //! ```
 //!
-//! # Measured (floating loop, JCTOC k = 1024, r = 2, thesis triangle)
-//! max |e1| for t ≥ 1.2 s, rad; target max(2 × ideal, 5 counts):
+//! # Measured (JCTOC k = 1024, r = 2, thesis triangle)
+//! max |e1| for t ≥ 1.2 s; target max(2 × ideal, 5 counts).  Floating
+//! loop in rad (no DAC delay, modelled EDGE_TIME), co-simulation in counts
+//! (the FPGA core, δ = 12.7 µs told to the chain, DAC quantised; bound =
+//! 2 × the floating ideal):
 //!
-//! | observer | ideal | this chain | 3-state estimator (200 rad/s) |
-//! |---|---|---|---|
-//! | T1O2 650 | 2.106e-4 | 4.00e-4 | 8.89e-3 |
-//! | IMP 45 | 7.26e-5 | 1.29e-4 | 1.63e-3 |
-//! | IDOB 100 | 1.029e-2 | 1.08e-2 | 2.63e-2 |
-//! | T2O3 265 | 2.24e-4 | 9.13e-4 (target missed) | 2.44e-3 |
-//! | MIMP 82 | 4.26e-4 | 4.39e-4 | 1.93e-3 |
+//! | observer | ideal | floating | cosim (bound) | ±2 c / 0.008 band: floating, cosim |
+//! |---|---|---|---|---|
+//! | T1O2 650 | 2.106e-4 (8.8 c) | 4.19e-4 | 19.0 (17.6) missed | 3.96e-4, 18.3 |
+//! | IMP 45 | 7.23e-5 (3.0 c) | 1.14e-4 | 5.8 (6.0) | 1.32e-4, 6.3 |
+//! | IDOB 100 | 1.029e-2 | 1.10e-2 | 461.5 (859) | 1.10e-2, 457.6 |
+//! | T2O3 265 | 2.24e-4 (9.3 c) | 5.96e-4 missed | 27.3 (18.6) missed | 9.10e-4, 37.3 |
+//! | MIMP 82 | 4.24e-4 (17.7 c) | 3.93e-4 | 17.2 (35.4) | 4.45e-4, 17.6 |
 //!
-//! With r = 1.95 … 2.05 the T1O2 figure stays within 3.9–4.15e-4 and IMP
-//! within 1.28–1.31e-4.  What limits T1O2 and T2O3: a residual d − d̂ that
-//! steps at the triangle's corners moves the shaft by one count only after
-//! ≈ 2 ms, while the ideal-sensor law reacts at once; measured with the
-//! exact state delayed by 10 / 30 samples (and the model to bridge the
-//! delay) the T1O2 error is 2.9e-4 / 4.8e-4.  Tried and not better: a δ
+//! The default band (±1.5 counts / ±0.012 rad/s) replaced ±2 / ±0.008:
+//! IMP, MIMP and T2O3 gain (T2O3 by 1.5 ×), T1O2 loses ≈ 4 %.
+//!
+//! # What limits T1O2 and T2O3
+//! The figure is a maximum over ten triangle corners, and the loop is
+//! chaotic at this scale: with the ideal sensor it does not move with r
+//! (2.105e-4 for r = 1.95 … 2.05), through the chain it does — T1O2
+//! 3.96 … 4.47e-4 (1.9 … 2.1 × ideal) and T2O3 6.0 … 8.7e-4 (2.7 …
+//! 3.9 ×) over r = 1.95, 1.98, 2.0, 2.02, 2.05.  T1O2 therefore sits on the
+//! 2 × target (met at r = 2 in the floating loop by 0.5 %, missed by 8 %
+//! in the co-simulation), and a sweep of the chain's five design values
+//! (≈ 700 points: ω_o 3000 … 10000, ω_l 300 … 3000, band 0.5 … 8 counts /
+//! 0.002 … 0.1 rad/s, bleed 0.001 … 0.03) found no point that holds T1O2
+//! and IMP below 2 × for every r, and T2O3 points below 2 × at r = 2 only
+//! (3.8e-4 … 4.4e-4, then 1.0e-3 at r = 1.98).  The cause is the law side:
+//! with the chain feeding the DOB and the exact state feeding the law,
+//! T2O3 reaches 3.8e-4 and T1O2 3.1e-4; the other way round 5.8e-4 and
+//! 3.9e-4.  The JCTOC replans at full jerk on any measurement noise, so the
+//! law needs a quiet state, and the quiet state lags exactly what e1 is
+//! made of: the play's model prediction carries u + d̂, not the residual
+//! d − d̂ that drives the excursion, so the law sees it only once it leaves
+//! the band, and the slower observer behind the band lags it.  A residual
+//! that steps at the triangle's corners moves the shaft by one count only
+//! after ≈ 2 ms, while the ideal-sensor law reacts at once; measured with
+//! the exact state delayed by 10 / 30 samples (and the model to bridge the
+//! delay) the T1O2 error is 2.9e-4 / 4.8e-4, so a sensor that sees less
+//! than a count cannot reach 2 × here.  T2O3's peaks (20 … 36 counts
+//! against the ideal 9) also come ≈ 4 ms later than the ideal loop's.
+//! Tried and not better: the play around the fast observer, a plain
+//! observer for the law (300 … 10000 rad/s), a δ
 //! state fed with u_a + d̂ (competes with the DOB, unstable at 200 rad/s),
 //! Kalman filters on edge instants (EDGE_TIME) with and without cell
 //! constraints, a ramp disturbance model (θ, θ̇, δ, δ̇), predictor form,
@@ -117,14 +145,16 @@ pub struct ChainConfig {
 }
 
 impl Default for ChainConfig {
-    /// ω_o = 10000, ω_l = 1000 rad/s, band ±2 counts / ±0.008 rad/s,
-    /// bleed 0.003 per tick (τ ≈ 30 ms), δ = 0, origin 0.
+    /// ω_o = 10000, ω_l = 1000 rad/s, band ±1.5 counts / ±0.012 rad/s,
+    /// bleed 0.003 per tick (τ ≈ 30 ms), δ = 0, origin 0 (the band chosen
+    /// over ±2 counts / ±0.008 rad/s for IMP, MIMP and T2O3: see the
+    /// module's measurements).
     fn default() -> Self {
         Self {
             observer_bandwidth: 10000.0,
             law_bandwidth: 1000.0,
-            band_counts: 2.0,
-            band_omega: 0.008,
+            band_counts: 1.5,
+            band_omega: 0.012,
             bleed: 0.003,
             dac_delay: 0.0,
             origin: 0.0,

@@ -67,8 +67,8 @@ fn constant_speed_near_the_32_bit_wrap_and_many_revolutions_keeps_sub_count_reso
 #[test]
 fn play_holds_the_law_state_within_the_band_of_its_observer() {
     // A jump of 40 counts: the law observer lags behind the count, and the
-    // play output may then differ from it by at most the band (2 counts,
-    // 0.008 rad/s) — the operator's defining property.
+    // play output may then differ from it by at most the band (1.5 counts,
+    // 0.012 rad/s by default) — the operator's defining property.
     let cfg = ChainConfig::default();
     let mut c = chain(cfg);
     for _ in 0..20 {
