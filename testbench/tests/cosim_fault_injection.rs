@@ -254,9 +254,18 @@ fn no_false_trip_dithering_on_a_count_boundary() {
         omega: TAU * 5.0,
         phase: 0.0,
     };
-    // the waveform: two early boundary crossings (found in this run)
-    let vcd = Vcd::secs("dither", 0.0085, 0.0115);
+    // the waveform: 3 ms around the first two boundary crossings, found by a
+    // first run (the loop is deterministic: the second run is the same)
+    let first = cosim_vcd(&cfg, &[]);
+    let p = &first.regs.position;
+    let changes: Vec<usize> = (1..p.len()).filter(|&k| p[k] != p[k - 1]).collect();
+    assert!(changes.len() >= 2, "no dither at all");
+    let t_of = |k: usize| first.regs.irq_cycle[k] as f64 / 90.0e6;
+    let t0 = (t_of(changes[0]) - 1.0e-3).max(0.0);
+    let t1 = t0 + (t_of(changes[1]) - t0 + 1.0e-3).max(3.0e-3);
+    let vcd = Vcd::secs("dither", t0, t1);
     let r = cosim_vcd(&cfg, std::slice::from_ref(&vcd));
+    assert_eq!(r.regs.position, first.regs.position, "deterministic");
     assert_no_trip(&r, "dither");
     let shown = rows_in(&r, &vcd);
     let p = &r.regs.position;
