@@ -512,3 +512,46 @@ fn help_documents_the_fault_syntax_and_defaults() {
         assert!(text.contains(s), "help lacks {s}");
     }
 }
+
+/// `--no-fast-forward` steps every cycle; the files are the same as with
+/// fast-forward (the default), except the wall-time figures of summary.json
+/// (`wall_s`, `cycles_per_s`, `realtime_factor`). The VCD window is stepped
+/// in both, so the waveform is the same too.
+#[test]
+fn fast_forward_and_no_fast_forward_write_the_same_files() {
+    let base = scratch("ff");
+    let (fast, slow) = (base.join("fast"), base.join("slow"));
+    let args = [
+        "--controller",
+        "jctoc",
+        "--dob",
+        "t1o2:650",
+        "--disturbance",
+        "triangle:10:0.2:-0.2",
+        "--duration",
+        "0.04",
+        "--vcd-window",
+        "0.01:0.011",
+    ];
+    ok("cosim", &args, &fast);
+    let mut slow_args = args.to_vec();
+    slow_args.push("--no-fast-forward");
+    ok("cosim", &slow_args, &slow);
+    for f in ["trace.csv", "cosim.vcd"] {
+        let (a, b) = (
+            std::fs::read(fast.join(f)).unwrap(),
+            std::fs::read(slow.join(f)).unwrap(),
+        );
+        assert!(a.len() > 1000, "{f}: {} bytes", a.len());
+        assert!(a == b, "{f} differs");
+    }
+    let (mut a, mut b) = (summary(&fast), summary(&slow));
+    for s in [&mut a, &mut b] {
+        let o = s.as_object_mut().unwrap();
+        for k in ["wall_s", "cycles_per_s", "realtime_factor"] {
+            assert!(o.remove(k).is_some(), "summary.json lacks {k}");
+        }
+    }
+    assert_eq!(a, b);
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -15,7 +15,9 @@
 //! returns the outputs during the cycle for inputs `i` (a function of the
 //! registers and `i`), then advances every register by one rising edge.
 //! [`CoreCycle::advance`] is the fast-forward: `n` cycles with `i` held,
-//! all with the same outputs (one cycle by default; the model jumps).
+//! all with the same outputs (one cycle by default; the model jumps), and
+//! [`CoreCycle::outputs`] tells a cycle's outputs before it runs (what a
+//! closed loop reacting to outputs needs to choose how far to advance).
 
 use crate::core::{CoreIn, CoreOut, CoreProbe, JcservoCore};
 
@@ -35,6 +37,15 @@ pub trait CoreCycle {
         );
         (1, self.cycle(i))
     }
+    /// The outputs [`cycle`](CoreCycle::cycle) would return this cycle
+    /// for `i`, without running it, where the backend can tell (the model:
+    /// [`JcservoCore::outputs`]); `None` by default. A closed loop uses it
+    /// to decide, before a run, whether the run's first cycle shows an
+    /// output it must react to at once.
+    fn outputs(&self, i: &CoreIn) -> Option<CoreOut> {
+        let _ = i;
+        None
+    }
     /// Short backend name for messages: "model", "verilator", ...
     fn backend(&self) -> &'static str;
     /// Internal signals of the last cycle, where the backend has them.
@@ -50,6 +61,10 @@ impl CoreCycle for JcservoCore {
 
     fn advance(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
         JcservoCore::advance(self, i, max_cycles)
+    }
+
+    fn outputs(&self, i: &CoreIn) -> Option<CoreOut> {
+        Some(JcservoCore::outputs(self, i))
     }
 
     fn backend(&self) -> &'static str {
@@ -68,6 +83,10 @@ impl<T: CoreCycle + ?Sized> CoreCycle for Box<T> {
 
     fn advance(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
         (**self).advance(i, max_cycles)
+    }
+
+    fn outputs(&self, i: &CoreIn) -> Option<CoreOut> {
+        (**self).outputs(i)
     }
 
     fn backend(&self) -> &'static str {

@@ -11,6 +11,8 @@
 //!   * the output waveform: every cycle at which any output changes, and its value
 //!   * every register read (the cycles with emif_ed_oe and their data)
 //!   * the whole core (every register and the trace probe) after each segment
+//!   * `outputs(i)` (no step) against the step's outputs, every cycle
+//!   * before each `advance`, `outputs(i)`: the run shows exactly those
 //! ```
 //!
 //! The programme mixes what the co-simulation does: encoder steps at random
@@ -225,14 +227,18 @@ fn run(cfg: &CoreConfig, ops: &[Op]) -> Result<Stats, TestCaseError> {
     let (mut calls, mut long_cycles, mut long_calls) = (0u64, 0u64, 0u64);
     for (seg, (i, h)) in segments(ops).into_iter().enumerate() {
         for k in 0..h {
+            let peek = stepped.outputs(&i);
             let o = stepped.step(&i);
+            prop_assert_eq!(peek, o, "outputs() vs step() at cycle {}", t + k);
             seen_s.record(t + k, 1, o);
         }
         let mut done = 0;
         let calls_before = calls;
         while done < h {
+            let peek = fast.outputs(&i);
             let (n, o) = fast.advance(&i, h - done);
             prop_assert!(n >= 1 && n <= h - done, "advance ran {n} of {}", h - done);
+            prop_assert_eq!(o, peek, "a run shows the outputs peeked before it");
             seen_f.record(t + done, n, o);
             done += n;
             calls += 1;
@@ -376,6 +382,9 @@ fn trait_default_steps_one_cycle_and_the_model_overrides_it() {
         b.cycle(&rst);
         r.step(&rst);
     }
+    // only the model can tell a cycle's outputs before it runs
+    assert_eq!(d.outputs(&idle), None);
+    assert_eq!(b.outputs(&idle), Some(r.outputs(&idle)));
     let (n, o) = d.advance(&idle, 1000);
     assert_eq!((n, o), (1, r.step(&idle)));
     // at the default configuration the first event after reset is the DAC's

@@ -7,7 +7,8 @@
 //!             ├─ --irq-latency, --compute-time (s) ─► cycles          │
 //!             ├─ --emif-read/--emif-write S/T/H (cycles)              ├─► CosimConfig
 //!             ├─ --vel-mode, --qerr-fault, --watchdog, --monitor, …   │     .validate()
-//!             ├─ --phase-error, --dac-settling, --fault SPEC… ────────┘
+//!             ├─ --phase-error, --dac-settling, --fault SPEC… ────────┤
+//!             ├─ --no-fast-forward ──────────────────────────────────┘
 //!             └─ --vcd-window T0:T1 | none ──► VcdWindow (cycles), --out DIR
 //! ```
 //!
@@ -133,6 +134,10 @@ pub struct CosimArgs {
     /// Waveform window T0:T1 in s, or `none`.
     #[arg(long, value_name = "T0:T1", default_value = "0:0.003")]
     pub vcd_window: String,
+    /// Step the core every cycle instead of advancing it straight to the
+    /// rig's next event while the bus is idle (same results, slower; to compare).
+    #[arg(long)]
+    pub no_fast_forward: bool,
     /// Output directory (replaced whole, atomically).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -289,6 +294,7 @@ pub fn build_setup(a: &CosimArgs) -> Result<Setup, String> {
         ));
     }
     cfg.dac_settling = a.dac_settling;
+    cfg.fast_forward = !a.no_fast_forward;
     let ctx = FaultContext {
         clock_hz: clock,
         duration: cfg.lp.duration,

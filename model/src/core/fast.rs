@@ -86,6 +86,40 @@ impl JcservoCore {
         (n, self.step(i))
     }
 
+    /// The outputs [`step`](Self::step) would return this cycle for `i`,
+    /// without stepping: every output is a register or, for `drv_enable`, a
+    /// function of registers only (SPEC §2), so this is exact in every
+    /// state, reset included. With it a closed loop can look at a cycle's
+    /// outputs before choosing how far to [`advance`](Self::advance): a run
+    /// of `n` cycles shows exactly these outputs.
+    pub fn outputs(&self, i: &CoreIn) -> CoreOut {
+        let r = self.regs.outputs();
+        let s = self.sampler.outputs();
+        let e = self.encoder.outputs();
+        let f = self.fault.outputs(&FaultUnitIn {
+            rst: i.rst,
+            tick: s.tick,
+            out_en: r.out_en,
+            qerr_fault: r.qerr_fault,
+            qerr: e.qerr,
+            overspeed: e.overspeed,
+            dac_code_wr: r.dac_code_wr,
+            clear: r.clear,
+            control_wr: r.control_wr,
+            watchdog: r.watchdog,
+        });
+        let d = self.dac.outputs();
+        CoreOut {
+            emif_ed_out: r.emif_ed_out,
+            emif_ed_oe: r.emif_ed_oe,
+            dac_sclk: d.dac_sclk,
+            dac_sync_n: d.dac_sync_n,
+            dac_sdin: d.dac_sdin,
+            dsp_irq: s.dsp_irq,
+            drv_enable: f.drv_enable,
+        }
+    }
+
     /// Cycles (from this one) during which the outputs stay those of this
     /// cycle with `i` held, as proven by the blocks (≥ 1; a lower bound;
     /// [`crate::event::NEVER`] when the whole core is at rest). 1 in reset.

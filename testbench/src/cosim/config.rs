@@ -122,6 +122,10 @@ pub struct CosimConfig {
     /// Keep every EMIF access of the run in [`super::run::CosimRun::bus`]
     /// (default false: about 16 bytes per access, 6–8 per sample period).
     pub record_bus: bool,
+    /// Advance the core straight to the rig's next event while the bus is
+    /// idle (default true; see [`super::world::World::advance`]). The run's
+    /// results are the same either way; off, every cycle is stepped.
+    pub fast_forward: bool,
 }
 
 impl CosimConfig {
@@ -144,6 +148,7 @@ impl CosimConfig {
             faults: Vec::new(),
             reset_cycles: 4,
             record_bus: false,
+            fast_forward: true,
         }
     }
 

@@ -28,7 +28,8 @@
 //! # Rules
 //! * The window is `[0, c1)`: the recorder must see cycle 0 (the reset) and
 //!   then every cycle in order; a missed cycle is an error at
-//!   [`Recorder::finish`] naming it. Cycles from `c1` on are ignored; a run
+//!   [`Recorder::finish`] naming it (a fast-forwarding World steps the
+//!   window per cycle: [`CycleHook::next_needed`]). Cycles from `c1` on are ignored; a run
 //!   that ends earlier gives a shorter window (its length is reported).
 //! * Columns are the emitted top's ports ([`core_design`]); replay checks
 //!   that the recorded columns are the emitted design's before it runs.
@@ -182,6 +183,14 @@ impl CycleHook for Recorder {
             return;
         }
         r.next += 1;
+    }
+
+    /// Every cycle of `[0, c1)` (none after [`Recorder::finish`]).
+    fn next_needed(&self, c: u64) -> u64 {
+        match self.inner.borrow().as_ref() {
+            Some(r) if c < r.c1 => c,
+            _ => u64::MAX,
+        }
     }
 }
 

@@ -19,6 +19,10 @@
 //! over [t_k, t_k+1) (from θ̇ at both ends) and the mean disturbance over it.
 //! [`RegTrace`] has the raw registers read and the DAC state.
 //!
+//! Idle waits fast-forward the core with [`CosimConfig::fast_forward`]
+//! (default on; [`super::world`] has the rules): same results, far fewer
+//! core calls ([`CosimRun::core_calls`]).
+//!
 //! # Faults
 //! [`LoopFault`]s are applied at the first interrupt at or after their time;
 //! encoder faults act through [`super::motion::Motion`]. [`CosimStats`]
@@ -168,6 +172,10 @@ pub struct CosimRun {
     /// Every EMIF access in bus order (empty unless
     /// [`CosimConfig::record_bus`]; see the [module docs](self)).
     pub bus: Vec<BusOp>,
+    /// Calls of the core in the `stats.cycles` cycles (as many as cycles
+    /// without fast-forward): the work done, not a result, so it is not in
+    /// `stats`.
+    pub core_calls: u64,
 }
 
 fn describe(c: FaultCause) -> String {
@@ -225,6 +233,7 @@ pub fn run<C: CoreCycle>(
     );
     world.set_settling((cfg.dac_settling * clock).round() as u64);
     world.set_hook(hook);
+    world.set_fast_forward(cfg.fast_forward);
     let mut fw = firmware(cfg)?;
     let t = cfg.timing;
     let end = (cfg.lp.duration * clock).round() as u64;
@@ -419,6 +428,7 @@ pub fn run<C: CoreCycle>(
         truncate_regs(&mut regs, tr.len());
     }
     stats.cycles = world.cycle;
+    let core_calls = world.core_calls;
     stats.irqs = world.irqs;
     for f in &world.dac.frames {
         stats.frames += 1;
@@ -463,6 +473,7 @@ pub fn run<C: CoreCycle>(
             stats,
             frames,
             bus: bus_log.unwrap_or_default(),
+            core_calls,
         },
         hook,
     ))

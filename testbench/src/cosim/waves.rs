@@ -52,6 +52,11 @@
 //! ```
 //!
 //! After `finish` every clone ignores further cycles.
+//!
+//! # Fast-forward
+//! A fast-forwarding World steps the window cycle by cycle
+//! ([`CycleHook::next_needed`]: every cycle in `[c0, c1)`) and jumps
+//! outside it, so the waveform is the same with and without fast-forward.
 
 use std::cell::RefCell;
 use std::io;
@@ -281,6 +286,14 @@ impl CycleHook for Waves {
         }
         if let Err(e) = rec.record(tap) {
             rec.err = Some(e);
+        }
+    }
+
+    /// Every cycle of the window (none after [`Waves::finish`]).
+    fn next_needed(&self, c: u64) -> u64 {
+        match self.inner.borrow().as_ref() {
+            Some(r) if c < r.window.1 => c.max(r.window.0),
+            _ => u64::MAX,
         }
     }
 }

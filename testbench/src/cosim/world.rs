@@ -25,6 +25,26 @@
 //! * The EMIF master drives CE, AOE, ARE/AWE, EA and ED cycle by cycle with
 //!   the configured setup/strobe/hold; a read latches `emif_ed_out` in the
 //!   last strobe cycle and records a bus error if `emif_ed_oe` is low there.
+//!
+//! # Fast-forward
+//! With [`World::set_fast_forward`] (the co-simulation's default) the idle
+//! waits ([`World::idle`], [`World::wait_irq`]) hold the inputs and advance
+//! the core ([`CoreCycle::advance`]) straight to the earliest of the rig's
+//! own events ([`World::next_event`]); bus accesses stay per cycle.
+//!
+//! ```text
+//!  cycle c:  disturbance / settling step due? → A/B of c → limit = next_event − c
+//!            outputs(c) peeked: SYNC↑, drv_enable change or dsp_irq↑ → 1 cycle
+//!            else core.advance(i, limit): n cycles, all with outputs o
+//!            receiver, DAC update, driver, irq, hook: for cycle c, as stepped
+//!  events:   Motion::next_event (A/B change) · disturbance sub-step · DAC
+//!            settling step · CycleHook::next_needed (a VCD window: every cycle)
+//! ```
+//!
+//! The outputs are constant over a run, so the receiver sees the first
+//! cycle of every new value, as when stepped; without a disturbance the
+//! skipped sub-steps are booked (a mean of zeros). The results are
+//! identical with and without it (`tests/cosim_fast_forward.rs`).
 
 use jcservo_dsp::bus::Bus;
 use jcservo_model::core::{CoreIn, CoreOut, CoreProbe};
@@ -52,9 +72,22 @@ pub struct Tap<'a> {
 }
 
 /// A per-cycle observer of the rig (waveforms).
+///
+/// With fast-forward the World calls [`cycle`](CycleHook::cycle) only for
+/// the first cycle of each run of held cycles; [`next_needed`](CycleHook::next_needed)
+/// says which cycles the hook must see one by one, and the World steps
+/// those per cycle. The default, every cycle, is always right.
 pub trait CycleHook {
-    /// Called once per cycle after the core stepped.
+    /// Called once per cycle after the core stepped (with fast-forward:
+    /// once per run of cycles, for its first one; every cycle the hook
+    /// needs is a run of its own).
     fn cycle(&mut self, tap: Tap<'_>);
+    /// The first cycle ≥ `c` this hook must see (`u64::MAX`: none). The
+    /// default is `c`: every cycle, so a hook that does not say is stepped
+    /// per cycle for the whole run.
+    fn next_needed(&self, c: u64) -> u64 {
+        c
+    }
 }
 
 /// Several per-cycle observers as one (the World carries a single hook):
@@ -86,6 +119,15 @@ impl CycleHook for Hooks {
                 motion: &mut *motion,
             });
         }
+    }
+
+    /// The earliest cycle any of them needs.
+    fn next_needed(&self, c: u64) -> u64 {
+        self.0
+            .iter()
+            .map(|h| h.next_needed(c))
+            .min()
+            .unwrap_or(u64::MAX)
     }
 }
 
@@ -159,6 +201,9 @@ pub struct World<C: CoreCycle> {
     /// Cycles at which `drv_enable` fell.
     pub drv_fell: Vec<u64>,
     frames_seen: usize,
+    fast: bool,
+    /// Core calls so far (one per cycle without fast-forward).
+    pub core_calls: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -206,6 +251,8 @@ impl<C: CoreCycle> World<C> {
             hook: None,
             drv_fell: Vec::new(),
             frames_seen: 0,
+            fast: false,
+            core_calls: 0,
         };
         w.apply(0);
         w
@@ -214,6 +261,18 @@ impl<C: CoreCycle> World<C> {
     /// Installs a per-cycle observer; returns the previous one.
     pub fn set_hook(&mut self, hook: Option<Box<dyn CycleHook>>) -> Option<Box<dyn CycleHook>> {
         std::mem::replace(&mut self.hook, hook)
+    }
+
+    /// Fast-forward on or off (off after [`World::new`]): with it,
+    /// [`idle`](Self::idle) and [`wait_irq`](Self::wait_irq) advance the
+    /// core straight to the rig's next event (see [`World::advance`]).
+    pub fn set_fast_forward(&mut self, on: bool) {
+        self.fast = on;
+    }
+
+    /// Whether fast-forward is on.
+    pub fn fast_forward(&self) -> bool {
+        self.fast
     }
 
     /// The loop's values shown in waveforms.
@@ -254,7 +313,47 @@ impl<C: CoreCycle> World<C> {
     }
 
     /// One clock cycle with the given reset and bus inputs.
-    pub fn step(&mut self, mut i: CoreIn) -> CoreOut {
+    pub fn step(&mut self, i: CoreIn) -> CoreOut {
+        self.run_cycles(i, 1).1
+    }
+
+    /// Up to `max` cycles (≥ 1) with the given reset and bus inputs held:
+    /// per cycle without fast-forward, else as many as run before the rig's
+    /// next event (see [`next_event`](Self::next_event)) and the core's
+    /// next output change. Returns the cycles run and their outputs.
+    pub fn advance(&mut self, i: CoreIn, max: u64) -> (u64, CoreOut) {
+        assert!(max >= 1, "World::advance: max must be at least 1, got 0");
+        self.run_cycles(i, if self.fast { max } else { 1 })
+    }
+
+    /// The first cycle after the current one (`self.cycle`, whose
+    /// disturbance and settling steps are done and whose A/B were sampled)
+    /// at which the rig itself must act: the next encoder A/B change, the
+    /// next disturbance sub-step (when there is a disturbance), the next
+    /// DAC settling step, or the next cycle the hook needs.
+    pub fn next_event(&self) -> u64 {
+        let c = self.cycle;
+        let mut e = self.motion.next_event();
+        if self.dist != Disturbance::None {
+            e = e.min(self.next_d);
+        }
+        if let Some(s) = &self.settle {
+            e = e.min(s.start + u64::from(s.k) * s.step);
+        }
+        if let Some(h) = &self.hook {
+            e = e.min(h.next_needed(c + 1));
+        }
+        e.max(c + 1)
+    }
+
+    /// Cycles from `self.cycle`, at most `max`: one cycle, or a run of held
+    /// cycles up to the next event; the outputs seen are processed for the
+    /// run's first cycle only, which is exact because the core shows the
+    /// same outputs in all of them ([`CoreCycle::advance`]), and a run starts
+    /// with an output the rig reacts to only when it is a single cycle
+    /// (peeked with [`CoreCycle::outputs`]; a backend that cannot tell is
+    /// stepped per cycle).
+    fn run_cycles(&mut self, mut i: CoreIn, max: u64) -> (u64, CoreOut) {
         let c = self.cycle;
         let mut changed = false;
         if c >= self.next_d {
@@ -288,7 +387,20 @@ impl<C: CoreCycle> World<C> {
         let (a, b) = self.motion.ab(c);
         i.enc_a = a;
         i.enc_b = b;
-        let o = self.core.cycle(&i);
+        let hook_now = self.hook.as_ref().is_some_and(|h| h.next_needed(c) == c);
+        let limit = if max > 1 && !hook_now {
+            (self.next_event() - c).min(max)
+        } else {
+            1
+        };
+        // a run may start with an output change only if the rig's reaction
+        // to it (SYNC↑: a DAC update; drv_enable; dsp_irq↑) cannot change
+        // the inputs of the cycles after it
+        let (n, o) = match (limit > 1).then(|| self.core.outputs(&i)).flatten() {
+            Some(p) if !self.reacts_to(&p) => self.core.advance(&i, limit),
+            _ => (1, self.core.cycle(&i)),
+        };
+        self.core_calls += 1;
         self.dac.observe(c, &o);
         if self.dac.frames.len() > self.frames_seen {
             self.frames_seen = self.dac.frames.len();
@@ -319,9 +431,35 @@ impl<C: CoreCycle> World<C> {
                 motion: &mut self.motion,
             });
         }
+        if n > 1 {
+            self.skip_substeps(c + n);
+        }
         self.last = o;
-        self.cycle += 1;
-        o
+        self.cycle += n;
+        (n, o)
+    }
+
+    /// Whether outputs `o` after [`World::last`] make the rig act in their
+    /// first cycle in a way that can change the following cycles' inputs:
+    /// SYNC rising (a frame ends: a DAC update moves the plant),
+    /// `drv_enable` changing (the driver), `dsp_irq` rising (the firmware
+    /// wakes). The other pins (SCLK, SDIN, SYNC falling, the EMIF data) are
+    /// only recorded by the receiver, which needs their first cycle alone.
+    fn reacts_to(&self, o: &CoreOut) -> bool {
+        let l = &self.last;
+        (o.dac_sync_n && !l.dac_sync_n) || o.drv_enable != l.drv_enable || (o.dsp_irq && !l.dsp_irq)
+    }
+
+    /// Books the disturbance sub-steps that fall in cycles before `end`
+    /// which a run skipped (only without a disturbance, whose value stays
+    /// 0: otherwise a sub-step is an event): each adds the held value to
+    /// the mean, as a stepped cycle would.
+    fn skip_substeps(&mut self, end: u64) {
+        while self.next_d < end {
+            self.d_sum += self.analog.d;
+            self.d_n += 1;
+            self.next_d += self.d_sub;
+        }
     }
 
     /// The settling time constant of the DAC output, cycles (0: steps).
@@ -346,8 +484,9 @@ impl<C: CoreCycle> World<C> {
 
     /// `n` idle bus cycles.
     pub fn idle(&mut self, n: u64) {
-        for _ in 0..n {
-            self.step(CoreIn::default());
+        let end = self.cycle + n;
+        while self.cycle < end {
+            self.advance(CoreIn::default(), end - self.cycle);
         }
     }
 
@@ -355,7 +494,7 @@ impl<C: CoreCycle> World<C> {
     pub fn wait_irq(&mut self, limit: u64) -> Option<u64> {
         let end = self.cycle + limit;
         while self.irq_pending.is_none() && self.cycle < end {
-            self.step(CoreIn::default());
+            self.advance(CoreIn::default(), end - self.cycle);
         }
         self.irq_pending.take()
     }
