@@ -78,3 +78,24 @@ impl<T: CoreCycle + ?Sized> CoreCycle for Box<T> {
         (**self).probe()
     }
 }
+
+/// A borrowed core is a core: a loop that takes its core by value can run
+/// on `&mut core`, and the caller keeps the core (its counters, a lock-step
+/// comparison's result) after the loop.
+impl<T: CoreCycle + ?Sized> CoreCycle for &mut T {
+    fn cycle(&mut self, i: &CoreIn) -> CoreOut {
+        (**self).cycle(i)
+    }
+
+    fn advance(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
+        (**self).advance(i, max_cycles)
+    }
+
+    fn backend(&self) -> &'static str {
+        (**self).backend()
+    }
+
+    fn probe(&self) -> Option<&CoreProbe> {
+        (**self).probe()
+    }
+}

@@ -273,6 +273,47 @@ fn trace_writes_a_vcd_that_parses_and_matches_the_model() {
     }
 }
 
+/// `trace_window` writes only the cycles `[c0, c1)`: the VCD's first even
+/// time is cycle c0, it has c1 − c0 cycles, and their outputs are the
+/// model's; a bad window or a late call names its parameter.
+#[test]
+fn trace_window_holds_exactly_its_cycles() {
+    let cfg = CoreConfig::default();
+    let (c0, c1, n) = (1_000u64, 1_250u64, 2_000usize);
+    let ins = stimulus(&cfg, 5, n);
+    let wd = WorkDir::new("live-trace-window").unwrap();
+    let path = wd.path().join("w.vcd");
+    let mut hdl = VerilatorCore::build(&cfg).unwrap();
+    assert_eq!(
+        hdl.trace_window(&path, 5, 5).unwrap_err().to_string(),
+        "invalid argument `c1`: the trace window [c0, c1) needs c1 > c0, got [5, 5)"
+    );
+    hdl.trace_window(&path, c0, c1).unwrap();
+    assert!(hdl.build_info().traced);
+    let mut model = JcservoCore::new(&cfg).unwrap();
+    let mut expect = Vec::with_capacity(n);
+    for (c, i) in ins.iter().enumerate() {
+        let o = model.step(i);
+        assert_eq!(hdl.cycle(i), o, "cycle {c}");
+        expect.push(output_values(&o));
+    }
+    let names = ["emif_ed_out", "emif_ed_oe", "dac_sdin", "dsp_irq"];
+    let (_, first, rows) = vcd_samples(&path, &names);
+    assert_eq!((first, rows.len() as u64), (c0, c1 - c0));
+    for (k, row) in rows.iter().enumerate() {
+        let o = &expect[c0 as usize + k];
+        let want = [o[0], o[1], o[4], o[5]];
+        assert_eq!(row[..], want[..], "cycle {}", c0 as usize + k);
+    }
+    assert_eq!(
+        hdl.trace_window(&path, 0, 10).unwrap_err().to_string(),
+        format!(
+            "invalid argument `path`: trace_window must come before the first cycle ({n} cycles \
+             already run)"
+        )
+    );
+}
+
 #[test]
 fn builds_are_cached_by_content() {
     let cfg = CoreConfig::default();

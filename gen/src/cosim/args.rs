@@ -8,7 +8,8 @@
 //!             ├─ --emif-read/--emif-write S/T/H (cycles)              ├─► CosimConfig
 //!             ├─ --vel-mode, --qerr-fault, --watchdog, --monitor, …   │     .validate()
 //!             ├─ --phase-error, --dac-settling, --fault SPEC… ────────┘
-//!             └─ --vcd-window T0:T1 | none ──► VcdWindow (cycles), --out DIR
+//!             ├─ --vcd-window T0:T1 | none ──► VcdWindow (cycles), --out DIR
+//!             └─ --fpga, --hdl-window T, --hdl-trace ──► HdlOptions (cosim::hdl)
 //! ```
 //!
 //! # Rules
@@ -20,6 +21,12 @@
 //! * After the CLI's own checks [`CosimConfig::validate`] checks the rest
 //!   (EMIF strobe/hold minima, latency + compute + bus < Ts, DAC settling,
 //!   phase error); its message is passed on unchanged.
+//! * `--fpga model|verilator|icarus|ghdl` picks the core
+//!   (`jcservo_testbench::cosim::hdl`). `--hdl-window T` is the Icarus/GHDL
+//!   window from the reset, s: default the whole run cut at 5 ms, longer
+//!   refused (GHDL replays ≈ 7 k cycles/s); it is refused with the model
+//!   or Verilator, which run the whole loop. `--hdl-trace` needs an HDL
+//!   backend, and with Verilator a `--vcd-window` (the cycles it traces).
 //! * Nothing is written before every check passed.
 
 use std::path::PathBuf;
@@ -29,6 +36,7 @@ use jcservo_dsp::firmware::VelMode;
 use jcservo_dsp::monitor::MonitorConfig;
 use jcservo_testbench::closed_loop::LoopConfig;
 use jcservo_testbench::cosim::config::{CosimConfig, DspTiming, EmifTiming};
+use jcservo_testbench::cosim::hdl::{window_cycles, Fpga, HdlOptions};
 
 use super::faults::{parse_fault, Fault, FaultContext, FAULT_SYNTAX_HELP};
 use crate::step::args::LOOP_SYNTAX_HELP;
@@ -39,7 +47,36 @@ const COSIM_OUTPUT_HELP: &str = "\
 OUTPUT: DIR/trace.csv (the step columns, then the raw registers position,
 velocity, status, edge_time, tick_time, dac_code, drv_enable, v_dac,
 irq_cycle), DIR/summary.json, error.png, effort.png, switching.png,
-spectrum.png, dac.png, and cosim.vcd + cosim.gtkw for the --vcd-window.";
+spectrum.png, dac.png, and cosim.vcd + cosim.gtkw for the --vcd-window;
+with --hdl-trace, DIR/hdl/ holds the simulator's own waveform
+(verilator.vcd for the --vcd-window, icarus.vcd or ghdl.vcd for the
+--hdl-window). An HDL --fpga that differs from the model exits non-zero
+naming the first differing cycle and port, after writing DIR.";
+
+/// The core that closes the loop.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FpgaArg {
+    /// The bit-exact Rust model.
+    Model,
+    /// The emitted Verilog on Verilator, live in the loop, checked against
+    /// the model every cycle.
+    Verilator,
+    /// The model's loop; its --hdl-window replayed on the Verilog (Icarus).
+    Icarus,
+    /// The model's loop; its --hdl-window replayed on the VHDL (GHDL).
+    Ghdl,
+}
+
+impl From<FpgaArg> for Fpga {
+    fn from(a: FpgaArg) -> Fpga {
+        match a {
+            FpgaArg::Model => Fpga::Model,
+            FpgaArg::Verilator => Fpga::Verilator,
+            FpgaArg::Icarus => Fpga::Icarus,
+            FpgaArg::Ghdl => Fpga::Ghdl,
+        }
+    }
+}
 
 /// Velocity register mode (CONTROL.VEL_MODE).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -133,6 +170,16 @@ pub struct CosimArgs {
     /// Waveform window T0:T1 in s, or `none`.
     #[arg(long, value_name = "T0:T1", default_value = "0:0.003")]
     pub vcd_window: String,
+    /// The core: the model, or the HDL on a simulator.
+    #[arg(long, value_enum, default_value_t = FpgaArg::Model)]
+    pub fpga: FpgaArg,
+    /// Icarus/GHDL: the window replayed from the reset, s (default: the
+    /// whole run, at most 0.005).
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub hdl_window: Option<f64>,
+    /// The simulator's own waveform of the HDL internals, into DIR/hdl/.
+    #[arg(long)]
+    pub hdl_trace: bool,
     /// Output directory (replaced whole, atomically).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -158,6 +205,10 @@ pub struct Setup {
     pub cfg: CosimConfig,
     /// The waveform window (None: `--vcd-window none`).
     pub vcd: Option<VcdWindow>,
+    /// The core backend (`trace_dir` left to the caller: `--hdl-trace`).
+    pub hdl: HdlOptions,
+    /// `--hdl-trace`.
+    pub hdl_trace: bool,
 }
 
 /// Seconds → nearest core clock cycle; finite, ≥ 0 and < `ts`.
@@ -302,8 +353,56 @@ pub fn build_setup(a: &CosimArgs) -> Result<Setup, String> {
         }
     }
     let vcd = parse_vcd_window(&a.vcd_window, clock, cfg.lp.duration)?;
+    let hdl = hdl_options(a, vcd.as_ref(), clock, cfg.lp.duration)?;
     cfg.validate()?;
-    Ok(Setup { cfg, vcd })
+    Ok(Setup {
+        cfg,
+        vcd,
+        hdl,
+        hdl_trace: a.hdl_trace,
+    })
+}
+
+/// `--fpga`, `--hdl-window`, `--hdl-trace` (see the [module rules](self)).
+pub fn hdl_options(
+    a: &CosimArgs,
+    vcd: Option<&VcdWindow>,
+    clock_hz: f64,
+    duration: f64,
+) -> Result<HdlOptions, String> {
+    let fpga = Fpga::from(a.fpga);
+    if a.hdl_window.is_some() && !fpga.is_replay() {
+        return Err(format!(
+            "--hdl-window applies to --fpga icarus|ghdl (the replayed window); --fpga {} runs \
+             the whole loop",
+            fpga.name()
+        ));
+    }
+    if a.hdl_trace && fpga == Fpga::Model {
+        return Err(
+            "--hdl-trace needs an HDL backend (--fpga verilator|icarus|ghdl); the \
+                    model's internals are in cosim.vcd"
+                .into(),
+        );
+    }
+    let mut o = HdlOptions {
+        fpga,
+        ..HdlOptions::default()
+    };
+    if fpga.is_replay() {
+        o.window = window_cycles(a.hdl_window, duration, clock_hz)?;
+    }
+    if a.hdl_trace && fpga == Fpga::Verilator {
+        let Some(w) = vcd else {
+            return Err(
+                "--hdl-trace with --fpga verilator traces the --vcd-window, which is \
+                        none"
+                    .into(),
+            );
+        };
+        o.trace_cycles = (w.c0, w.c1);
+    }
+    Ok(o)
 }
 
 #[cfg(test)]

@@ -6,8 +6,8 @@
 //! ```text
 //!  CosimArgs ──► build_setup: every check ──► CosimConfig ──► "VCD window …: ≈ N MB"
 //!                                                  │
-//!           JcservoCore (model) + vcd::recorder ──► cosim::run::run ──► "co-simulated …"
-//!                                                  │ CosimRun {trace, regs, stats}
+//!     --fpga core + vcd::recorder ──► cosim::hdl::run_hdl ──► "co-simulated …", "<sim>: … checked"
+//!                                                  │ CosimRun {trace, regs, stats}, HdlCheck
 //!  DIR ◄── rename ◄── .DIR.tmp-PID/ { trace.csv, summary.json, *.png, cosim.vcd, cosim.gtkw }
 //! ```
 //!
@@ -40,6 +40,17 @@
 //! | `error.png`, `effort.png`, `switching.png`, `spectrum.png` | as `jcservo step` |
 //! | `dac.png` | DAC code, v_dac, drv_enable |
 //! | `cosim.vcd`, `cosim.gtkw` | the `--vcd-window` (see [`vcd`]) |
+//! | `hdl/verilator.vcd` | `--fpga verilator --hdl-trace`: every HDL signal, the `--vcd-window` |
+//! | `hdl/icarus.vcd`, `hdl/ghdl.vcd` (+ `hdl/verilog/`, `hdl/vhdl/`) | `--fpga icarus\|ghdl --hdl-trace`: every HDL signal, the `--hdl-window` |
+//!
+//! # The core (`--fpga`)
+//! `jcservo_testbench::cosim::hdl::run_hdl` runs the loop on the model,
+//! on Verilator (live, the model beside it in lock step) or on the model
+//! with its `--hdl-window` replayed on Icarus/GHDL afterwards. The files
+//! are written in every case; an HDL that differs from the model makes
+//! the command fail afterwards with the first differing cycle and port.
+//! `wall_s` excludes the replay (Icarus/GHDL) but includes the Verilator
+//! library's load.
 //!
 //! # Modules
 //! | module | content |
@@ -56,10 +67,9 @@ pub mod vcd;
 
 use std::time::Instant;
 
-use jcservo_model::core::JcservoCore;
-use jcservo_model::cycle::CoreCycle;
 use jcservo_testbench::closed_loop::Trace;
-use jcservo_testbench::cosim::run::{run, RegTrace};
+use jcservo_testbench::cosim::hdl::{run_hdl, Fpga};
+use jcservo_testbench::cosim::run::RegTrace;
 
 pub use args::CosimArgs;
 
@@ -71,6 +81,9 @@ use crate::step::args::value_name;
 use crate::step::plots::{plots, PLOT_WIDTH};
 use crate::step::summary::LoopSummary;
 use summary::{CosimSummary, Speed};
+
+/// The directory of the simulator's own waveform (`--hdl-trace`) in DIR.
+pub const HDL_DIR: &str = "hdl";
 
 /// The raw columns after the step columns, in order.
 pub const RAW_COLUMNS: [&str; 9] = [
@@ -132,8 +145,8 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
     let setup = args::build_setup(a)?;
     let cfg = &setup.cfg;
     let clock = f64::from(cfg.core.clk_hz);
-    let core = JcservoCore::new(&cfg.core).map_err(|e| e.to_string())?;
-    let probe = CoreCycle::probe(&core).is_some();
+    // the model's internals go into cosim.vcd; Verilator's are in its own trace
+    let probe = setup.hdl.fpga != Fpga::Verilator;
     if let Some(w) = &setup.vcd {
         println!("{}", vcd::estimate_line(w, vcd::estimate_bytes(w, probe)));
     }
@@ -150,14 +163,29 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
         Some(r) => (Some(r.hook), Some(r.finish)),
         None => (None, None),
     };
+    let mut opts = setup.hdl.clone();
+    if setup.hdl_trace {
+        let d = stage.path(HDL_DIR).map_err(|e| io(&e))?;
+        std::fs::create_dir_all(&d).map_err(|e| io(&e))?;
+        opts.trace_dir = Some(d);
+    }
+    if opts.fpga.is_replay() {
+        println!(
+            "HDL window: cycles [0, {}) ({} ms from the reset), replayed on {} after the loop",
+            opts.window,
+            opts.window as f64 / clock * 1e3,
+            opts.fpga.name()
+        );
+    }
 
     let kcycles = (cfg.lp.duration * clock / 1000.0) as usize;
     let bar = Progress::new("co-simulating", kcycles);
     let start = Instant::now();
-    let result = run(cfg, core, hook, &mut |f| bar.set_fraction(f));
-    let wall = start.elapsed().as_secs_f64();
+    let result = run_hdl(cfg, &opts, hook, &mut |f| bar.set_fraction(f));
+    let total = start.elapsed().as_secs_f64();
     bar.finish();
-    let (r, hook) = result?;
+    let (r, hook, check) = result?;
+    let wall = total - check.as_ref().map_or(0.0, |c| c.check_seconds);
     drop(hook); // the rig's share of the recorder, before it is finished
     let vcd_bytes = match finish {
         Some(f) => Some(f().map_err(|e| io(&format!("writing {}: {e}", vcd::VCD_FILE)))?),
@@ -168,6 +196,14 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
     if let Some(b) = vcd_bytes {
         println!("VCD {}: {}", vcd::VCD_FILE, vcd::megabytes(b));
     }
+    let hdl = match &check {
+        Some(c) => {
+            let out = summary::hdl(c, opts.trace_dir.as_deref());
+            println!("{}", summary::hdl_line(&out));
+            Some(out)
+        }
+        None => None,
+    };
 
     let s = &r.stats;
     let summary = CosimSummary {
@@ -199,6 +235,7 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
         dac_settling: cfg.dac_settling,
         fault_specs: a.faults.iter().map(|f| f.trim().to_string()).collect(),
         vcd: setup.vcd.as_ref().map(|w| summary::vcd(w, vcd_bytes)),
+        hdl,
     };
     let json = json::to_pretty(&summary).map_err(|e| io(&e))?;
     let table = trace_table(&r.trace, &r.regs).map_err(|e| io(&e))?;
@@ -212,5 +249,8 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
     let dac = dac_plot(&r.trace, &r.regs).map_err(plot_err)?;
     stage.write("dac.png", dac).map_err(|e| io(&e))?;
     stage.commit().map_err(|e| io(&e))?;
-    Ok(())
+    match check.and_then(|c| c.difference) {
+        Some(d) => Err(format!("{d} (the run's files are in {})", a.out.display())),
+        None => Ok(()),
+    }
 }

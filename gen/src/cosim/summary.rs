@@ -11,7 +11,9 @@
 //!                ├─ dsp_timing {irq_latency_*, compute_*, emif_read, emif_write, …}
 //!                ├─ clock_hz, vel_mode, qerr_fault, watchdog, monitor,
 //!                │  max_disturbance, phase_error, dac_settling, fault_specs
-//!                └─ vcd {path, bytes, window, cycles} | null
+//!                ├─ vcd {path, bytes, window, cycles} | null
+//!                └─ hdl {simulator, window_cycles, passed, cycles_per_s, waves,
+//!                        difference} | null (--fpga model)
 //! ```
 //!
 //! # Rules
@@ -24,7 +26,10 @@
 //! * The DSP timing is the one used: seconds are the rounded cycles
 //!   divided by the core clock.
 
+use std::path::Path;
+
 use jcservo_testbench::cosim::config::{CosimConfig, EmifTiming};
+use jcservo_testbench::cosim::hdl::HdlCheck;
 use jcservo_testbench::cosim::run::{CosimStats, Latency};
 use serde::Serialize;
 
@@ -165,6 +170,69 @@ pub struct CosimSummary {
     pub fault_specs: Vec<String>,
     /// The waveform (`null`: `--vcd-window none`).
     pub vcd: Option<VcdOut>,
+    /// The HDL check (`null`: `--fpga model`).
+    pub hdl: Option<HdlOut>,
+}
+
+/// The HDL backend's check against the model.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HdlOut {
+    /// `verilator`, `icarus` or `ghdl`.
+    pub simulator: String,
+    /// Cycles checked against the model (Verilator: the whole run;
+    /// Icarus/GHDL: the window from the reset).
+    pub window_cycles: u64,
+    /// Bit-identical to the model on every one of them.
+    pub passed: bool,
+    /// Verilator: the loop's cycles per wall second; Icarus/GHDL: the
+    /// replay's.
+    pub cycles_per_s: f64,
+    /// The simulator's own waveform, relative to DIR (`null`: no
+    /// `--hdl-trace`).
+    pub waves: Option<String>,
+    /// The first differing cycle and port (`null`: passed).
+    pub difference: Option<String>,
+}
+
+/// The `hdl` entry of `check`; with a `trace_dir` (DIR/hdl while staged)
+/// its waveform is named relative to DIR.
+pub fn hdl(check: &HdlCheck, trace_dir: Option<&Path>) -> HdlOut {
+    let waves = check
+        .waves
+        .as_ref()
+        .map(|w| match (trace_dir, w.file_name()) {
+            (Some(_), Some(f)) => format!("{}/{}", super::HDL_DIR, f.to_string_lossy()),
+            _ => w.display().to_string(),
+        });
+    HdlOut {
+        simulator: check.simulator.to_string(),
+        window_cycles: check.window_cycles,
+        passed: check.passed,
+        cycles_per_s: check.cycles_per_s,
+        waves,
+        difference: check.difference.clone(),
+    }
+}
+
+/// The line printed after an HDL check.
+pub fn hdl_line(h: &HdlOut) -> String {
+    let verdict = if h.passed {
+        "bit-identical to the model".to_string()
+    } else {
+        format!(
+            "DIFFERS from the model ({})",
+            h.difference.as_deref().unwrap_or("?")
+        )
+    };
+    format!(
+        "{}: {} cycles checked, {verdict}, {:.0} cycles/s{}",
+        h.simulator,
+        h.window_cycles,
+        h.cycles_per_s,
+        h.waves
+            .as_ref()
+            .map_or(String::new(), |w| format!(", waves {w}"))
+    )
 }
 
 /// Wall-clock figures of a run.

@@ -16,13 +16,17 @@
 //! - [`verilator`]: [`VerilatorCore`] and its C ABI;
 //! - [`build`]: the build recipe (flags, content hash, directory layout);
 //! - [`cache`]: content-hashed, race-safe build directories;
-//! - [`first_difference`]: lock-step comparison of two [`CoreCycle`]s,
-//!   naming the first cycle and output port that differ.
+//! - [`first_difference`]: lock-step comparison of two [`CoreCycle`]s on a
+//!   given stimulus, naming the first cycle and output port that differ;
+//! - [`lockstep`]: [`LockStep`], the same comparison inside a closed loop
+//!   (a reference core rides beside the core under test).
 
 pub mod build;
 pub mod cache;
+pub mod lockstep;
 pub mod verilator;
 
+pub use lockstep::LockStep;
 pub use verilator::{BuildInfo, VerilatorCore};
 
 use jcservo_model::core::{CoreIn, CoreOut};

@@ -36,6 +36,9 @@
 //! - Tracing needs `verilator --trace`, which slows the model down, so the
 //!   traced variant is a separate build (its own hash), made only when
 //!   [`VerilatorCore::set_trace`] asks for it before the first cycle.
+//! - [`VerilatorCore::trace_window`] traces a window of cycles `[c0, c1)`
+//!   (the file opened when cycle c0 starts, closed when c1 starts), for a
+//!   closed loop whose length is not known in advance.
 //! - Verilator, make and g++ are looked up only when a `VerilatorCore` is
 //!   made; a missing one is [`FlowError::ToolMissing`] naming the Debian
 //!   package. The crate itself builds without them.
@@ -161,6 +164,15 @@ pub struct VerilatorCore {
     inst: Instance,
     cycles: u64,
     tracing: bool,
+    window: Option<TraceWindow>,
+}
+
+/// A VCD to open at cycle `c0` and close at cycle `c1`.
+#[derive(Debug, Clone)]
+struct TraceWindow {
+    path: PathBuf,
+    c0: u64,
+    c1: u64,
 }
 
 impl std::fmt::Debug for VerilatorCore {
@@ -296,6 +308,7 @@ impl VerilatorCore {
             inst,
             cycles: 0,
             tracing: false,
+            window: None,
         })
     }
 
@@ -375,6 +388,58 @@ impl VerilatorCore {
     }
 }
 
+impl VerilatorCore {
+    /// Writes Verilator's VCD of every HDL signal to `path` for the cycles
+    /// `[c0, c1)` only (times as [`set_trace`](Self::set_trace): 2n and
+    /// 2n + 1 for cycle n): the file is opened when cycle `c0` starts and
+    /// closed when cycle `c1` starts (or on drop, if the run ends first).
+    /// Switches to the traced library now, so it must come before the first
+    /// cycle; `path` is created (emptied) at once, so an unwritable one is
+    /// an error here. Errors name the parameter: `c1 > c0`.
+    pub fn trace_window(&mut self, path: &Path, c0: u64, c1: u64) -> Result<(), FlowError> {
+        if c1 <= c0 {
+            return Err(FlowError::BadArg {
+                param: "c1".into(),
+                msg: format!("the trace window [c0, c1) needs c1 > c0, got [{c0}, {c1})"),
+            });
+        }
+        if self.cycles > 0 {
+            return Err(FlowError::BadArg {
+                param: "path".into(),
+                msg: format!(
+                    "trace_window must come before the first cycle ({} cycles already run)",
+                    self.cycles
+                ),
+            });
+        }
+        std::fs::File::create(path).map_err(io_err(path))?;
+        if !self.inst.traced {
+            self.inst = load(&self.sources, true)?;
+        }
+        self.window = Some(TraceWindow {
+            path: path.to_path_buf(),
+            c0,
+            c1,
+        });
+        self.window_edge()
+    }
+
+    /// Opens or closes the window's file when this cycle is its start or end.
+    fn window_edge(&mut self) -> Result<(), FlowError> {
+        let Some(w) = &self.window else {
+            return Ok(());
+        };
+        if self.cycles == w.c0 && !self.tracing {
+            let p = w.path.clone();
+            self.set_trace(Some(&p))?;
+        } else if self.cycles == w.c1 {
+            self.window = None;
+            self.set_trace(None)?;
+        }
+        Ok(())
+    }
+}
+
 impl CoreCycle for VerilatorCore {
     fn cycle(&mut self, i: &CoreIn) -> CoreOut {
         let inp = JcIn {
@@ -388,6 +453,13 @@ impl CoreCycle for VerilatorCore {
             emif_ea: i.emif_ea.into(),
             emif_ed_in: i.emif_ed_in,
         };
+        if self.window.is_some() {
+            // the file was checked writable by trace_window; a failure to
+            // reopen it here is an I/O fault with no way to report it
+            if let Err(e) = self.window_edge() {
+                panic!("verilator trace window: {e}");
+            }
+        }
         let mut o = JcOut::default();
         // SAFETY: live handle; both structs match the C layout (checked by jc_abi at load).
         unsafe { (self.inst.cycle)(self.inst.handle, &inp, &mut o) };

@@ -2,8 +2,9 @@
 //! physics (an event-driven plant, the encoder A/B it produces, the
 //! encoder's faults), the rig around the core ([`world`]: DAC, driver, a
 //! bus-functional EMIF master), the loop itself ([`run`]: firmware
-//! interrupts with their real delays), its waveform ([`waves`]) and the
-//! HDL in the loop by replay of a recorded window ([`replay`]).
+//! interrupts with their real delays), its waveform ([`waves`]), the
+//! HDL in the loop by replay of a recorded window ([`replay`]) and the
+//! choice of core backend, each HDL one checked against the model ([`hdl`]).
 //!
 //! ```text
 //!            DAC frames → v (driver + disturbance)
@@ -27,6 +28,7 @@
 
 pub mod config;
 pub mod encoder;
+pub mod hdl;
 pub mod motion;
 pub mod plant;
 pub mod replay;
