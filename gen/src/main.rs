@@ -1,6 +1,7 @@
 //! `jcservo`: generate the FPGA core's HDL, register docs and C header, run
 //! the synthesis figures, and run the closed-loop experiments (on the
-//! floating plant, `step`, and through the core at its clock, `cosim`).
+//! floating plant, `step`, and through the core at its clock, `cosim`), and
+//! every experiment of the thesis with its report (`experiments`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,6 +12,7 @@ use jcservo_hdl::emit::{self, Emitted, Header, Lang};
 use jcservo_model::config::CoreConfig;
 
 mod cosim;
+mod experiments;
 mod out;
 mod regdoc;
 mod step;
@@ -37,6 +39,12 @@ enum Cmd {
     /// the firmware on a bus-functional EMIF, the DAC) and write CSV with
     /// the raw registers, summary.json, plots and a VCD.
     Cosim(cosim::CosimArgs),
+    /// Run every experiment of the thesis (SPEC §5) through the
+    /// co-simulation, the floating loop beside it, and write report.md, a
+    /// self-contained report.html, summary.json and per experiment its
+    /// traces, figures and waveform. Exits non-zero when a relation
+    /// expected to be reproduced fails.
+    Experiments(experiments::ExperimentsArgs),
 }
 
 /// HDL languages to emit.
@@ -183,6 +191,7 @@ fn main() -> ExitCode {
         Cmd::Synth(a) => run_synth(a),
         Cmd::Step(a) => step::run_step(a).map_err(|e| e.to_string()),
         Cmd::Cosim(a) => cosim::run_cosim(a),
+        Cmd::Experiments(a) => experiments::run_experiments(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 pub mod closed_loop;
 pub mod cosim;
 pub mod disturbance;
+pub mod experiments;
 pub mod fpga;
 pub mod indices;
 pub mod plant;

@@ -3,7 +3,8 @@
 //! ```text
 //!  command ──► results ─┬─► csv::Table / csv::RowWriter ──► trace.csv
 //!                       ├─► json::to_pretty ──────────────► summary.json
-//!                       └─► plot::Figure / plot::spectrum ─► *.png
+//!                       ├─► plot::Figure / plot::spectrum ─► *.png
+//!                       └─► xy::XyFigure (phase plane, spectra, Bode) ─► *.png
 //!                                        │
 //!  DIR ◄── rename ◄── staged::StagedDir ◄┘   (progress::Progress on stderr meanwhile)
 //! ```
@@ -21,5 +22,6 @@ pub mod json;
 pub mod plot;
 pub mod progress;
 pub mod staged;
+pub mod xy;
 
 pub use staged::StagedDir;

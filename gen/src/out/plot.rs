@@ -50,7 +50,7 @@ pub const MAX_PANELS: usize = 16;
 /// Buckets of the min/max decimation (about 1.4 per pixel at 1100 px).
 pub const DECIMATION_BUCKETS: usize = 1500;
 
-const PALETTE: [RGBColor; 4] = [
+pub(crate) const PALETTE: [RGBColor; 4] = [
     RGBColor(0, 90, 181),
     RGBColor(220, 50, 32),
     RGBColor(0, 140, 70),
@@ -309,7 +309,7 @@ impl<'a> Figure<'a> {
     }
 }
 
-fn check_width(width: u32) -> Result<(), PlotError> {
+pub(crate) fn check_width(width: u32) -> Result<(), PlotError> {
     if (MIN_WIDTH..=MAX_WIDTH).contains(&width) {
         Ok(())
     } else {
@@ -336,7 +336,7 @@ fn register_font() {
 }
 
 /// A white `w` × `h` RGB canvas, drawn by `draw`, encoded as PNG.
-fn bitmap(
+pub(crate) fn bitmap(
     w: u32,
     h: u32,
     draw: impl FnOnce(&Area<'_>) -> Result<(), PlotError>,

@@ -13,6 +13,9 @@
 //!   [`MIN_STEPS`] steps; a shorter run ends before a bar would help.
 //! * [`Progress::set_fraction`] takes the fraction done; values below 0 or
 //!   above 1 are clamped, NaN is ignored.
+//! * [`Progress::items`] counts items (experiments' runs) instead, on a
+//!   terminal whenever there is at least one; it is shared by reference
+//!   between worker threads.
 //! * The bar is cleared when the `Progress` is finished or dropped, so an
 //!   error message is not left behind a half-drawn bar.
 
@@ -44,6 +47,31 @@ impl Progress {
             Progress::on(label, ProgressDrawTarget::stderr())
         } else {
             Progress { bar: None }
+        }
+    }
+
+    /// A bar over `n` items (experiments, runs) labelled `label`, drawn on
+    /// stderr when it is a terminal and `n` ≥ 1; [`Progress::inc`] moves it.
+    pub fn items(label: &str, n: usize) -> Progress {
+        if !(std::io::stderr().is_terminal() && n >= 1) {
+            return Progress { bar: None };
+        }
+        let pb = ProgressBar::with_draw_target(Some(n as u64), ProgressDrawTarget::stderr());
+        if let Ok(st) =
+            ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed_precise} eta {eta}")
+        {
+            pb.set_style(st);
+        }
+        pb.set_message(label.to_string());
+        Progress { bar: Some(pb) }
+    }
+
+    /// One more item done (a bar from [`Progress::items`]), with `what`
+    /// shown as its message.
+    pub fn inc(&self, what: &str) {
+        if let Some(pb) = &self.bar {
+            pb.set_message(what.to_string());
+            pb.inc(1);
         }
     }
 
