@@ -10,7 +10,8 @@
 //! ```
 //!
 //! Every figure is [`PLOT_WIDTH`] px wide; legends are inside the plot
-//! areas, the axes carry their units.
+//! areas, the axes carry their units. Text inside the PNGs avoids combining
+//! accents (θ̇, d̂), which the compiled-in font cannot draw: `dθ/dt`, `d_hat`.
 
 use jcservo_dsp::dob::Dob;
 use jcservo_testbench::closed_loop::{Trace, RAD_PER_COUNT};
@@ -198,12 +199,12 @@ fn phase(e: &Experiment, traces: &[&Trace]) -> Result<Vec<u8>, PlotError> {
             (-y * y / (2.0 * k), y)
         });
         s.push(XySeries::new(
-            "switching curve θ − r = −θ̇²/(2k_SO)",
+            "switching curve θ − r = −(dθ/dt)²/(2k_SO)",
             curve.collect(),
         ));
     }
     XyFigure::new(PLOT_WIDTH, "θ − r (rad)")
-        .panel("phase plane", "θ̇ (rad/s)", s)
+        .panel("phase plane", "dθ/dt (rad/s)", s)
         .render()
 }
 
@@ -270,7 +271,7 @@ fn bode(e: &Experiment) -> Result<Vec<u8>, PlotError> {
     }
     XyFigure::new(PLOT_WIDTH, "ω (rad/s)")
         .log_x()
-        .panel("|d̂/d|", "magnitude (dB)", mag)
-        .panel("∠ d̂/d", "phase (deg)", ph)
+        .panel("|d_hat/d|", "magnitude (dB)", mag)
+        .panel("arg d_hat/d", "phase (deg)", ph)
         .render()
 }
