@@ -26,6 +26,7 @@
 //!   [`Observer`], `Option<O>` for a run-time choice).
 
 use crate::jctoc::{Jctoc, JctocTrace, Mode, Reference};
+use crate::jctoc_lim::JctocLim;
 use crate::output::{Applied, Output, MIDSCALE};
 use crate::pd::Pd;
 use crate::toc2::Toc2;
@@ -97,6 +98,8 @@ impl Observer for crate::dob::Dob {
 pub enum Law {
     /// Jerk-constrained time-optimal control.
     Jctoc(Jctoc),
+    /// JCTOC under jerk, acceleration and velocity bounds.
+    JctocLim(JctocLim),
     /// PD by pole placement.
     Pd(Pd),
     /// Second-order time-optimal control.
@@ -180,6 +183,7 @@ impl<O: Observer> Controller<O> {
     pub fn reset(&mut self) {
         match &mut self.law {
             Law::Jctoc(j) => j.reset(),
+            Law::JctocLim(j) => j.reset(),
             Law::Pd(_) => {}
             Law::Toc2(_) => {}
         }
@@ -252,6 +256,10 @@ impl<O: Observer> Controller<O> {
                 let u = j.step(meas.theta, meas.omega, r);
                 (u, *j.trace())
             }
+            Law::JctocLim(j) => {
+                let u = j.step(meas.theta, meas.omega, r);
+                (u, *j.trace())
+            }
             Law::Pd(p) => {
                 let u = p.step(meas.theta, meas.omega, r);
                 let sig = JctocTrace {
@@ -277,8 +285,10 @@ impl<O: Observer> Controller<O> {
         let d_hat = self.obs.step(obs_meas.theta, obs_meas.omega, self.u_prev);
         // a non-finite internal value must not survive a fault clear
         if !u_star.is_finite() {
-            if let Law::Jctoc(j) = &mut self.law {
-                j.reset();
+            match &mut self.law {
+                Law::Jctoc(j) => j.reset(),
+                Law::JctocLim(j) => j.reset(),
+                Law::Pd(_) | Law::Toc2(_) => {}
             }
         }
         if !d_hat.is_finite() {

@@ -79,6 +79,10 @@ pub enum Mode {
     /// At the target (opt-in [`Terminal`] mode): the linear law
     /// ν = −(λ_t⁴·∫e1 + 4λ_t³·e1 + 6λ_t²·e2 + 4λ_t·e3).
     Terminal = 4,
+    /// [`crate::jctoc_lim`]: the acceleration bound |e3| ≤ A overrode ρ.
+    AccLimit = 5,
+    /// [`crate::jctoc_lim`]: the velocity bound |e2| ≤ V overrode ρ.
+    VelLimit = 6,
 }
 
 /// The opt-in terminal mode: at the target the bang-bang law hands over to a
@@ -367,6 +371,13 @@ impl Jctoc {
         if libm::fabsf(d1) > band1 {
             return (-sgn(d1), Mode::E1Surface);
         }
+        self.rho_on_e1(e1, e2, e3, h)
+    }
+
+    /// Levels 1–3 of the switching law (on the E1 surface): ρ = −sgn(e2 − E2)
+    /// off the E2 curve, then the final-curve / Ω rule.
+    pub fn rho_on_e1(&self, e1: f32, e2: f32, e3: f32, h: f32) -> (f32, Mode) {
+        let k = self.p.k;
         let d2 = e2 - big_e2(e3, k);
         let band2 = 2.0 * libm::fabsf(e3) * h;
         if libm::fabsf(d2) > band2 {
@@ -390,7 +401,6 @@ impl Jctoc {
         let k = self.p.k;
         let ts = self.m.ts;
         let n = self.p.substeps;
-        let h = ts / n as f32;
         let e1 = r.r - theta;
         let e2 = r.rd - omega;
         let z0 = self.z;
@@ -436,30 +446,10 @@ impl Jctoc {
         }
 
         // --- plan: integrate the continuous law over the coming sample ---
-        let (mut x1, mut x2, mut x3) = (e1, e2, z0);
-        let mut sum_rho = 0.0f32; // Σ ρ_i
-        let mut sum_w = 0.0f32; // Σ ρ_i·(n − i − ½)
-        let mut mode = Mode::E1Surface;
-        let h2 = h * h * 0.5;
-        let h3 = h * h * h / 6.0;
-        for i in 0..n {
-            let (rho, m) = self.rho_at(x1, x2, x3, h);
-            if i == 0 {
-                mode = m;
-            }
-            let nu = k * rho;
-            x1 += x2 * h + x3 * h2 + nu * h3;
-            x2 += x3 * h + nu * h2;
-            x3 += nu * h;
-            sum_rho += rho;
-            sum_w += rho * ((n - i) as f32 - 0.5);
-        }
-        let nf = n as f32;
-        let rho_avg = sum_rho / nf;
-        let nu = k * rho_avg;
-        let z1 = z0 + nu * ts;
-        // z̄ = z0 + Σ ν_i·h·(n − i − ½)·h / Ts
-        let z_bar = z0 + k * sum_w * h * h / ts;
+        let pl = crate::plan::plan(e1, e2, z0, k, ts, n, |x1, x2, x3, h| {
+            self.rho_at(x1, x2, x3, h)
+        });
+        let (rho_avg, nu, z1, z_bar, mode) = (pl.rho_avg, pl.nu, pl.z1, pl.z_bar, pl.mode);
         self.z = z1;
 
         let l = self.p.lambda;

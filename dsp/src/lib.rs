@@ -7,7 +7,7 @@
 //!        │                                              ▲
 //!        ▼                                              │
 //!   [sensor] ──θ, θ̇ (law; DOB)──► [controller::Controller] ──► [output]
-//!                        law: [jctoc] | [pd] | [toc2]
+//!                        law: [jctoc] | [jctoc_lim] | [pd] | [toc2]
 //!                        observer: [dob] (u = u* − d̂)
 //! ```
 //!
@@ -15,6 +15,7 @@
 //! |---|---|
 //! | [`params`] | validated design parameters, system constants (Ts, a, b, 5.5 V) |
 //! | [`jctoc`] | jerk-constrained time-optimal control with its sampled-time decision |
+//! | [`jctoc_lim`] | the JCTOC time-optimal under jerk, acceleration and velocity bounds (the drive's limits) |
 //! | [`pd`] | PD by pole placement |
 //! | [`toc2`] | second-order TOC (identification experiment) |
 //! | [`dob`] | DC-IDOB disturbance observers |
@@ -34,10 +35,12 @@ pub mod dob;
 pub mod firmware;
 pub mod frontend;
 pub mod jctoc;
+pub mod jctoc_lim;
 pub mod monitor;
 pub mod output;
 pub mod params;
 pub mod pd;
+mod plan;
 pub mod position;
 pub mod sensor;
 pub mod toc2;

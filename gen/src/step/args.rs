@@ -3,6 +3,7 @@
 //!
 //! ```text
 //!  StepArgs ─┬─ #[command(flatten)] run: LoopArgs   controller, k, rf, lambda, wpd,
+//!            │                                      amax, vmax,
 //!            │                                      dob, disturbance, duration,
 //!            │                                      sensor, model-a/b, plant-a/b
 //!            └─ out: DIR
@@ -79,6 +80,9 @@ pub fn value_name<E: ValueEnum>(v: E) -> String {
 pub enum ControllerKind {
     /// Jerk-constrained time-optimal control.
     Jctoc,
+    /// JCTOC time-optimal under jerk, acceleration and velocity bounds
+    /// (`--amax`, `--vmax`; the drive's limits by default).
+    JctocLim,
     /// PD by pole placement (double pole at −ω_pd).
     Pd,
     /// Second-order time-optimal control.
@@ -105,16 +109,26 @@ pub struct LoopArgs {
     /// Nominal control law.
     #[arg(long, value_enum)]
     pub controller: ControllerKind,
-    /// JCTOC: admissible jerk k in rad/s^3 (default 1024); TOC2: k_SO in
-    /// rad/s^2 (default 100). Not used by PD.
+    /// JCTOC and JCTOC-LIM: admissible jerk k in rad/s^3 (default 1024);
+    /// TOC2: k_SO in rad/s^2 (default 100). Not used by PD.
     #[arg(long, allow_negative_numbers = true)]
     pub k: Option<f64>,
     /// Step size r, rad.
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub rf: f64,
-    /// JCTOC S-plane double pole lambda, 1/s (default 10). JCTOC only.
+    /// JCTOC S-plane double pole lambda, 1/s (default 10). JCTOC and
+    /// JCTOC-LIM only.
     #[arg(long, allow_negative_numbers = true)]
     pub lambda: Option<f64>,
+    /// JCTOC-LIM admissible plant acceleration A, rad/s^2 [default:
+    /// 0.65 x model b x 5.5 V, a 35 % margin for the observer]; at most
+    /// b x 5.5 V - a x vmax.
+    #[arg(long, allow_negative_numbers = true)]
+    pub amax: Option<f64>,
+    /// JCTOC-LIM admissible plant velocity V, rad/s [default: 190, the
+    /// core's max_speed_rad_s 200 less 5 %]; at most 200.
+    #[arg(long, allow_negative_numbers = true)]
+    pub vmax: Option<f64>,
     /// PD bandwidth omega_pd, rad/s (default 18.5). PD only.
     #[arg(long, allow_negative_numbers = true)]
     pub wpd: Option<f64>,
@@ -197,6 +211,7 @@ mod tests {
     #[test]
     fn value_names_are_the_summary_names() {
         assert_eq!(value_name(ControllerKind::Jctoc), "jctoc");
+        assert_eq!(value_name(ControllerKind::JctocLim), "jctoc-lim");
         assert_eq!(value_name(ControllerKind::Pd), "pd");
         assert_eq!(value_name(ControllerKind::Toc2), "toc2");
         assert_eq!(value_name(SensorKind::Ideal), "ideal");

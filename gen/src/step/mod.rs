@@ -47,6 +47,8 @@ pub mod plots;
 pub mod summary;
 pub mod syntax;
 
+use jcservo_dsp::jctoc_lim::JctocLimParams;
+use jcservo_dsp::params::{JctocParams, Model};
 use jcservo_testbench::closed_loop::{self, LawConfig, LoopConfig, SensorConfig, TS};
 use jcservo_testbench::disturbance::Disturbance;
 use jcservo_testbench::plant::PlantConfig;
@@ -97,8 +99,17 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
     if a.wpd.is_some() && c != ControllerKind::Pd {
         return Err(arg("--wpd is only used by --controller pd"));
     }
-    if a.lambda.is_some() && c != ControllerKind::Jctoc {
-        return Err(arg("--lambda is only used by --controller jctoc"));
+    let jctoc_like = matches!(c, ControllerKind::Jctoc | ControllerKind::JctocLim);
+    if a.lambda.is_some() && !jctoc_like {
+        return Err(arg(
+            "--lambda is only used by --controller jctoc and jctoc-lim",
+        ));
+    }
+    if a.amax.is_some() && c != ControllerKind::JctocLim {
+        return Err(arg("--amax is only used by --controller jctoc-lim"));
+    }
+    if a.vmax.is_some() && c != ControllerKind::JctocLim {
+        return Err(arg("--vmax is only used by --controller jctoc-lim"));
     }
     let law = match c {
         ControllerKind::Jctoc => {
@@ -107,6 +118,26 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
             match LawConfig::jctoc(k) {
                 LawConfig::Jctoc { substeps, .. } => LawConfig::Jctoc {
                     k,
+                    lambda,
+                    substeps,
+                },
+                other => other,
+            }
+        }
+        ControllerKind::JctocLim => {
+            let k = finite_pos("--k (admissible jerk)", a.k.unwrap_or(DEFAULT_K), "rad/s^3")?;
+            let lambda = finite_pos("--lambda (S-plane pole)", a.lambda.unwrap_or(10.0), "1/s")?;
+            // A and V are filled in (and checked) once the model is known
+            match LawConfig::jctoc_lim(k) {
+                LawConfig::JctocLim {
+                    amax,
+                    vmax,
+                    substeps,
+                    ..
+                } => LawConfig::JctocLim {
+                    k,
+                    amax,
+                    vmax,
                     lambda,
                     substeps,
                 },
@@ -148,6 +179,38 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
         )));
     }
     let plant_b = finite_pos("--plant-b", a.plant_b.unwrap_or(model_b), "rad/(V s^2)")?;
+    // the bounded JCTOC's A and V: defaults from the model, checked by the law
+    let law = match law {
+        LawConfig::JctocLim {
+            k,
+            lambda,
+            substeps,
+            ..
+        } => {
+            let m = Model::new(a.model_a as f32, model_b as f32, TS as f32)
+                .map_err(|e| arg(e.to_string()))?;
+            let amax = a.amax.unwrap_or(JctocLimParams::default_amax(&m) as f64);
+            let vmax = a.vmax.unwrap_or(JctocLimParams::default_vmax() as f64);
+            let base = JctocParams::with_substeps(k as f32, lambda as f32, substeps)
+                .map_err(|e| arg(e.to_string()))?;
+            JctocLimParams::new(base, amax as f32, vmax as f32, &m).map_err(|e| {
+                let opt = if e.name.starts_with("amax") {
+                    "--amax"
+                } else {
+                    "--vmax"
+                };
+                arg(format!("{opt}: {e}"))
+            })?;
+            LawConfig::JctocLim {
+                k,
+                amax,
+                vmax,
+                lambda,
+                substeps,
+            }
+        }
+        other => other,
+    };
 
     let disturbed = observer.is_some() || dist.d != Disturbance::None || dist.coulomb > 0.0;
     let reference = parse_reference(&a.reference)?;
@@ -215,6 +278,12 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
 pub fn default_duration(law: &LawConfig, r: f64, disturbed: bool) -> f64 {
     let ideal = match *law {
         LawConfig::Jctoc { k, .. } => 4.0 * (r / (2.0 * k)).cbrt(),
+        // the 7-segment time: never shorter than the unbounded JCTOC's, and
+        // at most r/V + V/A + A/k (every segment at its bound)
+        LawConfig::JctocLim { k, amax, vmax, .. } => {
+            let r = r.abs();
+            (4.0 * (r / (2.0 * k)).cbrt()).max(r / vmax + vmax / amax + amax / k)
+        }
         LawConfig::Pd { omega } => 5.8 / omega,
         LawConfig::Toc2 { k_so } => 2.0 * (r / k_so).sqrt(),
     };
@@ -309,6 +378,64 @@ mod tests {
     }
 
     #[test]
+    fn jctoc_lim_defaults_options_and_ranges() {
+        // defaults: A = 0.65 x b x 5.5 V for the model's b, V = 0.95 x 200 rad/s
+        let c = build_config(&loop_args(&["--controller", "jctoc-lim", "--k", "1e5"])).unwrap();
+        match c.law {
+            LawConfig::JctocLim {
+                k,
+                amax,
+                vmax,
+                lambda,
+                ..
+            } => {
+                assert_eq!((k, lambda), (1e5, 10.0));
+                assert!((amax - 0.65 * 180.5 * 5.5).abs() < 1e-3, "{amax}");
+                assert!((vmax - 190.0).abs() < 1e-4, "{vmax}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let c = build_config(&loop_args(&[
+            "--controller",
+            "jctoc-lim",
+            "--model-b",
+            "100",
+        ]))
+        .unwrap();
+        assert!(matches!(c.law, LawConfig::JctocLim { amax, .. }
+            if (amax - 0.65 * 100.0 * 5.5).abs() < 1e-3));
+        let c = build_config(&loop_args(&[
+            "--controller",
+            "jctoc-lim",
+            "--amax",
+            "500",
+            "--vmax",
+            "100",
+        ]))
+        .unwrap();
+        assert!(matches!(c.law, LawConfig::JctocLim { amax, vmax, .. }
+            if amax == 500.0 && vmax == 100.0));
+        assert_eq!(
+            refused(&["--controller", "jctoc-lim", "--amax", "2000"]),
+            "--amax: amax (admissible acceleration) must be finite, > 0 and \
+             <= b*5.5 V - a*vmax (what the driver can give), got 2000"
+        );
+        assert_eq!(
+            refused(&["--controller", "jctoc-lim", "--vmax", "300"]),
+            "--vmax: vmax (admissible velocity) must be finite, > 0 and \
+             <= 200 rad/s (the core's max_speed_rad_s), got 300"
+        );
+        assert_eq!(
+            refused(&["--controller", "jctoc", "--amax", "500"]),
+            "--amax is only used by --controller jctoc-lim"
+        );
+        assert_eq!(
+            refused(&["--controller", "pd", "--vmax", "50"]),
+            "--vmax is only used by --controller jctoc-lim"
+        );
+    }
+
+    #[test]
     fn options_of_another_law_are_refused() {
         let cases: [(&[&str], &str); 5] = [
             (
@@ -329,7 +456,7 @@ mod tests {
             ),
             (
                 &["--controller", "toc2", "--lambda", "4"],
-                "--lambda is only used by --controller jctoc",
+                "--lambda is only used by --controller jctoc and jctoc-lim",
             ),
         ];
         for (list, want) in cases {

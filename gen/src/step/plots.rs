@@ -68,7 +68,7 @@ pub fn plots(
     let diff = |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x - y).collect() };
     let (de1, de2) = (diff(&tr.e1, &tr.big_e1), diff(&tr.e2, &tr.big_e2));
     let switching = match kind {
-        ControllerKind::Jctoc => Some(
+        ControllerKind::Jctoc | ControllerKind::JctocLim => Some(
             Figure::new(PLOT_WIDTH)
                 .panel(
                     "rho (sample average)",

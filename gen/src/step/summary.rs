@@ -28,10 +28,14 @@ pub struct LoopSummary {
     pub figures: Figures,
     /// `--controller`.
     pub controller: String,
-    /// JCTOC k (rad/s³) or TOC2 k_SO (rad/s²); `null` for PD.
+    /// JCTOC / JCTOC-LIM k (rad/s³) or TOC2 k_SO (rad/s²); `null` for PD.
     pub k: Option<f64>,
-    /// JCTOC λ, 1/s.
+    /// JCTOC / JCTOC-LIM λ, 1/s.
     pub lambda: Option<f64>,
+    /// JCTOC-LIM admissible acceleration A, rad/s² (`null` for other laws).
+    pub amax: Option<f64>,
+    /// JCTOC-LIM admissible velocity V, rad/s (`null` for other laws).
+    pub vmax: Option<f64>,
     /// PD ω_pd, rad/s.
     pub wpd: Option<f64>,
     /// Step size, rad.
@@ -74,7 +78,9 @@ impl LoopSummary {
     /// The summary of the run of `cfg` (built from `args`) that gave `tr`.
     pub fn new(args: &LoopArgs, cfg: &LoopConfig, tr: &Trace) -> LoopSummary {
         let (k, lambda, wpd) = match cfg.law {
-            LawConfig::Jctoc { k, lambda, .. } => (Some(k), Some(lambda), None),
+            LawConfig::Jctoc { k, lambda, .. } | LawConfig::JctocLim { k, lambda, .. } => {
+                (Some(k), Some(lambda), None)
+            }
             LawConfig::Pd { omega } => (None, None, Some(omega)),
             LawConfig::Toc2 { k_so } => (Some(k_so), None, None),
         };
@@ -83,6 +89,14 @@ impl LoopSummary {
             controller: value_name(args.controller),
             k,
             lambda,
+            amax: match cfg.law {
+                LawConfig::JctocLim { amax, .. } => Some(amax),
+                _ => None,
+            },
+            vmax: match cfg.law {
+                LawConfig::JctocLim { vmax, .. } => Some(vmax),
+                _ => None,
+            },
             wpd,
             rf: cfg.r,
             dob: cfg.observer.map(|s| s.to_string()),

@@ -55,6 +55,7 @@ use jcservo_dsp::controller::{ControlOutput, Controller, Law};
 use jcservo_dsp::dob::{Dob, DobError, DobSpec};
 use jcservo_dsp::frontend::{Frontend, FrontendConfig, RegSample, VelocitySource};
 use jcservo_dsp::jctoc::{Jctoc, Reference, Terminal};
+use jcservo_dsp::jctoc_lim::{JctocLim, JctocLimParams};
 use jcservo_dsp::output::Output;
 use jcservo_dsp::params::{self, JctocParams, Model, ParamError, PdParams, Toc2Params};
 use jcservo_dsp::pd::Pd;
@@ -95,6 +96,20 @@ pub enum LawConfig {
         /// Sub-steps of the plan (1..=256).
         substeps: u32,
     },
+    /// JCTOC under jerk, acceleration and velocity bounds
+    /// ([`jcservo_dsp::jctoc_lim`]).
+    JctocLim {
+        /// k, rad/s³.
+        k: f64,
+        /// A, admissible plant acceleration, rad/s².
+        amax: f64,
+        /// V, admissible plant velocity, rad/s.
+        vmax: f64,
+        /// λ, 1/s.
+        lambda: f64,
+        /// Sub-steps of the plan (1..=256).
+        substeps: u32,
+    },
     /// PD with a double pole at −ω_pd.
     Pd {
         /// ω_pd, rad/s.
@@ -112,6 +127,20 @@ impl LawConfig {
     pub fn jctoc(k: f64) -> Self {
         LawConfig::Jctoc {
             k,
+            lambda: 10.0,
+            substeps: JctocParams::DEFAULT_SUBSTEPS,
+        }
+    }
+
+    /// The bounded JCTOC with λ = 10, the default sub-steps and the drive's
+    /// default A and V for the nominal model
+    /// ([`JctocLimParams::for_drive`]).
+    pub fn jctoc_lim(k: f64) -> Self {
+        let m = Model::nominal();
+        LawConfig::JctocLim {
+            k,
+            amax: JctocLimParams::default_amax(&m) as f64,
+            vmax: JctocLimParams::default_vmax() as f64,
             lambda: 10.0,
             substeps: JctocParams::DEFAULT_SUBSTEPS,
         }
@@ -373,6 +402,21 @@ fn build_law(cfg: &LoopConfig, m: Model, terminal: Option<Terminal>) -> Result<L
                 None => j,
             })
         }
+        LawConfig::JctocLim {
+            k,
+            amax,
+            vmax,
+            lambda,
+            substeps,
+        } => Law::JctocLim(JctocLim::new(
+            JctocLimParams::new(
+                JctocParams::with_substeps(k as f32, lambda as f32, substeps)?,
+                amax as f32,
+                vmax as f32,
+                &m,
+            )?,
+            m,
+        )),
         LawConfig::Pd { omega } => Law::Pd(Pd::new(PdParams::new(omega as f32)?, m)),
         LawConfig::Toc2 { k_so } => Law::Toc2(Toc2::new(Toc2Params::new(k_so as f32)?, m)),
     })
