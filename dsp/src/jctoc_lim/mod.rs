@@ -227,8 +227,8 @@ impl JctocLim {
             mode = Mode::VelLimit;
         }
         // acceleration: θ̈ = r̈ − e3 within ±A, for the whole sub-step
-        let alo = ((rdd - a - e3) / kh).max(-1.0).min(1.0);
-        let ahi = ((rdd + a - e3) / kh).max(-1.0).min(1.0);
+        let alo = ((rdd - a - e3) / kh).clamp(-1.0, 1.0);
+        let ahi = ((rdd + a - e3) / kh).clamp(-1.0, 1.0);
         let ra = rho.max(alo).min(ahi);
         if ra != rho {
             mode = Mode::AccLimit;

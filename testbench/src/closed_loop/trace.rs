@@ -93,7 +93,7 @@ pub struct Trace {
     pub big_e2: Vec<f64>,
     /// JCTOC S.
     pub s: Vec<f64>,
-    /// JCTOC mode 0..=4 (see `jcservo_dsp::jctoc::Mode`).
+    /// JCTOC mode 0..=6 (see `jcservo_dsp::jctoc::Mode`; 5, 6: the bounded law's acceleration and velocity limits).
     pub mode: Vec<f64>,
     /// DSP output fault latched (0/1).
     pub fault: Vec<f64>,
