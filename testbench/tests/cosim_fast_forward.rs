@@ -170,7 +170,6 @@ fn a_hook_that_does_not_say_is_stepped_every_cycle() {
     let cfg = thesis(0.01);
     let r = cosim(&cfg, true, Some(Box::new(Count(n.clone()))));
     assert_eq!(r.core_calls, r.stats.cycles);
-    // the hook also sees the rig's three end-of-run reads (run.rs docs)
-    let end_reads = 3 * u64::from(cfg.timing.read.cycles());
-    assert_eq!(n.get(), r.stats.cycles + end_reads);
+    // every cycle run, the rig's three end-of-run reads included (run.rs docs)
+    assert_eq!(n.get(), r.stats.cycles);
 }

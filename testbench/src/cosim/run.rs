@@ -427,8 +427,6 @@ pub fn run<C: CoreCycle>(
     } else {
         truncate_regs(&mut regs, tr.len());
     }
-    stats.cycles = world.cycle;
-    let core_calls = world.core_calls;
     stats.irqs = world.irqs;
     for f in &world.dac.frames {
         stats.frames += 1;
@@ -464,6 +462,9 @@ pub fn run<C: CoreCycle>(
         stats.end_control = bus.read(jcservo_regs::ADDR_CONTROL);
         keep(&mut bus_log, &mut bus.log);
     }
+    // every cycle run, the end-of-run reads included
+    stats.cycles = world.cycle;
+    let core_calls = world.core_calls;
     let frames = std::mem::take(&mut world.dac.frames);
     let hook = world.set_hook(None);
     Ok((
