@@ -267,11 +267,13 @@ fn counter_lints_and_matches_rust_hdl() {
     let mut m = v.clone();
     let top = m.files.last_mut().unwrap();
     assert!(
-        top.contents.contains("reg [7:0] cnt_d;"),
+        top.contents.contains("wire [7:0] cnt_d;"),
         "{}",
         top.contents
     );
-    top.contents = top.contents.replace("reg [7:0] cnt_d;", "reg [6:0] cnt_d;");
+    top.contents = top
+        .contents
+        .replace("wire [7:0] cnt_d;", "wire [6:0] cnt_d;");
     let d = dir("counter_mutant");
     check::write(&d, &m).unwrap();
     std::fs::write(d.join("vectors.hex"), vec.hex()).unwrap();
@@ -288,7 +290,7 @@ fn stress_lints_and_matches_rust_hdl() {
     let (v, h) = emit2(&Stress::default(), "toy_stress");
     // every binary expression is parenthesised: the precedence trap prints safely
     let top = &v.files.last().unwrap().contents;
-    assert!(top.contains("y1 = ((a & b) == c);"), "{top}");
+    assert!(top.contains("v_y1 = ((v_a & v_b) == v_c);"), "{top}");
     lint_both("stress", &v, &h);
     let mut hs = Harness::new(Stress::default());
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
@@ -387,10 +389,10 @@ fn mutated_design_is_caught_by_the_vectors() {
     // recorded from rust-hdl must expose it.
     let (mut v, _) = emit2(&Stress::default(), "toy_stress");
     let top = v.files.last_mut().unwrap();
-    assert!(top.contents.contains("y1 = ((a & b) == c);"));
+    assert!(top.contents.contains("v_y1 = ((v_a & v_b) == v_c);"));
     top.contents = top
         .contents
-        .replace("y1 = ((a & b) == c);", "y1 = a & b == c;");
+        .replace("v_y1 = ((v_a & v_b) == v_c);", "v_y1 = v_a & v_b == v_c;");
     let mut hs = Harness::new(Stress::default());
     let mut vec = Vectors {
         inputs: vec![

@@ -24,8 +24,11 @@
 //! - Every expression is typed ([`ir`] documents the rules), every binary
 //!   expression parenthesised, every literal sized; widths are adjusted
 //!   explicitly so the HDL computes exactly what rust-hdl simulates.
-//! - The combinational body is one `always @(*)` with blocking assignments
-//!   (Verilog) / one `process (all)` (VHDL). In VHDL a local that the body
+//! - The combinational body is, in Verilog, one function per driven signal
+//!   (its backward slice of the update, blocking assignments) feeding one
+//!   continuous assignment, so every output is defined at time 0 in every
+//!   simulator ([`verilog`]); in VHDL one `process (all)`, which runs at
+//!   time 0 by the language rules. In VHDL a local that the body
 //!   reads after writing is a process variable of the same name; an output
 //!   port, register input or sub-block input read after being written is
 //!   shadowed by a variable `<name>_v` copied to its signal at the end — the
@@ -47,6 +50,7 @@
 pub mod check;
 pub mod ir;
 pub mod names;
+mod slice;
 pub mod tb;
 pub mod verilog;
 pub mod vhdl;

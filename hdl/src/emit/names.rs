@@ -384,6 +384,7 @@ const RESERVED: &[&str] = &[
     "jc_xor_r",
     "rtl",
     "jc_comb",
+    "jc_logic",
     "jc_regs",
     "jc_unused",
     "true",

@@ -1,17 +1,33 @@
 //! Verilog-2005 backend.
 //!
 //! ```text
-//! module <name> (ANSI ports: input wire / output reg);
+//! module <name> (ANSI ports: input wire / output wire);
 //!     localparam   constants (only those read)
-//!     reg          registers  <r>_d, <r>_q = <power-up>
-//!     reg          locals, temporaries
-//!     reg / wire   sub-block ports (<inst>_<port>)
+//!     wire <r>_d;  reg <r>_q = <power-up>       -- registers
+//!     wire         sub-block ports (<inst>_<port>)
 //!     <child> <inst> (.port(signal), ...);
-//!     always @(*) begin ... end                 -- the rust-hdl update, blocking
+//!     function fn_<x>; ... endfunction          -- one per driven signal x:
+//!     assign <x> = fn_<x>(inputs it reads);     -- its slice of the update
 //!     always @(posedge <clock>) begin q <= d; end
 //!     wire jc_unused = &{1'b0, ..., 1'b0};      -- bits never read (lint idiom)
 //! endmodule
 //! ```
+//!
+//! Time 0: every signal the logic drives (output port, register input,
+//! sub-block input) is a `wire` driven by one continuous assignment of a
+//! function. Continuous assignments are evaluated at time 0 by every
+//! simulator, so all outputs hold their power-up values before the first
+//! clock edge; an `always @(*)` runs at time 0 only if something wakes it,
+//! which differs between simulators and versions. The function holds the
+//! backward slice of the rust-hdl update for that signal (every assignment
+//! to every symbol it depends on, in order; see `slice`), so signal-level
+//! dependencies are exactly those of the update (no false combinational loop
+//! through a sub-block). Inside a function every name carries a prefix (`v_`,
+//! or the first `v<k>_` no module symbol starts with) and locals and
+//! temporaries exist only there; function names use `fn_` the same way.
+//! Synthesis inlines the functions; logic a local shares between slices is
+//! printed once per slice and merged again by the synthesiser.
+//!
 //! Printing rules: every binary operation is parenthesised `(a op b)`, all
 //! operands of an operation have the same width (the IR guarantees it), so
 //! Verilog's context-determined sizing cannot change a result; literals are
@@ -19,6 +35,7 @@
 //! part-selects of signed values are wrapped in `$signed(...)`.
 
 use super::ir::{mask, BinOp, CmpOp, Ex, Module, RedOp, ShiftDir, Stmt, SymKind, TEx, Ty, Usage};
+use super::slice::{slice, Slices};
 
 fn range(w: usize) -> String {
     if w == 1 {
@@ -41,6 +58,8 @@ pub(crate) fn lit(v: u128, ty: Ty) -> String {
 struct P<'a> {
     m: &'a Module,
     out: String,
+    /// Prefix of every non-constant name inside the logic function.
+    prefix: String,
 }
 
 impl<'a> P<'a> {
@@ -52,14 +71,19 @@ impl<'a> P<'a> {
         self.out.push('\n');
     }
 
-    fn name(&self, s: usize) -> &str {
-        &self.m.syms[s].name
+    fn name(&self, s: usize) -> String {
+        let sym = &self.m.syms[s];
+        if matches!(sym.kind, SymKind::Const(_)) {
+            sym.name.clone()
+        } else {
+            format!("{}{}", self.prefix, sym.name)
+        }
     }
 
     fn select(&self, s: usize, lo: usize, w: usize) -> String {
         let sw = self.m.syms[s].ty.width;
         if sw == 1 {
-            self.name(s).to_string()
+            self.name(s)
         } else if w == 1 {
             format!("{}[{lo}]", self.name(s))
         } else {
@@ -69,7 +93,7 @@ impl<'a> P<'a> {
 
     fn ex(&self, e: &TEx) -> String {
         match &e.ex {
-            Ex::Sig(s) => self.name(*s).to_string(),
+            Ex::Sig(s) => self.name(*s),
             Ex::Select(s, lo) => {
                 let t = self.select(*s, *lo, e.ty.width);
                 if e.ty.signed {
@@ -210,12 +234,131 @@ impl<'a> P<'a> {
     }
 }
 
+/// The first prefix `<base>_`, `<base>2_`, `<base>3_`, … that no symbol of
+/// `m` starts with (case-insensitively), so the names made with it hide and
+/// clash with nothing.
+fn free_prefix(m: &Module, base: &str) -> String {
+    (1..)
+        .map(|k| {
+            if k == 1 {
+                format!("{base}_")
+            } else {
+                format!("{base}{k}_")
+            }
+        })
+        .find(|p| {
+            !m.syms
+                .iter()
+                .any(|s| s.name.to_ascii_lowercase().starts_with(p.as_str()))
+        })
+        .expect("some prefix is free")
+}
+
+/// The combinational body as one function per driven signal, each feeding
+/// one continuous assignment (see the module documentation).
+fn logic_functions(p: &mut P<'_>, usage: &Usage) {
+    let m = p.m;
+    let inner = |s: usize| matches!(m.syms[s].kind, SymKind::Local | SymKind::Temp);
+    let driven: Vec<usize> = usage
+        .written
+        .iter()
+        .copied()
+        .filter(|&s| !inner(s))
+        .collect();
+    let slices = Slices::of(m);
+    let vp = free_prefix(m, "v");
+    let fp = free_prefix(m, "fn");
+    p.out.push('\n');
+    p.line(
+        1,
+        "// Combinational logic (the rust-hdl update function), one function per",
+    );
+    p.line(
+        1,
+        "// driven signal holding the statements it depends on, each feeding a",
+    );
+    p.line(
+        1,
+        "// continuous assignment: evaluated at time 0 by every simulator, so every",
+    );
+    p.line(1, "// output is defined before the first clock edge.");
+    for t in driven {
+        let keep = slices.keep(t);
+        let read = slices.read_by(&keep);
+        // Module-level values the slice reads (ports, register outputs,
+        // sub-block outputs); constants are the module's localparams.
+        let args: Vec<usize> = read
+            .iter()
+            .copied()
+            .filter(|s| {
+                !keep.contains(s) && !inner(*s) && !matches!(m.syms[*s].kind, SymKind::Const(_))
+            })
+            .collect();
+        // Function-local variables: what the slice writes, plus locals it
+        // reads without writing.
+        let vars: Vec<usize> = keep
+            .iter()
+            .copied()
+            .chain(
+                read.iter()
+                    .copied()
+                    .filter(|&s| !keep.contains(&s) && inner(s)),
+            )
+            .collect();
+        let fdecl = |kw: &str, s: usize| {
+            let sym = &m.syms[s];
+            let sg = if sym.ty.signed { "signed " } else { "" };
+            format!("{kw} {sg}{}{vp}{};", range(sym.ty.width), sym.name)
+        };
+        let tname = &m.syms[t].name;
+        p.out.push('\n');
+        p.line(1, "/* verilator lint_off UNUSED */");
+        p.line(
+            1,
+            &format!("function {}{fp}{tname};", range(m.syms[t].ty.width)),
+        );
+        if args.is_empty() {
+            p.line(2, "input jc_none;");
+        }
+        for &s in &args {
+            p.line(2, &fdecl("input", s));
+        }
+        for &s in &vars {
+            p.line(2, &fdecl("reg", s));
+        }
+        p.line(1, "begin");
+        p.prefix = vp.clone();
+        p.stmts(2, &slice(&m.body, &keep));
+        p.line(2, &format!("{fp}{tname} = {vp}{tname};"));
+        p.prefix.clear();
+        p.line(1, "end");
+        p.line(1, "endfunction");
+        p.line(1, "/* verilator lint_on UNUSED */");
+        let call: Vec<&str> = if args.is_empty() {
+            vec!["1'b0"]
+        } else {
+            args.iter().map(|&s| m.syms[s].name.as_str()).collect()
+        };
+        p.line(
+            1,
+            &format!("assign {tname} = {fp}{tname}({});", call.join(", ")),
+        );
+    }
+}
+
+fn decl_line(m: &Module, kw: &str, s: usize) -> String {
+    let sym = &m.syms[s];
+    let sg = if sym.ty.signed { "signed " } else { "" };
+    format!("{kw} {sg}{}{};", range(sym.ty.width), sym.name)
+}
+
 /// Prints one module.
 pub fn print(m: &Module) -> String {
     let usage = Usage::of(m);
     let mut p = P {
         m,
         out: String::new(),
+        prefix: String::new(),
     };
     // Ports.
     let ports: Vec<usize> = m.ports().collect();
@@ -225,7 +368,7 @@ pub fn print(m: &Module) -> String {
         let dir = if sym.kind == SymKind::In {
             "input  wire"
         } else {
-            "output reg "
+            "output wire"
         };
         let sg = if sym.ty.signed { "signed " } else { "" };
         let comma = if i + 1 < ports.len() { "," } else { "" };
@@ -271,15 +414,11 @@ pub fn print(m: &Module) -> String {
             "// Registers (rust-hdl DFF: d = next value, q = value; power-up = type default)",
         );
         for r in &m.regs {
-            let d = &m.syms[r.d];
             let q = &m.syms[r.q];
             let SymKind::RegQ(init) = q.kind else {
                 unreachable!()
             };
-            p.line(
-                1,
-                &format!("reg {}{}{};", sg(r.d), range(d.ty.width), d.name),
-            );
+            p.line(1, &decl_line(m, "wire", r.d));
             p.line(
                 1,
                 &format!(
@@ -292,56 +431,13 @@ pub fn print(m: &Module) -> String {
             );
         }
     }
-    let locals: Vec<usize> = decl(&|k| matches!(k, SymKind::Local))
-        .into_iter()
-        .filter(|&s| usage.written.contains(&s) || usage.is_read(s))
-        .collect();
-    if !locals.is_empty() {
-        p.out.push('\n');
-        p.line(1, "// Local signals");
-        for s in locals {
-            p.line(
-                1,
-                &format!(
-                    "reg {}{}{};",
-                    sg(s),
-                    range(m.syms[s].ty.width),
-                    m.syms[s].name
-                ),
-            );
-        }
-    }
-    if !m.temps.is_empty() {
-        p.out.push('\n');
-        p.line(1, "// Temporaries (values that are part-selected)");
-        for &s in &m.temps {
-            p.line(
-                1,
-                &format!(
-                    "reg {}{}{};",
-                    sg(s),
-                    range(m.syms[s].ty.width),
-                    m.syms[s].name
-                ),
-            );
-        }
-    }
     if !m.instances.is_empty() {
         p.out.push('\n');
         p.line(1, "// Sub-block ports");
         for inst in &m.instances {
             for (_, s) in &inst.conns {
-                let sym = &m.syms[*s];
-                match sym.kind {
-                    SymKind::StubIn => p.line(
-                        1,
-                        &format!("reg {}{}{};", sg(*s), range(sym.ty.width), sym.name),
-                    ),
-                    SymKind::StubOut => p.line(
-                        1,
-                        &format!("wire {}{}{};", sg(*s), range(sym.ty.width), sym.name),
-                    ),
-                    _ => {}
+                if matches!(m.syms[*s].kind, SymKind::StubIn | SymKind::StubOut) {
+                    p.line(1, &decl_line(m, "wire", *s));
                 }
             }
         }
@@ -356,12 +452,12 @@ pub fn print(m: &Module) -> String {
             p.line(1, ");");
         }
     }
-    if !m.body.is_empty() {
-        p.out.push('\n');
-        p.line(1, "// Combinational logic (the rust-hdl update function)");
-        p.line(1, "always @(*) begin");
-        p.stmts(2, &m.body);
-        p.line(1, "end");
+    if usage
+        .written
+        .iter()
+        .any(|&s| !matches!(m.syms[s].kind, SymKind::Local | SymKind::Temp))
+    {
+        logic_functions(&mut p, &usage);
     }
     let mut clocks: Vec<usize> = m.regs.iter().map(|r| r.clock).collect();
     clocks.sort();
@@ -383,8 +479,7 @@ pub fn print(m: &Module) -> String {
                 !m.regs.iter().any(|r| r.clock == s)
                     && !m.instances.iter().any(|i| i.conns.iter().any(|c| c.1 == s))
             }
-            SymKind::StubOut | SymKind::RegQ(_) | SymKind::Temp => true,
-            SymKind::Local => usage.written.contains(&s),
+            SymKind::StubOut | SymKind::RegQ(_) => true,
             _ => false,
         };
         if !relevant {
