@@ -80,6 +80,10 @@ pub fn markdown(cfg: &CoreConfig) -> String {
             );
         }
     }
+    let _ = writeln!(s, "\n## Firmware notes\n");
+    for (title, text) in regs::FIRMWARE_NOTES {
+        let _ = writeln!(s, "- **{title}.** {text}");
+    }
     let _ = writeln!(s, "\n## Scales\n");
     let _ = writeln!(
         s,
@@ -96,6 +100,25 @@ pub fn markdown(cfg: &CoreConfig) -> String {
         regs::DAC_MIDSCALE - regs::DAC_LIMIT_RESET
     );
     s
+}
+
+/// `text` in lines of at most `width` characters (words are not split).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![];
+    let mut cur = String::new();
+    for w in text.split_whitespace() {
+        if !cur.is_empty() && cur.len() + 1 + w.len() > width {
+            lines.push(std::mem::take(&mut cur));
+        }
+        if !cur.is_empty() {
+            cur.push(' ');
+        }
+        cur.push_str(w);
+    }
+    if !cur.is_empty() {
+        lines.push(cur);
+    }
+    lines
 }
 
 fn c_name(s: &str) -> String {
@@ -118,6 +141,13 @@ pub fn c_header(cfg: &CoreConfig) -> String {
         s,
         " * Addresses are EMIF word addresses (emif_ea[4:0]); byte offset = 4 x address. */"
     );
+    for (title, text) in regs::FIRMWARE_NOTES {
+        let _ = writeln!(s, "/* {title}:");
+        for l in wrap(text, 74) {
+            let _ = writeln!(s, " *   {l}");
+        }
+        let _ = writeln!(s, " */");
+    }
     let _ = writeln!(s, "#ifndef JCSERVO_REGS_H");
     let _ = writeln!(s, "#define JCSERVO_REGS_H\n");
     let _ = writeln!(s, "/* ---- register word addresses ---- */");
@@ -221,6 +251,9 @@ mod tests {
         assert_eq!(define(&h, "JCSERVO_ID_VALUE"), 0x4A43_5356);
         assert_eq!(define(&h, "JCSERVO_CONTROL_CLEAR_MASK"), 1 << 8);
         assert_eq!(define(&h, "JCSERVO_STATUS_FAULT_MASK"), 1 << 4);
+        // SPEC §2: STATUS bit5 ARMED (= drv_enable).
+        assert_eq!(define(&h, "JCSERVO_STATUS_ARMED_MASK"), 1 << 5);
+        assert_eq!(define(&h, "JCSERVO_STATUS_ARMED_SHIFT"), 5);
         assert_eq!(define(&h, "JCSERVO_DAC_CODE_0V"), 0x8000);
         // ±5.5 V on a ±10 V, 16-bit offset-binary DAC: 0x8000 ± 5.5/20·65536.
         assert_eq!(define(&h, "JCSERVO_DAC_CODE_POS_5V5"), 0x8000 + 18022);
@@ -253,6 +286,31 @@ mod tests {
         let out = std::process::Command::new(dir.join("t")).output().unwrap();
         assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "3 257 18022");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The behaviour the issue asks the docs to state (issue 11 #2), in
+    /// both generated documents; `testbench/tests/core_armed.rs` checks the
+    /// core does what they say.
+    #[test]
+    fn docs_state_rearm_watchdog_and_read_hold() {
+        let m = markdown(&CoreConfig::default());
+        let h = c_header(&CoreConfig::default());
+        let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+        let hf = flat(&h.replace(" * ", " "));
+        for (title, text) in regs::FIRMWARE_NOTES {
+            assert!(m.contains(&format!("**{title}.** {text}")), "{title}");
+            assert!(hf.contains(&flat(text)), "{title} in the header:\n{h}");
+        }
+        for fact in [
+            "write CONTROL with CLEAR = 1",
+            "then (2) write CONTROL with OUT_EN = 1 and CLEAR = 0",
+            "counts only while the drive is armed",
+            "read HOLD of at least 1 clk cycle",
+        ] {
+            assert!(m.contains(fact), "markdown: {fact}");
+            assert!(hf.contains(fact), "header: {fact}");
+        }
+        assert!(m.contains("| 5 | ARMED | RO |"), "{m}");
     }
 
     #[test]

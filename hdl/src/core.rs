@@ -66,6 +66,7 @@ pub struct JcservoCore {
     st_dac_busy: Constant<Bits<32>>,
     st_overspeed: Constant<Bits<32>>,
     st_fault: Constant<Bits<32>>,
+    st_armed: Constant<Bits<32>>,
     // ---- blocks ----
     /// Encoder front end.
     pub encoder: Encoder,
@@ -113,6 +114,7 @@ impl JcservoCore {
             st_dac_busy: c(regs::STATUS_DAC_BUSY),
             st_overspeed: c(regs::STATUS_OVERSPEED),
             st_fault: c(regs::STATUS_FAULT),
+            st_armed: c(regs::STATUS_ARMED),
             encoder: Encoder::new(cfg.filter_len).expect(VALIDATED),
             sampler: Sampler::new(
                 cfg.sample_div,
@@ -176,6 +178,9 @@ impl Logic for JcservoCore {
         }
         if self.fault.fault.val() {
             self.status.next = self.status.val() | self.st_fault.val();
+        }
+        if self.fault.drv_enable.val() {
+            self.status.next = self.status.val() | self.st_armed.val();
         }
         // ---- register bank ----
         self.regs.rst.next = self.rst.val();

@@ -39,6 +39,7 @@ fn status(f: &FaultUnitOut, d: &DacOut) -> u32 {
         | b(d.busy, regs::STATUS_DAC_BUSY)
         | b(f.overspeed_sticky, regs::STATUS_OVERSPEED)
         | b(f.fault, regs::STATUS_FAULT)
+        | b(f.drv_enable, regs::STATUS_ARMED)
 }
 
 fn fault_in(x: &Ext, e: &EmifRegsOut) -> FaultUnitIn {

@@ -25,7 +25,7 @@
 //!  0x00  ID            RO   0x4A435356 "JCSV"
 //!  0x01  CONFIG        RO   generator parameters (see CONFIG_* fields)
 //!  0x02  CONTROL       RW   OUT_EN | VEL_MODE | QERR_FAULT | CLEAR(w1, reads 0)
-//!  0x03  STATUS        RO   QUAD_ERR | WDT_TRIP | DAC_BUSY | OVERSPEED | FAULT
+//!  0x03  STATUS        RO   QUAD_ERR | WDT_TRIP | DAC_BUSY | OVERSPEED | FAULT | ARMED
 //!  0x04  POSITION      RO   i32 count, snapshot at the tick
 //!  0x05  VELOCITY      RO   i32 Q16.16 counts/period, snapshot
 //!  0x06  SAMPLE_COUNT  RO   u32 ticks since reset, snapshot
@@ -102,6 +102,9 @@ pub const STATUS_DAC_BUSY: u32 = 1 << 2;
 pub const STATUS_OVERSPEED: u32 = 1 << 3;
 /// STATUS bit 4: a fault is latched; outputs forced to midscale.
 pub const STATUS_FAULT: u32 = 1 << 4;
+/// STATUS bit 5: the drive is armed (= `drv_enable`): DAC_CODE writes reach
+/// the DAC and the watchdog runs.
+pub const STATUS_ARMED: u32 = 1 << 5;
 
 /// VELOCITY: number of fractional bits (Q16.16).
 pub const VELOCITY_FRAC_BITS: u32 = 16;
@@ -306,10 +309,10 @@ pub const REGISTERS: &[Register] = &[
         reset: Reset::Value(CONTROL_RESET),
         doc: "Output enable, velocity method, fault policy and the CLEAR strobe.",
         fields: &[
-            bitfield("OUT_EN", CONTROL_OUT_EN, FieldKind::Rw, "1: DAC follows DAC_CODE and drv_enable may go high; 0: DAC held at midscale, drv_enable low"),
+            bitfield("OUT_EN", CONTROL_OUT_EN, FieldKind::Rw, "1: a CONTROL write with OUT_EN = 1 and CLEAR = 0 arms the drive (STATUS.ARMED); 0: disarms it (DAC held at midscale, drv_enable low)"),
             bitfield("VEL_MODE", CONTROL_VEL_MODE, FieldKind::Rw, "velocity method: 0 M-method, 1 M/T"),
             bitfield("QERR_FAULT", CONTROL_QERR_FAULT, FieldKind::Rw, "1: an illegal quadrature transition latches FAULT like the watchdog"),
-            bitfield("CLEAR", CONTROL_CLEAR, FieldKind::WriteOnePulse, "write 1: clears sticky STATUS bits, QUAD_ERRORS and a latched FAULT"),
+            bitfield("CLEAR", CONTROL_CLEAR, FieldKind::WriteOnePulse, "write 1: clears sticky STATUS bits, QUAD_ERRORS and a latched FAULT; this write never arms, whatever its OUT_EN bit"),
         ],
     },
     Register {
@@ -323,7 +326,8 @@ pub const REGISTERS: &[Register] = &[
             bitfield("WDT_TRIP", STATUS_WDT_TRIP, FieldKind::Sticky, "the watchdog expired"),
             bitfield("DAC_BUSY", STATUS_DAC_BUSY, FieldKind::Ro, "a DAC frame is in flight or pending"),
             bitfield("OVERSPEED", STATUS_OVERSPEED, FieldKind::Sticky, "encoder edges arrived closer than the filter can resolve"),
-            bitfield("FAULT", STATUS_FAULT, FieldKind::Ro, "fault latched: output forced to midscale until CLEAR, then OUT_EN re-armed"),
+            bitfield("FAULT", STATUS_FAULT, FieldKind::Ro, "fault latched: DAC held at midscale and drv_enable low; CONTROL.CLEAR clears it, but only a later CONTROL write with OUT_EN = 1 (and CLEAR = 0) re-arms (see ARMED)"),
+            bitfield("ARMED", STATUS_ARMED, FieldKind::Ro, "the drive is armed, = drv_enable: DAC_CODE writes reach the DAC (clamped) and the watchdog runs; 0 after reset, after CLEAR, after a fault and while OUT_EN = 0 (DAC held at midscale)"),
         ],
     },
     Register {
@@ -379,7 +383,7 @@ pub const REGISTERS: &[Register] = &[
         addr: ADDR_WATCHDOG,
         access: Access::Rw,
         reset: Reset::Value(WATCHDOG_RESET),
-        doc: "Sample periods with OUT_EN=1 and no DAC_CODE write before the core latches FAULT, forces midscale and sets WDT_TRIP; 0 disables.",
+        doc: "Consecutive sample periods with the drive armed (STATUS.ARMED = 1) and no DAC_CODE write before the core latches FAULT, forces midscale and sets WDT_TRIP; 0 disables. The watchdog counts only while the drive is armed.",
         fields: &[],
     },
     Register {
@@ -398,6 +402,31 @@ pub const REGISTERS: &[Register] = &[
         doc: "Free-running 32-bit clock-cycle timestamp of the tick itself, same snapshot.",
         fields: &[],
     },
+];
+
+/// What firmware must know beyond the table: (title, text), printed by the
+/// generated register map and C header.
+pub const FIRMWARE_NOTES: &[(&str, &str)] = &[
+    (
+        "Arming and re-arming",
+        "After reset, after CONTROL.CLEAR and after a fault the drive is disarmed: STATUS.ARMED = 0, \
+         drv_enable low, every DAC frame midscale. To arm, write CONTROL with OUT_EN = 1 and CLEAR = 0. \
+         To recover from a fault: (1) write CONTROL with CLEAR = 1 (clears FAULT, the sticky bits and \
+         QUAD_ERRORS; this write never arms, whatever its OUT_EN bit), then (2) write CONTROL with \
+         OUT_EN = 1 and CLEAR = 0. FAULT = 0 with OUT_EN = 1 does not mean armed: read STATUS.ARMED.",
+    ),
+    (
+        "Watchdog",
+        "The watchdog counts only while the drive is armed (STATUS.ARMED = 1); while disarmed it is held \
+         reloaded, and the sample period in which the drive was armed never counts as silent. It trips \
+         at the tick that closes the WATCHDOG-th consecutive armed sample period without a DAC_CODE write.",
+    ),
+    (
+        "EMIF timing",
+        "Program the CE space with a read STROBE of at least 4 clk cycles (data valid from the 3rd) and a \
+         read HOLD of at least 1 clk cycle: the core still drives emif_ed_out (emif_ed_oe = 1) in the \
+         first cycle it samples the strobe high.",
+    ),
 ];
 
 /// The register at `addr`, if any.
@@ -457,6 +486,7 @@ mod tests {
         assert_eq!(bit("STATUS", "DAC_BUSY"), 2);
         assert_eq!(bit("STATUS", "OVERSPEED"), 3);
         assert_eq!(bit("STATUS", "FAULT"), 4);
+        assert_eq!(bit("STATUS", "ARMED"), 5);
     }
 
     #[test]
