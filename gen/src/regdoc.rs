@@ -80,6 +80,27 @@ pub fn markdown(cfg: &CoreConfig) -> String {
             );
         }
     }
+    let w = u32::from(cfg.dac_ctrl_word);
+    let _ = writeln!(s, "\n## DAC control word (AD5761R control register)\n");
+    let _ = writeln!(
+        s,
+        "After reset the core sends one frame with command 0b{:04b} (write control register) and the data word 0x{w:04X} \
+         (generator parameter `dac_ctrl_word`), then one midscale data frame. DB15..DB11 are reserved (0).\n",
+        regs::DAC_CMD_CONTROL
+    );
+    let _ = writeln!(s, "| bits | field | value | description |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    for f in regs::DAC_CTRL_FIELDS {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:0width$b} | {} |",
+            bits(f.pos),
+            f.name,
+            f.pos.get(w),
+            f.doc,
+            width = f.pos.width as usize
+        );
+    }
     let _ = writeln!(s, "\n## Firmware notes\n");
     for (title, text) in regs::FIRMWARE_NOTES {
         let _ = writeln!(s, "- **{title}.** {text}");
@@ -175,6 +196,20 @@ pub fn c_header(cfg: &CoreConfig) -> String {
             let _ = writeln!(s, "#define {p}_SHIFT {}u", f.pos.lsb);
             let _ = writeln!(s, "#define {p}_MASK 0x{:08X}u", f.pos.mask());
         }
+    }
+    let _ = writeln!(
+        s,
+        "\n/* ---- DAC control word (AD5761R control register, sent after reset) ---- */"
+    );
+    let _ = writeln!(
+        s,
+        "#define JCSERVO_DAC_CTRL_WORD 0x{:04X}u",
+        cfg.dac_ctrl_word
+    );
+    for f in regs::DAC_CTRL_FIELDS {
+        let p = format!("JCSERVO_DAC_CTRL_{}", f.name);
+        let _ = writeln!(s, "#define {p}_SHIFT {}u /* {} */", f.pos.lsb, f.doc);
+        let _ = writeln!(s, "#define {p}_MASK 0x{:04X}u", f.pos.mask());
     }
     let _ = writeln!(s, "\n/* ---- scales ---- */");
     let _ = writeln!(s, "#define JCSERVO_ID_VALUE 0x{:08X}u", regs::ID_VALUE);
@@ -311,6 +346,35 @@ mod tests {
             assert!(hf.contains(fact), "header: {fact}");
         }
         assert!(m.contains("| 5 | ARMED | RO |"), "{m}");
+    }
+
+    /// Issue 11 #3: the default control word has IRO on, and the docs list
+    /// every control-word field with its value (AD5761R datasheet layout:
+    /// CV DB10..9, OVR DB8, B2C DB7, ETS DB6, IRO DB5, PV DB4..3, RA DB2..0).
+    #[test]
+    fn docs_decode_the_dac_control_word() {
+        let cfg = CoreConfig::default();
+        let m = markdown(&cfg);
+        let h = c_header(&cfg);
+        for (bits, name, value) in [
+            ("10:9", "CV", "01"),
+            ("8", "OVR", "0"),
+            ("7", "B2C", "0"),
+            ("6", "ETS", "1"),
+            ("5", "IRO", "1"),
+            ("4:3", "PV", "01"),
+            ("2:0", "RA", "000"),
+        ] {
+            assert!(
+                m.contains(&format!("| {bits} | {name} | {value} |")),
+                "{name}: {m}"
+            );
+        }
+        assert!(m.contains("data word 0x0268"), "{m}");
+        assert_eq!(define(&h, "JCSERVO_DAC_CTRL_WORD"), 0x0268);
+        assert_eq!(define(&h, "JCSERVO_DAC_CTRL_IRO_MASK"), 1 << 5);
+        assert_eq!(define(&h, "JCSERVO_DAC_CTRL_CV_MASK"), 0b11 << 9);
+        assert_eq!(define(&h, "JCSERVO_DAC_CTRL_RA_MASK"), 0b111);
     }
 
     #[test]

@@ -10,7 +10,7 @@
 //! sample_div = 8192          # cycles per sample period, power of two
 //! filter_len = 3             # glitch filter, cycles (0-15)
 //! sclk_div = 4               # DAC SCLK = clk / sclk_div, even
-//! dac_ctrl_word = 0x0248     # AD5761R control register: ±10 V, midscale power-up/clear, ETS
+//! dac_ctrl_word = 0x0268     # AD5761R control register: ±10 V, midscale power-up/clear, ETS, IRO (internal reference on)
 //! max_speed_rad_s = 200.0    # fastest encoder motion the core must count
 //! vel_count_bits = 16        # signed width of a period's count delta
 //! standstill_periods = 64    # M/T: periods without an edge before VELOCITY = 0
@@ -109,17 +109,19 @@ impl Default for CoreConfig {
 }
 
 /// AD5761R control register: CV = 01 (clear to midscale), ETS = 1 (thermal
-/// shutdown enabled), PV = 01 (power up at midscale), RA = 000 (−10 V..+10 V),
-/// B2C = 0 (offset binary), OVR = 0.
-pub const DEFAULT_DAC_CTRL_WORD: u16 = 0x0248;
+/// shutdown enabled), IRO = 1 (internal reference on), PV = 01 (power up at
+/// midscale), RA = 000 (−10 V..+10 V), B2C = 0 (offset binary), OVR = 0
+/// (`jcservo_regs::DAC_CTRL_DEFAULT`; every field in
+/// `jcservo_regs::DAC_CTRL_FIELDS`).
+pub const DEFAULT_DAC_CTRL_WORD: u16 = regs::DAC_CTRL_DEFAULT;
 /// Control-word bits the AD5761R defines (DB10..DB0).
 const DAC_CTRL_DEFINED: u16 = 0x07FF;
 /// RA[2:0]: output range; 000 = ±10 V.
-const DAC_CTRL_RA: u16 = 0x0007;
+const DAC_CTRL_RA: u16 = regs::DAC_CTRL_RA.mask() as u16;
 /// B2C: two's-complement coding.
-const DAC_CTRL_B2C: u16 = 1 << 7;
+const DAC_CTRL_B2C: u16 = regs::DAC_CTRL_B2C.mask() as u16;
 /// OVR: 5 % overrange.
-const DAC_CTRL_OVR: u16 = 1 << 8;
+const DAC_CTRL_OVR: u16 = regs::DAC_CTRL_OVR.mask() as u16;
 /// Maximum SCLK of the AD5761R class (Hz).
 pub const DAC_SCLK_MAX_HZ: u32 = 50_000_000;
 

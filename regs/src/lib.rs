@@ -136,6 +136,42 @@ pub const DAC_CMD_CONTROL: u8 = 0b0100;
 /// Bits in one DAC SPI frame.
 pub const DAC_FRAME_BITS: u32 = 24;
 
+/// AD5761R control register (command 0b0100), DB10..DB9: CV, clear voltage.
+pub const DAC_CTRL_CV: FieldPos = FieldPos { lsb: 9, width: 2 };
+/// AD5761R control register DB8: OVR, 5 % overrange.
+pub const DAC_CTRL_OVR: FieldPos = FieldPos { lsb: 8, width: 1 };
+/// AD5761R control register DB7: B2C, two's-complement coding.
+pub const DAC_CTRL_B2C: FieldPos = FieldPos { lsb: 7, width: 1 };
+/// AD5761R control register DB6: ETS, thermal shutdown.
+pub const DAC_CTRL_ETS: FieldPos = FieldPos { lsb: 6, width: 1 };
+/// AD5761R control register DB5: IRO, internal reference on.
+pub const DAC_CTRL_IRO: FieldPos = FieldPos { lsb: 5, width: 1 };
+/// AD5761R control register DB4..DB3: PV, power-up voltage.
+pub const DAC_CTRL_PV: FieldPos = FieldPos { lsb: 3, width: 2 };
+/// AD5761R control register DB2..DB0: RA, output range.
+pub const DAC_CTRL_RA: FieldPos = FieldPos { lsb: 0, width: 3 };
+/// CV / PV value: midscale (0 V on a bipolar range).
+pub const DAC_SCALE_MID: u32 = 0b01;
+/// The default control word: ±10 V (RA = 000), offset binary (B2C = 0), no
+/// overrange, clear and power-up to midscale, thermal shutdown on, and the
+/// internal reference on (the AD5761R's own 2.5 V reference): 0x0268.
+pub const DAC_CTRL_DEFAULT: u16 = (DAC_CTRL_CV.place(DAC_SCALE_MID)
+    | DAC_CTRL_ETS.place(1)
+    | DAC_CTRL_IRO.place(1)
+    | DAC_CTRL_PV.place(DAC_SCALE_MID)) as u16;
+
+/// The fields of the AD5761R control word the core sends after reset
+/// (datasheet "control register"; DB15..DB11 are reserved, written 0).
+pub const DAC_CTRL_FIELDS: &[Field] = &[
+    Field { name: "CV", pos: DAC_CTRL_CV, kind: FieldKind::Rw, doc: "clear voltage (CLEAR pin): 00 zero scale, 01 midscale, 10/11 full scale" },
+    Field { name: "OVR", pos: DAC_CTRL_OVR, kind: FieldKind::Rw, doc: "1: 5 % overrange (must be 0: the core's code scale assumes the nominal range)" },
+    Field { name: "B2C", pos: DAC_CTRL_B2C, kind: FieldKind::Rw, doc: "bipolar coding: 0 offset binary, 1 two's complement (must be 0: DAC_CODE is offset binary)" },
+    Field { name: "ETS", pos: DAC_CTRL_ETS, kind: FieldKind::Rw, doc: "1: the output powers down when the die temperature exceeds the limit" },
+    Field { name: "IRO", pos: DAC_CTRL_IRO, kind: FieldKind::Rw, doc: "1: internal 2.5 V reference on; 0: off (an external reference must drive VREF)" },
+    Field { name: "PV", pos: DAC_CTRL_PV, kind: FieldKind::Rw, doc: "power-up voltage: 00 zero scale, 01 midscale, 10/11 full scale" },
+    Field { name: "RA", pos: DAC_CTRL_RA, kind: FieldKind::Rw, doc: "output range: 000 -10..+10 V, 001 0..+10 V, 010 -5..+5 V, 011 0..+5 V, 100 -2.5..+7.5 V, 101 -3..+3 V, 110 0..+16 V, 111 0..+20 V (must be 000: the core's scale is +/-10 V)" },
+];
+
 /// The 24-bit DAC frame for `cmd` and `data` (4 don't-care zero bits first).
 pub const fn dac_frame(cmd: u8, data: u16) -> u32 {
     (((cmd & 0xF) as u32) << 16) | data as u32
@@ -524,6 +560,21 @@ mod tests {
         // SPEC: 4 don't-care bits (0), command 0b0011, 16-bit code, MSB first.
         assert_eq!(dac_frame(DAC_CMD_WRITE_UPDATE, 0x8000), 0x03_8000);
         assert_eq!(dac_frame(DAC_CMD_CONTROL, 0x0248), 0x04_0248);
+        // SPEC §2 / AD5761R datasheet: ±10 V (RA 000), offset binary, midscale
+        // at power-up (PV 01) and clear (CV 01), ETS (DB6), IRO on (DB5).
+        assert_eq!(
+            DAC_CTRL_DEFAULT,
+            (0b01 << 9) | (1 << 6) | (1 << 5) | (0b01 << 3)
+        );
+        assert_eq!(DAC_CTRL_DEFAULT, 0x0268);
+        assert_ne!(DAC_CTRL_DEFAULT & (1 << 5), 0, "IRO on");
+        // the fields tile DB10..DB0 exactly
+        let mut used = 0u32;
+        for f in DAC_CTRL_FIELDS {
+            assert_eq!(used & f.pos.mask(), 0, "{} overlaps", f.name);
+            used |= f.pos.mask();
+        }
+        assert_eq!(used, 0x07FF);
         // 5.5 V is 18022 codes from midscale on the ±10 V range (SPEC).
         assert_eq!((5.5 / DAC_LSB_V).round() as u16, DAC_LIMIT_RESET);
     }
