@@ -181,7 +181,8 @@ impl Logic for FaultUnit {
             wd_seen_r
         );
         // ---- outputs ----
-        self.en.next = self.out_en.val() & self.armed_r.q.val() & !self.fault_r.q.val();
+        // drv_enable straight from the `armed` flip-flop (model docs)
+        self.en.next = self.armed_r.q.val();
         self.fault.next = self.fault_r.q.val();
         self.quad_err.next = self.quad_err_r.q.val();
         self.wdt_trip.next = self.wdt_trip_r.q.val();

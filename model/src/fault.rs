@@ -8,15 +8,15 @@
 //!   overspeed ─────────────────►│─ OVERSPEED (sticky)
 //!   tick, dac_code_wr ─► watchdog ─ trip ─► WDT_TRIP (sticky)
 //!                               ▼
-//!                         FAULT latch ──► drv_enable = out_en & armed & !fault
+//!                         FAULT latch ──► armed (flip-flop) ──► drv_enable
 //!   clear ─► clears all sticky bits, QUAD_ERRORS and FAULT (then this
 //!            cycle's events are applied on top: nothing is lost)
 //! ```
 //!
 //! # Exact rules (one rising edge, `rst` = 0)
 //!
-//! Let `en = out_en & armed & !fault` (the current registers; this is also
-//! the `drv_enable` output).
+//! Let `en = armed` (a register; this is also the `drv_enable` output,
+//! straight from the flip-flop: SPEC §2).
 //!
 //! **Watchdog.** A *silent period* is a complete sample period (from one
 //! `tick` to the next) during which the output was enabled throughout and no
@@ -76,14 +76,18 @@
 //! write itself never re-arms, whatever its OUT_EN bit: a read-modify-write
 //! of CONTROL that sets CLEAR cannot restart the motor by accident. Normal
 //! start-up is the same step (2): the first CONTROL write with OUT_EN = 1.
-//! `drv_enable` rises in the cycle after the arming write is visible and
-//! falls in the same cycle as OUT_EN = 0 becomes visible, one cycle after a
-//! fault event (with FAULT).
+//! **`drv_enable` is the `armed` flip-flop** (a safety output to the power
+//! stage comes straight from a register). `armed = 1` implies `fault = 0`
+//! and that OUT_EN was 1 at the last edge, so this equals the former
+//! combinational `out_en & armed & !fault` except in the one cycle in which
+//! OUT_EN = 0 is visible and `armed` has not fallen yet. `drv_enable` rises
+//! in the cycle after the arming write is visible, falls one cycle after a
+//! fault event (with FAULT: unchanged) and one cycle after OUT_EN = 0
+//! becomes visible (one cycle later than a combinational output).
 //!
 //! Reset: every register 0 except `wd_seen` = 1 and `wd_next` = 1
-//! (`wd_count` = 0). [`FaultUnit::outputs`]
-//! depends on the input `out_en` (combinationally, through `drv_enable`)
-//! and on the registers.
+//! (`wd_count` = 0). [`FaultUnit::outputs`] depends on the registers only
+//! (no combinational path from any input).
 
 use crate::event::{check_skip, NEVER};
 
@@ -129,7 +133,7 @@ pub struct FaultUnitOut {
     pub overspeed_sticky: bool,
     /// QUAD_ERRORS (saturating).
     pub quad_errors: u32,
-    /// Servo-on to the driver: `out_en & armed & !fault`.
+    /// Servo-on to the driver: the `armed` flip-flop (see module docs).
     pub drv_enable: bool,
     /// Output armed (see module docs).
     pub armed: bool,
@@ -171,14 +175,16 @@ impl FaultUnit {
     }
 
     /// Outputs during the current cycle.
-    pub fn outputs(&self, i: &FaultUnitIn) -> FaultUnitOut {
+    /// The inputs no longer reach any output (every output is a register);
+    /// the parameter stays so callers keep one signature for every block.
+    pub fn outputs(&self, _i: &FaultUnitIn) -> FaultUnitOut {
         FaultUnitOut {
             fault: self.fault,
             quad_err: self.quad_err,
             wdt_trip: self.wdt_trip,
             overspeed_sticky: self.overspeed,
             quad_errors: self.quad_errors,
-            drv_enable: i.out_en && self.armed && !self.fault,
+            drv_enable: self.armed,
             armed: self.armed,
         }
     }
@@ -248,8 +254,7 @@ impl FaultUnit {
         if i.rst || pulse {
             return 1;
         }
-        let en = i.out_en && self.armed && !self.fault;
-        let reload = !en || self.wd_q == 0;
+        let reload = !self.armed || self.wd_q == 0;
         let at_rest = (!reload || (self.wd_next == 1 && self.wd_seen))
             && self.wd_due == (u64::from(self.wd_next) >= u64::from(i.watchdog))
             && self.wd_q == i.watchdog

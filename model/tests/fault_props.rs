@@ -411,8 +411,10 @@ fn fault_rearm_needs_clear_then_out_en_write() {
     assert!(o[8].fault && !o[9].fault, "CLEAR clears the fault");
     assert!(!en[9] && !en[10] && !en[11], "CLEAR never re-arms");
     assert!(en[12], "a later OUT_EN write re-arms");
+    // SPEC §2: drv_enable comes straight from a flip-flop, so it cannot
+    // fall in the cycle OUT_EN = 0 becomes visible; it falls at the next edge.
     assert!(
-        !en[13] && !en[14],
-        "OUT_EN = 0 drops drv_enable in the same cycle"
+        en[13] && !en[14],
+        "OUT_EN = 0 drops drv_enable at the next edge"
     );
 }

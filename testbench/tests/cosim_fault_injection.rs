@@ -203,7 +203,14 @@ fn a_stuck_channel_trips_the_monitor_and_the_plant_coasts() {
             (off - c_f) as f64 / CLK * 1e3,
         );
         // no illegal transition: the live channel alone steps legally
-        assert!(r.regs.status.iter().all(|&st| st == 0), "STATUS set");
+        // (ARMED, bit 5, is the drive state, not an error)
+        assert!(
+            r.regs
+                .status
+                .iter()
+                .all(|&st| st & !regs::STATUS_ARMED == 0),
+            "STATUS set"
+        );
         assert_eq!(s.end_quad_errors, 0);
         assert_eq!(s.end_status & regs::STATUS_FAULT, 0, "not a core fault");
         assert_eq!(
