@@ -80,6 +80,31 @@ pub fn markdown(cfg: &CoreConfig) -> String {
             );
         }
     }
+    let w = u32::from(cfg.dac_ctrl_word);
+    let _ = writeln!(s, "\n## DAC control word (AD5761R control register)\n");
+    let _ = writeln!(
+        s,
+        "After reset the core sends one frame with command 0b{:04b} (write control register) and the data word 0x{w:04X} \
+         (generator parameter `dac_ctrl_word`), then one midscale data frame. DB15..DB11 are reserved (0).\n",
+        regs::DAC_CMD_CONTROL
+    );
+    let _ = writeln!(s, "| bits | field | value | description |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    for f in regs::DAC_CTRL_FIELDS {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:0width$b} | {} |",
+            bits(f.pos),
+            f.name,
+            f.pos.get(w),
+            f.doc,
+            width = f.pos.width as usize
+        );
+    }
+    let _ = writeln!(s, "\n## Firmware notes\n");
+    for (title, text) in regs::FIRMWARE_NOTES {
+        let _ = writeln!(s, "- **{title}.** {text}");
+    }
     let _ = writeln!(s, "\n## Scales\n");
     let _ = writeln!(
         s,
@@ -96,6 +121,25 @@ pub fn markdown(cfg: &CoreConfig) -> String {
         regs::DAC_MIDSCALE - regs::DAC_LIMIT_RESET
     );
     s
+}
+
+/// `text` in lines of at most `width` characters (words are not split).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![];
+    let mut cur = String::new();
+    for w in text.split_whitespace() {
+        if !cur.is_empty() && cur.len() + 1 + w.len() > width {
+            lines.push(std::mem::take(&mut cur));
+        }
+        if !cur.is_empty() {
+            cur.push(' ');
+        }
+        cur.push_str(w);
+    }
+    if !cur.is_empty() {
+        lines.push(cur);
+    }
+    lines
 }
 
 fn c_name(s: &str) -> String {
@@ -118,6 +162,13 @@ pub fn c_header(cfg: &CoreConfig) -> String {
         s,
         " * Addresses are EMIF word addresses (emif_ea[4:0]); byte offset = 4 x address. */"
     );
+    for (title, text) in regs::FIRMWARE_NOTES {
+        let _ = writeln!(s, "/* {title}:");
+        for l in wrap(text, 74) {
+            let _ = writeln!(s, " *   {l}");
+        }
+        let _ = writeln!(s, " */");
+    }
     let _ = writeln!(s, "#ifndef JCSERVO_REGS_H");
     let _ = writeln!(s, "#define JCSERVO_REGS_H\n");
     let _ = writeln!(s, "/* ---- register word addresses ---- */");
@@ -145,6 +196,20 @@ pub fn c_header(cfg: &CoreConfig) -> String {
             let _ = writeln!(s, "#define {p}_SHIFT {}u", f.pos.lsb);
             let _ = writeln!(s, "#define {p}_MASK 0x{:08X}u", f.pos.mask());
         }
+    }
+    let _ = writeln!(
+        s,
+        "\n/* ---- DAC control word (AD5761R control register, sent after reset) ---- */"
+    );
+    let _ = writeln!(
+        s,
+        "#define JCSERVO_DAC_CTRL_WORD 0x{:04X}u",
+        cfg.dac_ctrl_word
+    );
+    for f in regs::DAC_CTRL_FIELDS {
+        let p = format!("JCSERVO_DAC_CTRL_{}", f.name);
+        let _ = writeln!(s, "#define {p}_SHIFT {}u /* {} */", f.pos.lsb, f.doc);
+        let _ = writeln!(s, "#define {p}_MASK 0x{:04X}u", f.pos.mask());
     }
     let _ = writeln!(s, "\n/* ---- scales ---- */");
     let _ = writeln!(s, "#define JCSERVO_ID_VALUE 0x{:08X}u", regs::ID_VALUE);
@@ -221,6 +286,9 @@ mod tests {
         assert_eq!(define(&h, "JCSERVO_ID_VALUE"), 0x4A43_5356);
         assert_eq!(define(&h, "JCSERVO_CONTROL_CLEAR_MASK"), 1 << 8);
         assert_eq!(define(&h, "JCSERVO_STATUS_FAULT_MASK"), 1 << 4);
+        // SPEC §2: STATUS bit5 ARMED (= drv_enable).
+        assert_eq!(define(&h, "JCSERVO_STATUS_ARMED_MASK"), 1 << 5);
+        assert_eq!(define(&h, "JCSERVO_STATUS_ARMED_SHIFT"), 5);
         assert_eq!(define(&h, "JCSERVO_DAC_CODE_0V"), 0x8000);
         // ±5.5 V on a ±10 V, 16-bit offset-binary DAC: 0x8000 ± 5.5/20·65536.
         assert_eq!(define(&h, "JCSERVO_DAC_CODE_POS_5V5"), 0x8000 + 18022);
@@ -253,6 +321,60 @@ mod tests {
         let out = std::process::Command::new(dir.join("t")).output().unwrap();
         assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "3 257 18022");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The behaviour the issue asks the docs to state (issue 11 #2), in
+    /// both generated documents; `testbench/tests/core_armed.rs` checks the
+    /// core does what they say.
+    #[test]
+    fn docs_state_rearm_watchdog_and_read_hold() {
+        let m = markdown(&CoreConfig::default());
+        let h = c_header(&CoreConfig::default());
+        let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+        let hf = flat(&h.replace(" * ", " "));
+        for (title, text) in regs::FIRMWARE_NOTES {
+            assert!(m.contains(&format!("**{title}.** {text}")), "{title}");
+            assert!(hf.contains(&flat(text)), "{title} in the header:\n{h}");
+        }
+        for fact in [
+            "write CONTROL with CLEAR = 1",
+            "then (2) write CONTROL with OUT_EN = 1 and CLEAR = 0",
+            "counts only while the drive is armed",
+            "read HOLD of at least 1 clk cycle",
+        ] {
+            assert!(m.contains(fact), "markdown: {fact}");
+            assert!(hf.contains(fact), "header: {fact}");
+        }
+        assert!(m.contains("| 5 | ARMED | RO |"), "{m}");
+    }
+
+    /// Issue 11 #3: the default control word has IRO on, and the docs list
+    /// every control-word field with its value (AD5761R datasheet layout:
+    /// CV DB10..9, OVR DB8, B2C DB7, ETS DB6, IRO DB5, PV DB4..3, RA DB2..0).
+    #[test]
+    fn docs_decode_the_dac_control_word() {
+        let cfg = CoreConfig::default();
+        let m = markdown(&cfg);
+        let h = c_header(&cfg);
+        for (bits, name, value) in [
+            ("10:9", "CV", "01"),
+            ("8", "OVR", "0"),
+            ("7", "B2C", "0"),
+            ("6", "ETS", "1"),
+            ("5", "IRO", "1"),
+            ("4:3", "PV", "01"),
+            ("2:0", "RA", "000"),
+        ] {
+            assert!(
+                m.contains(&format!("| {bits} | {name} | {value} |")),
+                "{name}: {m}"
+            );
+        }
+        assert!(m.contains("data word 0x0268"), "{m}");
+        assert_eq!(define(&h, "JCSERVO_DAC_CTRL_WORD"), 0x0268);
+        assert_eq!(define(&h, "JCSERVO_DAC_CTRL_IRO_MASK"), 1 << 5);
+        assert_eq!(define(&h, "JCSERVO_DAC_CTRL_CV_MASK"), 0b11 << 9);
+        assert_eq!(define(&h, "JCSERVO_DAC_CTRL_RA_MASK"), 0b111);
     }
 
     #[test]

@@ -25,7 +25,7 @@
 //!  0x00  ID            RO   0x4A435356 "JCSV"
 //!  0x01  CONFIG        RO   generator parameters (see CONFIG_* fields)
 //!  0x02  CONTROL       RW   OUT_EN | VEL_MODE | QERR_FAULT | CLEAR(w1, reads 0)
-//!  0x03  STATUS        RO   QUAD_ERR | WDT_TRIP | DAC_BUSY | OVERSPEED | FAULT
+//!  0x03  STATUS        RO   QUAD_ERR | WDT_TRIP | DAC_BUSY | OVERSPEED | FAULT | ARMED
 //!  0x04  POSITION      RO   i32 count, snapshot at the tick
 //!  0x05  VELOCITY      RO   i32 Q16.16 counts/period, snapshot
 //!  0x06  SAMPLE_COUNT  RO   u32 ticks since reset, snapshot
@@ -102,6 +102,9 @@ pub const STATUS_DAC_BUSY: u32 = 1 << 2;
 pub const STATUS_OVERSPEED: u32 = 1 << 3;
 /// STATUS bit 4: a fault is latched; outputs forced to midscale.
 pub const STATUS_FAULT: u32 = 1 << 4;
+/// STATUS bit 5: the drive is armed (= `drv_enable`): DAC_CODE writes reach
+/// the DAC and the watchdog runs.
+pub const STATUS_ARMED: u32 = 1 << 5;
 
 /// VELOCITY: number of fractional bits (Q16.16).
 pub const VELOCITY_FRAC_BITS: u32 = 16;
@@ -132,6 +135,42 @@ pub const DAC_CMD_WRITE_UPDATE: u8 = 0b0011;
 pub const DAC_CMD_CONTROL: u8 = 0b0100;
 /// Bits in one DAC SPI frame.
 pub const DAC_FRAME_BITS: u32 = 24;
+
+/// AD5761R control register (command 0b0100), DB10..DB9: CV, clear voltage.
+pub const DAC_CTRL_CV: FieldPos = FieldPos { lsb: 9, width: 2 };
+/// AD5761R control register DB8: OVR, 5 % overrange.
+pub const DAC_CTRL_OVR: FieldPos = FieldPos { lsb: 8, width: 1 };
+/// AD5761R control register DB7: B2C, two's-complement coding.
+pub const DAC_CTRL_B2C: FieldPos = FieldPos { lsb: 7, width: 1 };
+/// AD5761R control register DB6: ETS, thermal shutdown.
+pub const DAC_CTRL_ETS: FieldPos = FieldPos { lsb: 6, width: 1 };
+/// AD5761R control register DB5: IRO, internal reference on.
+pub const DAC_CTRL_IRO: FieldPos = FieldPos { lsb: 5, width: 1 };
+/// AD5761R control register DB4..DB3: PV, power-up voltage.
+pub const DAC_CTRL_PV: FieldPos = FieldPos { lsb: 3, width: 2 };
+/// AD5761R control register DB2..DB0: RA, output range.
+pub const DAC_CTRL_RA: FieldPos = FieldPos { lsb: 0, width: 3 };
+/// CV / PV value: midscale (0 V on a bipolar range).
+pub const DAC_SCALE_MID: u32 = 0b01;
+/// The default control word: ±10 V (RA = 000), offset binary (B2C = 0), no
+/// overrange, clear and power-up to midscale, thermal shutdown on, and the
+/// internal reference on (the AD5761R's own 2.5 V reference): 0x0268.
+pub const DAC_CTRL_DEFAULT: u16 = (DAC_CTRL_CV.place(DAC_SCALE_MID)
+    | DAC_CTRL_ETS.place(1)
+    | DAC_CTRL_IRO.place(1)
+    | DAC_CTRL_PV.place(DAC_SCALE_MID)) as u16;
+
+/// The fields of the AD5761R control word the core sends after reset
+/// (datasheet "control register"; DB15..DB11 are reserved, written 0).
+pub const DAC_CTRL_FIELDS: &[Field] = &[
+    Field { name: "CV", pos: DAC_CTRL_CV, kind: FieldKind::Rw, doc: "clear voltage (CLEAR pin): 00 zero scale, 01 midscale, 10/11 full scale" },
+    Field { name: "OVR", pos: DAC_CTRL_OVR, kind: FieldKind::Rw, doc: "1: 5 % overrange (must be 0: the core's code scale assumes the nominal range)" },
+    Field { name: "B2C", pos: DAC_CTRL_B2C, kind: FieldKind::Rw, doc: "bipolar coding: 0 offset binary, 1 two's complement (must be 0: DAC_CODE is offset binary)" },
+    Field { name: "ETS", pos: DAC_CTRL_ETS, kind: FieldKind::Rw, doc: "1: the output powers down when the die temperature exceeds the limit" },
+    Field { name: "IRO", pos: DAC_CTRL_IRO, kind: FieldKind::Rw, doc: "1: internal 2.5 V reference on; 0: off (an external reference must drive VREF)" },
+    Field { name: "PV", pos: DAC_CTRL_PV, kind: FieldKind::Rw, doc: "power-up voltage: 00 zero scale, 01 midscale, 10/11 full scale" },
+    Field { name: "RA", pos: DAC_CTRL_RA, kind: FieldKind::Rw, doc: "output range: 000 -10..+10 V, 001 0..+10 V, 010 -5..+5 V, 011 0..+5 V, 100 -2.5..+7.5 V, 101 -3..+3 V, 110 0..+16 V, 111 0..+20 V (must be 000: the core's scale is +/-10 V)" },
+];
 
 /// The 24-bit DAC frame for `cmd` and `data` (4 don't-care zero bits first).
 pub const fn dac_frame(cmd: u8, data: u16) -> u32 {
@@ -306,10 +345,10 @@ pub const REGISTERS: &[Register] = &[
         reset: Reset::Value(CONTROL_RESET),
         doc: "Output enable, velocity method, fault policy and the CLEAR strobe.",
         fields: &[
-            bitfield("OUT_EN", CONTROL_OUT_EN, FieldKind::Rw, "1: DAC follows DAC_CODE and drv_enable may go high; 0: DAC held at midscale, drv_enable low"),
+            bitfield("OUT_EN", CONTROL_OUT_EN, FieldKind::Rw, "1: a CONTROL write with OUT_EN = 1 and CLEAR = 0 arms the drive (STATUS.ARMED); 0: disarms it (DAC held at midscale, drv_enable low)"),
             bitfield("VEL_MODE", CONTROL_VEL_MODE, FieldKind::Rw, "velocity method: 0 M-method, 1 M/T"),
             bitfield("QERR_FAULT", CONTROL_QERR_FAULT, FieldKind::Rw, "1: an illegal quadrature transition latches FAULT like the watchdog"),
-            bitfield("CLEAR", CONTROL_CLEAR, FieldKind::WriteOnePulse, "write 1: clears sticky STATUS bits, QUAD_ERRORS and a latched FAULT"),
+            bitfield("CLEAR", CONTROL_CLEAR, FieldKind::WriteOnePulse, "write 1: clears sticky STATUS bits, QUAD_ERRORS and a latched FAULT; this write never arms, whatever its OUT_EN bit"),
         ],
     },
     Register {
@@ -323,7 +362,8 @@ pub const REGISTERS: &[Register] = &[
             bitfield("WDT_TRIP", STATUS_WDT_TRIP, FieldKind::Sticky, "the watchdog expired"),
             bitfield("DAC_BUSY", STATUS_DAC_BUSY, FieldKind::Ro, "a DAC frame is in flight or pending"),
             bitfield("OVERSPEED", STATUS_OVERSPEED, FieldKind::Sticky, "encoder edges arrived closer than the filter can resolve"),
-            bitfield("FAULT", STATUS_FAULT, FieldKind::Ro, "fault latched: output forced to midscale until CLEAR, then OUT_EN re-armed"),
+            bitfield("FAULT", STATUS_FAULT, FieldKind::Ro, "fault latched: DAC held at midscale and drv_enable low; CONTROL.CLEAR clears it, but only a later CONTROL write with OUT_EN = 1 (and CLEAR = 0) re-arms (see ARMED)"),
+            bitfield("ARMED", STATUS_ARMED, FieldKind::Ro, "the drive is armed, = drv_enable: DAC_CODE writes reach the DAC (clamped) and the watchdog runs; 0 after reset, after CLEAR, after a fault and while OUT_EN = 0 (DAC held at midscale)"),
         ],
     },
     Register {
@@ -379,7 +419,7 @@ pub const REGISTERS: &[Register] = &[
         addr: ADDR_WATCHDOG,
         access: Access::Rw,
         reset: Reset::Value(WATCHDOG_RESET),
-        doc: "Sample periods with OUT_EN=1 and no DAC_CODE write before the core latches FAULT, forces midscale and sets WDT_TRIP; 0 disables.",
+        doc: "Consecutive sample periods with the drive armed (STATUS.ARMED = 1) and no DAC_CODE write before the core latches FAULT, forces midscale and sets WDT_TRIP; 0 disables. The watchdog counts only while the drive is armed.",
         fields: &[],
     },
     Register {
@@ -398,6 +438,31 @@ pub const REGISTERS: &[Register] = &[
         doc: "Free-running 32-bit clock-cycle timestamp of the tick itself, same snapshot.",
         fields: &[],
     },
+];
+
+/// What firmware must know beyond the table: (title, text), printed by the
+/// generated register map and C header.
+pub const FIRMWARE_NOTES: &[(&str, &str)] = &[
+    (
+        "Arming and re-arming",
+        "After reset, after CONTROL.CLEAR and after a fault the drive is disarmed: STATUS.ARMED = 0, \
+         drv_enable low, every DAC frame midscale. To arm, write CONTROL with OUT_EN = 1 and CLEAR = 0. \
+         To recover from a fault: (1) write CONTROL with CLEAR = 1 (clears FAULT, the sticky bits and \
+         QUAD_ERRORS; this write never arms, whatever its OUT_EN bit), then (2) write CONTROL with \
+         OUT_EN = 1 and CLEAR = 0. FAULT = 0 with OUT_EN = 1 does not mean armed: read STATUS.ARMED.",
+    ),
+    (
+        "Watchdog",
+        "The watchdog counts only while the drive is armed (STATUS.ARMED = 1); while disarmed it is held \
+         reloaded, and the sample period in which the drive was armed never counts as silent. It trips \
+         at the tick that closes the WATCHDOG-th consecutive armed sample period without a DAC_CODE write.",
+    ),
+    (
+        "EMIF timing",
+        "Program the CE space with a read STROBE of at least 4 clk cycles (data valid from the 3rd) and a \
+         read HOLD of at least 1 clk cycle: the core still drives emif_ed_out (emif_ed_oe = 1) in the \
+         first cycle it samples the strobe high.",
+    ),
 ];
 
 /// The register at `addr`, if any.
@@ -457,6 +522,7 @@ mod tests {
         assert_eq!(bit("STATUS", "DAC_BUSY"), 2);
         assert_eq!(bit("STATUS", "OVERSPEED"), 3);
         assert_eq!(bit("STATUS", "FAULT"), 4);
+        assert_eq!(bit("STATUS", "ARMED"), 5);
     }
 
     #[test]
@@ -494,6 +560,21 @@ mod tests {
         // SPEC: 4 don't-care bits (0), command 0b0011, 16-bit code, MSB first.
         assert_eq!(dac_frame(DAC_CMD_WRITE_UPDATE, 0x8000), 0x03_8000);
         assert_eq!(dac_frame(DAC_CMD_CONTROL, 0x0248), 0x04_0248);
+        // SPEC §2 / AD5761R datasheet: ±10 V (RA 000), offset binary, midscale
+        // at power-up (PV 01) and clear (CV 01), ETS (DB6), IRO on (DB5).
+        assert_eq!(
+            DAC_CTRL_DEFAULT,
+            (0b01 << 9) | (1 << 6) | (1 << 5) | (0b01 << 3)
+        );
+        assert_eq!(DAC_CTRL_DEFAULT, 0x0268);
+        assert_ne!(DAC_CTRL_DEFAULT & (1 << 5), 0, "IRO on");
+        // the fields tile DB10..DB0 exactly
+        let mut used = 0u32;
+        for f in DAC_CTRL_FIELDS {
+            assert_eq!(used & f.pos.mask(), 0, "{} overlaps", f.name);
+            used |= f.pos.mask();
+        }
+        assert_eq!(used, 0x07FF);
         // 5.5 V is 18022 codes from midscale on the ±10 V range (SPEC).
         assert_eq!((5.5 / DAC_LSB_V).round() as u16, DAC_LIMIT_RESET);
     }
