@@ -308,14 +308,16 @@ fn cosim_window_replays_bit_identical_on_ghdl() {
     passes_on(Simulator::Ghdl, "replay-ghdl");
 }
 
-/// `oe_r_d = 1'b0;` under reset in the register bank becomes `1'b1`: the
-/// read-data enable is wrongly on right after the reset edge.
+/// `oe_r_d = 1'b0;` under reset in the register bank (the emitter's local
+/// `v_oe_r_d` inside `fn_oe_r_d`) becomes `1'b1`: the read-data enable is
+/// wrongly on right after the reset edge.
 fn wrong_reset_value(text: &str) -> Option<String> {
-    let needle = "            oe_r_d = 1'b0;\n";
-    let at = text.find("if (rst) begin")?;
+    let func = text.find("function fn_oe_r_d")?;
+    let at = func + text[func..].find("if (v_rst) begin")?;
+    let needle = "v_oe_r_d = 1'b0;";
     let k = at + text[at..].find(needle)?;
     Some(format!(
-        "{}            oe_r_d = 1'b1;\n{}",
+        "{}v_oe_r_d = 1'b1;{}",
         &text[..k],
         &text[k + needle.len()..]
     ))
