@@ -183,13 +183,8 @@ fn a_mutated_core_in_the_loop_is_caught_at_its_first_differing_cycle_and_signal(
         .expect("the mutant differs in the loop")
         .clone();
     println!("mutant ({} {site}): {d}", v.files[k].module);
-    // every cycle compared: the run's, then the three end-of-run reads
-    let rd = &cfg.timing.read;
-    assert_eq!(
-        ls.cycles(),
-        caught.stats.cycles + 3 * u64::from(rd.setup + rd.strobe + rd.hold),
-        "compared every cycle"
-    );
+    // every cycle compared (the run's cycles include the end-of-run reads)
+    assert_eq!(ls.cycles(), caught.stats.cycles, "compared every cycle");
     assert_eq!((d.a_backend, d.b_backend), ("model", "verilator"));
     let msg = d.to_string();
     assert!(
