@@ -30,7 +30,7 @@ use std::path::Path;
 
 use jcservo_testbench::cosim::config::{CosimConfig, EmifTiming};
 use jcservo_testbench::cosim::hdl::HdlCheck;
-use jcservo_testbench::cosim::run::{CosimStats, Latency};
+use jcservo_testbench::cosim::run::CosimStats;
 use serde::Serialize;
 
 use super::args::VcdWindow;
@@ -116,32 +116,14 @@ pub struct CosimSummary {
     /// The keys of `jcservo step`.
     #[serde(flatten)]
     pub run: LoopSummary,
-    /// Core backend ("model", …).
-    pub backend: String,
-    /// Clock cycles run.
-    pub cycles: u64,
-    /// `dsp_irq` rising edges.
-    pub irqs: u64,
-    /// Interrupt handlers run.
-    pub isr_runs: u64,
-    /// DAC frames.
-    pub frames: u64,
-    /// Control frames among them.
-    pub control_frames: u64,
-    /// Write-and-update frames among them.
-    pub data_frames: u64,
-    /// Interrupt → DAC update latency.
-    pub latency: Latency,
+    /// The run's counts, protocol errors and latency (`backend`, `cycles`,
+    /// `irqs`, `isr_runs`, `frames`, `control_frames`, `data_frames`,
+    /// `dac_errors`, `bus_errors`, `latency`, `max_code_offset`,
+    /// `max_code_step`).
+    #[serde(flatten)]
+    pub stats: CosimStats,
     /// Fault events.
     pub faults: FaultsOut,
-    /// DAC protocol violations.
-    pub dac_errors: Vec<String>,
-    /// EMIF read-data errors.
-    pub bus_errors: Vec<String>,
-    /// Largest code change between data frames.
-    pub max_code_step: u32,
-    /// Largest |code − 0x8000|.
-    pub max_code_offset: u32,
     /// Wall-clock time of the simulation, s.
     pub wall_s: f64,
     /// Cycles per wall-clock second.

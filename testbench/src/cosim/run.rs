@@ -108,6 +108,10 @@ pub struct Latency {
 }
 
 /// Counts and events of a run.
+///
+/// Serialized (`jcservo cosim`'s `summary.json` flattens it): the counts,
+/// protocol errors and latency; the fault and end-of-run details are not,
+/// the summary reports them grouped (its `faults`).
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct CosimStats {
     /// Core backend.
@@ -135,26 +139,37 @@ pub struct CosimStats {
     /// Largest change between consecutive data frames' codes.
     pub max_code_step: u32,
     /// First time the core's STATUS.FAULT was read, s.
+    #[serde(skip_serializing)]
     pub core_fault_at: Option<f64>,
     /// STATUS at that read.
+    #[serde(skip_serializing)]
     pub core_fault_status: Option<u32>,
     /// First firmware fault, s.
+    #[serde(skip_serializing)]
     pub firmware_fault_at: Option<f64>,
     /// Its cause.
+    #[serde(skip_serializing)]
     pub firmware_fault: Option<String>,
     /// Times `drv_enable` fell, s.
+    #[serde(skip_serializing)]
     pub drive_off_at: Vec<f64>,
     /// Cycles in which `drv_enable` was first seen low after being high.
+    #[serde(skip_serializing)]
     pub drive_off_cycles: Vec<u64>,
     /// Firmware state at the end.
+    #[serde(skip_serializing)]
     pub final_state: String,
     /// STATUS read by the last interrupt.
+    #[serde(skip_serializing)]
     pub final_status: u32,
     /// STATUS read over the EMIF after the last row.
+    #[serde(skip_serializing)]
     pub end_status: u32,
     /// QUAD_ERRORS read over the EMIF after the last row.
+    #[serde(skip_serializing)]
     pub end_quad_errors: u32,
     /// CONTROL read over the EMIF after the last row.
+    #[serde(skip_serializing)]
     pub end_control: u32,
 }
 
