@@ -24,11 +24,13 @@ use std::sync::OnceLock;
 use jcservo_dsp::dob::DobSpec;
 use jcservo_model::config::CoreConfig;
 use jcservo_model::core::JcservoCore;
-use jcservo_testbench::closed_loop::{self, LawConfig, LoopConfig, Trace, RAD_PER_COUNT};
+use jcservo_testbench::closed_loop::{self, LawConfig, LoopConfig, RAD_PER_COUNT};
 use jcservo_testbench::cosim::config::CosimConfig;
 use jcservo_testbench::cosim::run;
 use jcservo_testbench::disturbance::Disturbance;
-use jcservo_testbench::indices;
+
+mod exp4;
+use exp4::{idx, Idx};
 
 const PRESETS: [&str; 5] = [
     "idob:100",
@@ -44,26 +46,6 @@ fn loop_config(dob: &str) -> LoopConfig {
     lp.disturbance = Disturbance::thesis_triangle();
     lp.duration = 2.0;
     lp
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Idx {
-    itse: f64,
-    itse_ss: f64,
-    ci: [f64; 3],
-    mss: f64,
-}
-
-fn idx(tr: &Trace) -> Idx {
-    let k0 = tr.t.iter().position(|t| *t >= 1.2).unwrap();
-    let tt: Vec<f64> = tr.t[k0..].iter().map(|t| t - tr.t[k0]).collect();
-    Idx {
-        itse: indices::itse(&tr.t, &tr.e1),
-        itse_ss: indices::itse(&tt, &tr.e1[k0..]),
-        ci: indices::CI_BANDWIDTHS
-            .map(|w| indices::chattering_index(&tr.t, &tr.u, w, tr.ts).unwrap()),
-        mss: indices::max_ss_error(&tr.t, &tr.e1, 1.2).unwrap(),
-    }
 }
 
 /// (cosim, floating ideal) indices per preset.
@@ -126,10 +108,6 @@ fn t2o3_holds_the_best_achieved_not_the_target() {
     );
 }
 
-fn similar(a: f64, b: f64, rel: f64) -> bool {
-    (a - b).abs() <= rel * a.max(b)
-}
-
 #[test]
 fn steady_state_error_within_twice_the_ideal_sensor_or_five_counts() {
     for p in ["idob:100", "t1o2:650", "imp:45:20pi", "mimp:82:20pi"] {
@@ -146,68 +124,20 @@ fn steady_state_error_within_twice_the_ideal_sensor_or_five_counts() {
 
 #[test]
 fn exp_4_1_idob_similar_itse_t1o2_less_chattering() {
-    let (idob, t1o2) = (runs()["idob:100"].0, runs()["t1o2:650"].0);
-    assert!(
-        similar(idob.itse, t1o2.itse, 0.1),
-        "ITSE {} vs {}",
-        idob.itse,
-        t1o2.itse
-    );
-    for i in 0..3 {
-        assert!(
-            t1o2.ci[i] < idob.ci[i],
-            "CI[{i}] T1O2 {} vs IDOB {}",
-            t1o2.ci[i],
-            idob.ci[i]
-        );
-    }
+    exp4::exp_4_1(&runs()["idob:100"].0, &runs()["t1o2:650"].0, "cosim");
 }
 
 #[test]
 fn exp_4_2_t2o3_lower_itse_and_chattering() {
-    let (t1o2, t2o3) = (runs()["t1o2:650"].0, runs()["t2o3:265"].0);
-    assert!(
-        t2o3.itse < t1o2.itse,
-        "ITSE T2O3 {} vs T1O2 {}",
-        t2o3.itse,
-        t1o2.itse
-    );
-    for i in 0..3 {
-        assert!(
-            t2o3.ci[i] < t1o2.ci[i],
-            "CI[{i}] T2O3 {} vs T1O2 {}",
-            t2o3.ci[i],
-            t1o2.ci[i]
-        );
-    }
+    exp4::exp_4_2(&runs()["t1o2:650"].0, &runs()["t2o3:265"].0, "cosim", true);
 }
 
 #[test]
 fn exp_4_3_imp_lower_steady_state_itse() {
-    let (t1o2, imp) = (runs()["t1o2:650"].0, runs()["imp:45:20pi"].0);
-    assert!(
-        imp.itse_ss < t1o2.itse_ss,
-        "steady-state ITSE IMP {} vs T1O2 {}",
-        imp.itse_ss,
-        t1o2.itse_ss
-    );
+    exp4::exp_4_3(&runs()["t1o2:650"].0, &runs()["imp:45:20pi"].0, "cosim");
 }
 
 #[test]
 fn exp_4_4_imp_mimp_similar_itse_mimp_much_less_chattering() {
-    let (imp, mimp) = (runs()["imp:45:20pi"].0, runs()["mimp:82:20pi"].0);
-    assert!(
-        similar(imp.itse, mimp.itse, 0.1),
-        "ITSE {} vs {}",
-        imp.itse,
-        mimp.itse
-    );
-    for i in 0..3 {
-        assert!(
-            mimp.ci[i] < 0.5 * imp.ci[i],
-            "CI[{i}] MIMP {} vs IMP {}",
-            mimp.ci[i],
-            imp.ci[i]
-        );
-    }
+    exp4::exp_4_4(&runs()["imp:45:20pi"].0, &runs()["mimp:82:20pi"].0, "cosim");
 }

@@ -20,7 +20,9 @@
 use jcservo_dsp::dob::DobSpec;
 use jcservo_testbench::closed_loop::{self, LawConfig, LoopConfig, SensorConfig, Trace};
 use jcservo_testbench::disturbance::Disturbance;
-use jcservo_testbench::indices;
+
+mod exp4;
+use exp4::{idx, similar, Idx};
 
 const W10: f32 = 20.0 * std::f32::consts::PI;
 const COUNT: f64 = 2.0 * std::f64::consts::PI / 262144.0;
@@ -34,37 +36,8 @@ fn run(dob: Option<DobSpec>, sensor: SensorConfig) -> Trace {
     closed_loop::run(&cfg).unwrap()
 }
 
-struct Idx {
-    itse: f64,
-    itse_ss: f64,
-    ci: [f64; 3],
-    mss: f64,
-    at10: f64,
-}
-
-fn idx(tr: &Trace) -> Idx {
-    let k0 = tr.t.iter().position(|t| *t >= 1.2).unwrap();
-    let tt: Vec<f64> = tr.t[k0..].iter().map(|t| t - tr.t[k0]).collect();
-    let ci =
-        indices::CI_BANDWIDTHS.map(|w| indices::chattering_index(&tr.t, &tr.u, w, tr.ts).unwrap());
-    Idx {
-        itse: indices::itse(&tr.t, &tr.e1),
-        itse_ss: indices::itse(&tt, &tr.e1[k0..]),
-        ci,
-        mss: indices::max_ss_error(&tr.t, &tr.e1, 1.2).unwrap(),
-        at10: indices::steady_state_spectrum(&tr.t, &tr.e1, tr.ts, 1.2)
-            .unwrap()
-            .at(10.0)
-            .unwrap(),
-    }
-}
-
 fn pair(a: DobSpec, b: DobSpec, sensor: SensorConfig) -> (Idx, Idx) {
     (idx(&run(Some(a), sensor)), idx(&run(Some(b), sensor)))
-}
-
-fn similar(a: f64, b: f64, rel: f64) -> bool {
-    (a - b).abs() <= rel * a.max(b)
 }
 
 // ---------------------------------------------------------------------------
@@ -135,20 +108,7 @@ fn exp_4_1_idob_100_vs_t1o2_650() {
             DobSpec::T1o2 { wn: 650.0 },
             sensor,
         );
-        assert!(
-            similar(idob.itse, t1o2.itse, 0.1),
-            "{sensor:?} ITSE {} vs {}",
-            idob.itse,
-            t1o2.itse
-        );
-        for i in 0..3 {
-            assert!(
-                t1o2.ci[i] < idob.ci[i],
-                "{sensor:?} CI[{i}] T1O2 {} vs IDOB {}",
-                t1o2.ci[i],
-                idob.ci[i]
-            );
-        }
+        exp4::exp_4_1(&idob, &t1o2, &format!("{sensor:?}"));
     }
     // ideal sensor: the same ITSE relation
     let (a, b) = pair(
@@ -172,22 +132,9 @@ fn exp_4_2_t1o2_650_vs_t2o3_265() {
             DobSpec::T2o3 { wn: 265.0 },
             sensor,
         );
-        assert!(
-            t2o3.itse < t1o2.itse,
-            "{sensor:?} ITSE T2O3 {} vs T1O2 {}",
-            t2o3.itse,
-            t1o2.itse
-        );
-        if sensor != SensorConfig::Ideal {
-            for i in 0..3 {
-                assert!(
-                    t2o3.ci[i] < t1o2.ci[i],
-                    "CI[{i}] T2O3 {} vs T1O2 {}",
-                    t2o3.ci[i],
-                    t1o2.ci[i]
-                );
-            }
-        } else {
+        let quantised = sensor != SensorConfig::Ideal;
+        exp4::exp_4_2(&t1o2, &t2o3, &format!("{sensor:?}"), quantised);
+        if !quantised {
             // thesis: smaller 10 Hz error for T2O3
             assert!(
                 t2o3.at10 < t1o2.at10,
@@ -207,12 +154,7 @@ fn exp_4_3_t1o2_650_vs_imp_45() {
             DobSpec::Imp { wn: 45.0, w: W10 },
             sensor,
         );
-        assert!(
-            imp.itse_ss < t1o2.itse_ss,
-            "{sensor:?} steady-state ITSE IMP {} vs T1O2 {}",
-            imp.itse_ss,
-            t1o2.itse_ss
-        );
+        exp4::exp_4_3(&t1o2, &imp, &format!("{sensor:?}"));
         if sensor == SensorConfig::Ideal {
             // "almost no 10 Hz error": a tenth of T1O2's or less
             assert!(
@@ -239,19 +181,6 @@ fn exp_4_4_imp_45_vs_mimp_82() {
             DobSpec::Mimp { wn: 82.0, w: W10 },
             sensor,
         );
-        assert!(
-            similar(imp.itse, mimp.itse, 0.1),
-            "{sensor:?} ITSE {} vs {}",
-            imp.itse,
-            mimp.itse
-        );
-        for i in 0..3 {
-            assert!(
-                mimp.ci[i] < 0.5 * imp.ci[i],
-                "{sensor:?} CI[{i}] MIMP {} vs IMP {}",
-                mimp.ci[i],
-                imp.ci[i]
-            );
-        }
+        exp4::exp_4_4(&imp, &mimp, &format!("{sensor:?}"));
     }
 }
