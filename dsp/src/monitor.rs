@@ -3,8 +3,10 @@
 //! ```text
 //!   window start: x_m ← (θ_meas, θ̇_est)
 //!   each period:  x_m ← M·x_m + Γ·u_applied          (the controller's model, no disturbance)
+//!                 x_u ← M·x_u + Γ·u_applied          (the same from rest: the voltage's share alone)
 //!   window end:   d_implied = (θ_meas − θ_m) / G_W    (G_W: θ response to 1 V held over the window)
-//!                 |d_implied| > max_disturbance in `trips` consecutive windows → trip
+//!                 u_w = θ_u / G_W                     (the window's voltage, as one held level)
+//!                 |d_implied| > max_disturbance + gain_tolerance·|u_w| in `trips` consecutive windows → trip
 //! ```
 //!
 //! # Why
@@ -20,6 +22,17 @@
 //! # Rules
 //! * `max_disturbance` is the largest matched disturbance (V) the application
 //!   expects; the default 1 V is 2.5× the thesis triangle's peak (0.4 V).
+//! * `gain_tolerance` is the plant-gain error the application accepts
+//!   (motor constant, amplifier gain, inertia; default 0.3 = ±30 %). A plant
+//!   g times as strong as the model implies a disturbance of (g − 1)·u for a
+//!   held voltage u, so a window that applied `u_w` may imply up to
+//!   `gain_tolerance·|u_w|` more than `max_disturbance`. Without it a 20 %
+//!   weaker plant trips the 1 V default at 4.5 V of effort (measured: the
+//!   bounded JCTOC at k = 30 000, `testbench/tests/cosim_jctoc_lim.rs`).
+//!   It raises the bound only while the law pushes: a lost channel while
+//!   coasting (the case below) is judged against `max_disturbance` alone,
+//!   and one that makes the law push u implies ≈ u and still trips for
+//!   |u| > max_disturbance / (1 − gain_tolerance).
 //! * Trip time: a channel lost p periods before a window ends leaves the
 //!   measurement θ̇·p·Ts short there, implying θ̇·p·Ts/G_W volts
 //!   (G_W ≈ b·T_W²/2, T_W = window·Ts; a whole window: 2θ̇/(b·T_W), at the
@@ -48,6 +61,8 @@ pub struct MonitorConfig {
     pub max_disturbance: f32,
     /// Consecutive implausible windows before a trip (1..=16).
     pub trips: u32,
+    /// Accepted plant-gain error, a fraction (finite, in 0..1).
+    pub gain_tolerance: f32,
 }
 
 impl Default for MonitorConfig {
@@ -56,6 +71,7 @@ impl Default for MonitorConfig {
             window: 64,
             max_disturbance: 1.0,
             trips: 1,
+            gain_tolerance: 0.3,
         }
     }
 }
@@ -84,6 +100,13 @@ impl MonitorConfig {
                 got: self.trips as f32,
             });
         }
+        if !(self.gain_tolerance.is_finite() && (0.0..1.0).contains(&self.gain_tolerance)) {
+            return Err(ParamError {
+                name: "monitor gain_tolerance (fraction)",
+                rule: "finite and in [0, 1)",
+                got: self.gain_tolerance,
+            });
+        }
         Ok(())
     }
 }
@@ -99,6 +122,8 @@ pub struct Monitor {
     gain_w: f32,
     th: f32,
     w: f32,
+    th_u: f32,
+    w_u: f32,
     n: u32,
     started: bool,
     strikes: u32,
@@ -138,6 +163,8 @@ impl Monitor {
             gain_w: th as f32,
             th: 0.0,
             w: 0.0,
+            th_u: 0.0,
+            w_u: 0.0,
             n: 0,
             started: false,
             strikes: 0,
@@ -176,6 +203,8 @@ impl Monitor {
             self.started = true;
             self.th = theta;
             self.w = omega_est;
+            self.th_u = 0.0;
+            self.w_u = 0.0;
             self.n = 0;
             return false;
         }
@@ -183,16 +212,23 @@ impl Monitor {
         let th = self.th + self.m12 * self.w + self.g1 * u;
         self.w = self.m22 * self.w + self.g2 * u;
         self.th = th;
+        let th_u = self.th_u + self.m12 * self.w_u + self.g1 * u;
+        self.w_u = self.m22 * self.w_u + self.g2 * u;
+        self.th_u = th_u;
         self.n += 1;
         if self.n < self.cfg.window {
             return false;
         }
         let implied = (theta - self.th) / self.gain_w;
+        let u_w = self.th_u / self.gain_w;
         self.last_implied = implied;
-        let bad = !implied.is_finite() || libm::fabsf(implied) > self.cfg.max_disturbance;
+        let bound = self.cfg.max_disturbance + self.cfg.gain_tolerance * libm::fabsf(u_w);
+        let bad = !(implied.is_finite() && bound.is_finite()) || libm::fabsf(implied) > bound;
         self.strikes = if bad { self.strikes + 1 } else { 0 };
         self.th = theta;
         self.w = omega_est;
+        self.th_u = 0.0;
+        self.w_u = 0.0;
         self.n = 0;
         self.strikes >= self.cfg.trips
     }
@@ -247,6 +283,53 @@ mod tests {
         assert_eq!(run(2, 0.0), None);
     }
 
+    /// A plant 20 % weaker than the model under a held 4.5 V implies
+    /// −0.2·4.5 = −0.9 V over a window started at rest, 1.2 V from 6 V:
+    /// within 1 V + 0.3·|u| and not within 1 V alone.
+    #[test]
+    fn a_weaker_plant_is_within_the_gain_tolerance() {
+        let run = |tol: f32, u: f32| {
+            let cfg = MonitorConfig {
+                gain_tolerance: tol,
+                ..MonitorConfig::default()
+            };
+            let mut m = Monitor::new(cfg, Model::nominal()).unwrap();
+            let (ts, b) = (
+                crate::params::TS as f64,
+                0.8 * crate::params::NOMINAL_B as f64,
+            );
+            let (mut th, mut w) = (0.0f64, 0.0f64);
+            let mut tripped = false;
+            for _ in 0..=64 {
+                tripped |= m.update(th as f32, w as f32, u);
+                th += w * ts + 0.5 * b * u as f64 * ts * ts;
+                w += b * u as f64 * ts;
+            }
+            (tripped, m.last_implied())
+        };
+        let (tripped, implied) = run(0.3, 6.0);
+        assert!((implied + 1.2).abs() < 0.03, "implied {implied}");
+        assert!(!tripped);
+        assert!(!run(0.3, -6.0).0);
+        assert!(
+            run(0.0, 6.0).0,
+            "without the tolerance 1.2 V trips the 1 V bound"
+        );
+        assert!(!run(0.0, 4.5).0, "0.9 V is within 1 V");
+        // the bound grows with the effort: 0.02 at 6 V is 1.12 V, below 1.2 V
+        assert!(run(0.02, 6.0).0);
+    }
+
+    /// A frozen count while the law pushes 3 V implies ≈ 3 V plus the
+    /// motion: beyond 1 V + 0.3·3 V, so it still trips.
+    #[test]
+    fn a_frozen_position_under_effort_trips_despite_the_tolerance() {
+        let mut m = Monitor::new(MonitorConfig::default(), Model::nominal()).unwrap();
+        m.update(0.0, 0.0, 3.0);
+        assert_eq!((1..=300).find(|_| m.update(0.0, 0.0, 3.0)), Some(64));
+        assert!(m.last_implied() < -2.9, "{}", m.last_implied());
+    }
+
     #[test]
     fn dither_across_a_count_does_not_trip() {
         let mut m = Monitor::new(MonitorConfig::default(), Model::nominal()).unwrap();
@@ -281,5 +364,17 @@ mod tests {
             ..MonitorConfig::default()
         };
         assert!(Monitor::new(bad, Model::nominal()).is_err());
+        for tol in [-0.1f32, 1.0, f32::INFINITY] {
+            let bad = MonitorConfig {
+                gain_tolerance: tol,
+                ..MonitorConfig::default()
+            };
+            assert_eq!(
+                bad.validate().unwrap_err().to_string(),
+                std::format!(
+                    "monitor gain_tolerance (fraction) must be finite and in [0, 1), got {tol}"
+                )
+            );
+        }
     }
 }

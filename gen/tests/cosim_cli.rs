@@ -384,7 +384,7 @@ fn a_nan_fault_stops_the_firmware_at_the_next_interrupt() {
 fn bad_options_give_their_messages_and_leave_no_output_dir() {
     let base = scratch("bad");
     let out = base.join("out");
-    let cases: [(&[&str], &str); 17] = [
+    let cases: [(&[&str], &str); 19] = [
         (
             &["--sensor", "ideal"],
             "sensor ideal is not available in the co-simulation: the law reads the core's \
@@ -440,6 +440,14 @@ fn bad_options_give_their_messages_and_leave_no_output_dir() {
         (
             &["--max-disturbance", "0"],
             "--max-disturbance must be finite and > 0 V, got 0",
+        ),
+        (
+            &["--gain-tolerance", "1"],
+            "--gain-tolerance must be finite and in [0, 1), got 1",
+        ),
+        (
+            &["--gain-tolerance", "-0.1"],
+            "--gain-tolerance must be finite and in [0, 1), got -0.1",
         ),
         (
             &["--vcd-window", "0.06:0.07"],

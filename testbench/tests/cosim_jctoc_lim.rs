@@ -6,10 +6,10 @@
 //! core's registers with the default DSP delays and the estimator front
 //! end.
 //!
-//! The plausibility monitor runs with a 1.5 V bound instead of its 1 V
-//! default: a plant 20 % weaker than the model at the default A implies
-//! (1 − 0.8)·A/(0.8·b) ≈ 0.9 V of disturbance, more with the transients,
-//! and trips the 1 V default (it did before the gain estimate too).
+//! The plausibility monitor runs at its defaults (1 V and a 30 % gain
+//! tolerance): a plant 20 % weaker than the model at the default A implies
+//! (1 − 0.8)·A/(0.8·b) ≈ 0.9 V of disturbance, 1.2 V with the transients,
+//! which the 1 V bound alone tripped (`gain_tolerance: 0` below).
 
 use jcservo_dsp::dob::DobSpec;
 use jcservo_dsp::monitor::MonitorConfig;
@@ -21,16 +21,13 @@ use jcservo_testbench::cosim::run;
 
 /// (overshoot in counts, max |e1| in counts and max |θ̇| over the last
 /// 0.1 s, final firmware state) of one run.
-fn one(gain: f64) -> (f64, f64, f64, String) {
+fn one(gain: f64, monitor: MonitorConfig) -> (f64, f64, f64, String) {
     let mut lp = LoopConfig::thesis(LawConfig::jctoc_lim(30_000.0));
     lp.plant.b = lp.model_b * gain;
     lp.observer = Some(DobSpec::Idob { wn: 100.0 });
     lp.duration = 0.5;
     let mut cfg = CosimConfig::new(lp);
-    cfg.monitor = Some(MonitorConfig {
-        max_disturbance: 1.5,
-        ..MonitorConfig::default()
-    });
+    cfg.monitor = Some(monitor);
     let (r, _) = run::run(
         &cfg,
         JcservoCore::new(&CoreConfig::default()).unwrap(),
@@ -60,7 +57,7 @@ fn one(gain: f64) -> (f64, f64, f64, String) {
 #[test]
 fn gain_mismatch_worst_case_no_overshoot_no_limit_cycle() {
     for gain in [0.8, 1.2] {
-        let (os, e1, w, state) = one(gain);
+        let (os, e1, w, state) = one(gain, MonitorConfig::default());
         eprintln!(
             "gain {gain}: overshoot {os:.2} counts, tail |e1| {e1:.3} counts, |w| {w:.4} rad/s, {state}"
         );
@@ -68,4 +65,14 @@ fn gain_mismatch_worst_case_no_overshoot_no_limit_cycle() {
         assert!(os <= 5.0, "gain {gain}: overshoot {os} counts");
         assert!(e1 <= 1.0 && w <= 0.05, "gain {gain}: limit cycle {e1} {w}");
     }
+}
+
+#[test]
+fn without_the_gain_tolerance_the_weaker_plant_trips_the_monitor() {
+    let strict = MonitorConfig {
+        gain_tolerance: 0.0,
+        ..MonitorConfig::default()
+    };
+    let (_, _, _, state) = one(0.8, strict);
+    assert_ne!(state, "running", "a 20 % weaker plant implies 1.2 V > 1 V");
 }

@@ -149,6 +149,15 @@ pub struct CosimArgs {
         allow_hyphen_values = true
     )]
     pub max_disturbance: f64,
+    /// The monitor's accepted plant-gain error, a fraction: a window may
+    /// imply `FRACTION`·|u| more than `--max-disturbance` (0.3 = ±30 %)
+    #[arg(
+        long,
+        value_name = "FRACTION",
+        default_value_t = 0.3,
+        allow_hyphen_values = true
+    )]
+    pub gain_tolerance: f64,
     /// Encoder A/B phase error: B's edges moved towards +theta, counts.
     #[arg(
         long,
@@ -324,9 +333,16 @@ pub fn build_setup(a: &CosimArgs) -> Result<Setup, String> {
             a.max_disturbance
         ));
     }
+    if !(a.gain_tolerance.is_finite() && (0.0..1.0).contains(&a.gain_tolerance)) {
+        return Err(format!(
+            "--gain-tolerance must be finite and in [0, 1), got {}",
+            a.gain_tolerance
+        ));
+    }
     cfg.monitor = match a.monitor {
         OnOff::On => Some(MonitorConfig {
             max_disturbance: a.max_disturbance as f32,
+            gain_tolerance: a.gain_tolerance as f32,
             ..MonitorConfig::default()
         }),
         OnOff::Off => None,

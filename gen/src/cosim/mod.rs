@@ -224,6 +224,7 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
         watchdog: cfg.watchdog,
         monitor: cfg.monitor.is_some(),
         max_disturbance: a.max_disturbance,
+        gain_tolerance: a.gain_tolerance,
         phase_error: cfg.encoder.phase_error,
         dac_settling: cfg.dac_settling,
         fault_specs: a.faults.iter().map(|f| f.trim().to_string()).collect(),

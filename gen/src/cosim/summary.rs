@@ -10,7 +10,7 @@
 //!                ├─ wall_s, cycles_per_s, realtime_factor
 //!                ├─ dsp_timing {irq_latency_*, compute_*, emif_read, emif_write, …}
 //!                ├─ clock_hz, vel_mode, qerr_fault, watchdog, monitor,
-//!                │  max_disturbance, phase_error, dac_settling, fault_specs
+//!                │  max_disturbance, gain_tolerance, phase_error, dac_settling, fault_specs
 //!                ├─ vcd {path, bytes, window, cycles} | null
 //!                └─ hdl {simulator, window_cycles, passed, cycles_per_s, waves,
 //!                        difference} | null (--fpga model)
@@ -144,6 +144,8 @@ pub struct CosimSummary {
     pub monitor: bool,
     /// `--max-disturbance`, V.
     pub max_disturbance: f64,
+    /// `--gain-tolerance`, a fraction.
+    pub gain_tolerance: f64,
     /// `--phase-error`, counts.
     pub phase_error: f64,
     /// `--dac-settling`, s.
