@@ -111,11 +111,6 @@ impl RefKind {
         }
     }
 
-    /// Does the target ever change after the first move?
-    pub fn repeats(&self) -> bool {
-        matches!(self, RefKind::BackForth { .. } | RefKind::Sine { .. })
-    }
-
     /// Instants at which the target changes, up to `until` s.
     pub fn switch_times(&self, until: f64) -> Vec<f64> {
         match *self {
@@ -189,7 +184,6 @@ mod tests {
             assert!((rd - d1).abs() < 1e-8, "t {t}: {rd} vs {d1}");
             assert!((rdd - d2).abs() < 1e-8, "t {t}: {rdd} vs {d2}");
         }
-        assert!(k.repeats());
         assert_eq!(k.first_move_end(), None);
         assert_eq!(
             RefKind::Sine { period: 0.0 }.validate().unwrap_err(),
