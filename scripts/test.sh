@@ -25,13 +25,19 @@ for tool in iverilog verilator ghdl yosys nextpnr-ice40 icepack icetime icepll; 
 done
 python3 -c 'import venv, ensurepip' || { echo "error: python3 venv/ensurepip still missing after apt-get" >&2; exit 1; }
 
-echo "== cargo fmt --check"
+# each stage's start, in seconds since the script began (for the CI budget)
+stage() { echo "== $1  [t = ${SECONDS} s]"; }
+
+stage "cargo fmt --check"
 cargo fmt --all -- --check
-echo "== cargo clippy"
+stage "cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
-echo "== cargo doc"
+stage "cargo doc"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
-echo "== cargo test"
+stage "cargo test"
 cargo test --workspace
-echo "== jcservo synth (iCE40 HX8K at 90 MHz, Xilinx counts; fails below 90 MHz)"
-cargo run --quiet --bin jcservo -- synth
+stage "jcservo synth (iCE40 HX8K at 90 MHz, Xilinx counts; fails below 90 MHz)"
+# the binary `cargo test` already built (test profile); `cargo run` in the dev
+# profile would build every dependency a second time (Cargo.toml [profile.test])
+cargo run --profile test --quiet --bin jcservo -- synth
+echo "== done  [t = ${SECONDS} s]"
