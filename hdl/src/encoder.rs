@@ -26,16 +26,19 @@
 //!
 //! ```text
 //!   fa.y_next, fb.y_next ─┐  decoder rules    ┌───────┐
-//!   fa.y,      fb.y ──────┴─▶ (no rst gate) ──▶│ up_nx │ dn_nx, qerr_nx ─┐
-//!                                              └───────┘                 ├─▶ & run ─▶ up, dn, qerr
-//!   rst | arm > 1 ─────────────────────────────▶[hold_r]─▶ run = !rst & !hold_r
+//!   fa.y,      fb.y ──────┴─▶ & !hold_next ───▶│ up_nx │ dn_nx, qerr_nx ──▶ up, dn, qerr
+//!   hold_next = rst | arm > 1 ──┬──────────────└───────┘
+//!                               └─────────────▶[hold_r]
 //! ```
 //!
 //! Invariants: `hold_r == (arm ≠ 0)` on every cycle (both 0 at power-up;
-//! `arm_init = N + 3 ≠ 0`); `up_nx == single & fwd`, `dn_nx == single &
-//! !fwd`, `qerr_nx == ca & cb` of the decoder's present inputs. The decoder
-//! block is kept for OVERSPEED and its `since` counter. Every output is
-//! cycle-identical to the model.
+//! `arm_init = N + 3 ≠ 0`); `up_nx == single & fwd & !hold_r`, `dn_nx ==
+//! single & !fwd & !hold_r`, `qerr_nx == ca & cb & !hold_r` of the decoder's
+//! present inputs: the decoder's `run` gate (`!rst & !hold_r`) is folded
+//! into the flip-flops, its `!rst` half being the reset branch's priority,
+//! so the position, edge-time and pulse enables are flip-flop outputs with
+//! no logic in front (issue 11). The decoder block is kept for OVERSPEED
+//! and its `since` counter. Every output is cycle-identical to the model.
 
 use jcservo_model::config::ConfigError;
 use rust_hdl::prelude::*;
@@ -77,7 +80,7 @@ pub struct Encoder {
     arm: DFF<Bits<5>>,
     // arm ≠ 0, one edge ahead
     hold_r: DFF<Bit>,
-    // the decoder's up / dn / qerr before the `run` gate, one edge ahead
+    // the decoder's up / dn / qerr one edge ahead, gated by !hold (module docs)
     up_nx: DFF<Bit>,
     dn_nx: DFF<Bit>,
     qerr_nx: DFF<Bit>,
@@ -92,7 +95,7 @@ pub struct Encoder {
     qerr_r: DFF<Bit>,
     overspeed_r: DFF<Bit>,
     // -- combinational locals --
-    run: Signal<Local, Bit>,
+    hold_next: Signal<Local, Bit>,
     up: Signal<Local, Bit>,
     dn: Signal<Local, Bit>,
     na: Signal<Local, Bit>,
@@ -140,7 +143,7 @@ impl Encoder {
             edge_pulse_r: Default::default(),
             qerr_r: Default::default(),
             overspeed_r: Default::default(),
-            run: Default::default(),
+            hold_next: Default::default(),
             up: Default::default(),
             dn: Default::default(),
             na: Default::default(),
@@ -203,12 +206,14 @@ impl Logic for Encoder {
         self.nab.next = self.fa.y_next.val() ^ self.fb.y_next.val();
         self.none.next = self.na.val() ^ self.nb.val();
         self.nfwd.next = self.na.val() == self.nab.val();
-        self.up_nx.d.next = self.none.val() & self.nfwd.val();
-        self.dn_nx.d.next = self.none.val() & !self.nfwd.val();
-        self.qerr_nx.d.next = self.na.val() & self.nb.val();
-        self.run.next = !self.rst.val() & !self.hold_r.q.val();
-        self.up.next = self.run.val() & self.up_nx.q.val();
-        self.dn.next = self.run.val() & self.dn_nx.q.val();
+        // arm_init = N + 3 ≠ 0, and arm − 1 ≠ 0 iff arm > 1
+        self.hold_next.next = self.rst.val() | (self.arm.q.val() > 1);
+        self.up_nx.d.next = self.none.val() & self.nfwd.val() & !self.hold_next.val();
+        self.dn_nx.d.next = self.none.val() & !self.nfwd.val() & !self.hold_next.val();
+        self.qerr_nx.d.next = self.na.val() & self.nb.val() & !self.hold_next.val();
+        // the reset branch below has priority, so `!rst` needs no gate here
+        self.up.next = self.up_nx.q.val();
+        self.dn.next = self.dn_nx.q.val();
         self.now1.next = self.now_r.q.val() + 1;
         // ---- outputs ----
         self.position.next = (bit_cast::<32, 16>(self.pos_hi.q.val()) << 16)
@@ -225,8 +230,7 @@ impl Logic for Encoder {
         self.qerr.next = self.qerr_r.q.val();
         self.overspeed.next = self.overspeed_r.q.val();
         // ---- registers ----
-        // arm_init = N + 3 ≠ 0, and arm − 1 ≠ 0 iff arm > 1
-        self.hold_r.d.next = self.rst.val() | (self.arm.q.val() > 1);
+        self.hold_r.d.next = self.hold_next.val();
         if self.rst.val() {
             self.arm.d.next = self.arm_init.val();
             self.pos_lo.d.next = 0.into();
@@ -242,7 +246,7 @@ impl Logic for Encoder {
                 self.arm.d.next = self.arm.q.val() - 1;
             }
             self.edge_pulse_r.d.next = self.up.val() | self.dn.val();
-            self.qerr_r.d.next = self.run.val() & self.qerr_nx.q.val();
+            self.qerr_r.d.next = self.qerr_nx.q.val();
             self.overspeed_r.d.next = self.quad.overspeed.val();
             if self.up.val() {
                 self.pos_lo.d.next = self.lo_inc.val();

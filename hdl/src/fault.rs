@@ -4,7 +4,16 @@
 //! Twin of `jcservo_model::fault::FaultUnit`; the exact rules (watchdog
 //! silent periods, CLEAR vs simultaneous events, re-arming) are in the
 //! model's module docs (including the registered WATCHDOG and the
-//! one-cycle-ahead trip comparison `wd_due`).
+//! two-stage trip comparison `wd_cmp` → `wd_due`).
+//!
+//! ```text
+//!   wd_next_r ─┬─ hi > , hi >= ─► cmp_hgt_r, cmp_hge_r ─┐
+//!   wd_q_r ────┴─ lo >=  ───────► cmp_lge_r ────────────┴─ hgt | hge & lge ─► wd_due_r ─► trip
+//! ```
+//!
+//! The model's `wd_cmp` is `cmp_hgt | cmp_hge & cmp_lge` (a 32-bit `>=` split
+//! into 16-bit halves: three 16-bit carry chains side by side, each from
+//! flip-flops to a flip-flop).
 
 use rust_hdl::prelude::*;
 
@@ -58,14 +67,16 @@ pub struct FaultUnit {
     quad_errors_r: DFF<Bits<32>>,
     armed_r: DFF<Bit>,
     wd_next_r: DFF<Bits<32>>,
-    wd_next2_r: DFF<Bits<32>>,
     wd_q_r: DFF<Bits<32>>,
     // the watchdog runs: armed & WATCHDOG ≠ 0 of the cycle before, one
-    // flip-flop so the 64 watchdog-counter flops do not load `armed_r`
+    // flip-flop so the 32 watchdog-counter flops do not load `armed_r`
     // (issue 11)
     wd_run_r: DFF<Bit>,
-    // the model's `wd_due` register: the branch's comparison, picked
-    // before the edge (see `update`)
+    // the model's `wd_cmp`, as the three half comparisons
+    cmp_hgt_r: DFF<Bit>,
+    cmp_hge_r: DFF<Bit>,
+    cmp_lge_r: DFF<Bit>,
+    // the model's `wd_due`
     wd_due_r: DFF<Bit>,
     wd_seen_r: DFF<Bit>,
     // ---- locals ----
@@ -74,23 +85,10 @@ pub struct FaultUnit {
     trip: Signal<Local, Bit>,
     fault_next: Signal<Local, Bit>,
     qe_base: Signal<Local, Bits<32>>,
-    one_ge: Signal<Local, Bit>,
-    inc_ge: Signal<Local, Bit>,
-    same_ge: Signal<Local, Bit>,
     w_hi: Signal<Local, Bits<16>>,
     w_lo: Signal<Local, Bits<16>>,
-    i_hi: Signal<Local, Bits<16>>,
-    i_lo: Signal<Local, Bits<16>>,
-    s_hi: Signal<Local, Bits<16>>,
-    s_lo: Signal<Local, Bits<16>>,
-    i_hgt: Signal<Local, Bit>,
-    i_hge: Signal<Local, Bit>,
-    i_lge: Signal<Local, Bit>,
-    s_hgt: Signal<Local, Bit>,
-    s_hge: Signal<Local, Bit>,
-    s_lge: Signal<Local, Bit>,
-    sel_inc: Signal<Local, Bit>,
-    sel_same: Signal<Local, Bit>,
+    n_hi: Signal<Local, Bits<16>>,
+    n_lo: Signal<Local, Bits<16>>,
     wd_due: Signal<Local, Bit>,
 }
 
@@ -123,29 +121,18 @@ impl FaultUnit {
             quad_errors_r: Default::default(),
             armed_r: Default::default(),
             wd_next_r: Default::default(),
-            wd_next2_r: Default::default(),
             wd_q_r: Default::default(),
             wd_run_r: Default::default(),
             armed_nx: Default::default(),
+            cmp_hgt_r: Default::default(),
+            cmp_hge_r: Default::default(),
+            cmp_lge_r: Default::default(),
             wd_due_r: Default::default(),
             wd_due: Default::default(),
-            one_ge: Default::default(),
-            inc_ge: Default::default(),
-            same_ge: Default::default(),
             w_hi: Default::default(),
             w_lo: Default::default(),
-            i_hi: Default::default(),
-            i_lo: Default::default(),
-            s_hi: Default::default(),
-            s_lo: Default::default(),
-            i_hgt: Default::default(),
-            i_hge: Default::default(),
-            i_lge: Default::default(),
-            s_hgt: Default::default(),
-            s_hge: Default::default(),
-            s_lge: Default::default(),
-            sel_inc: Default::default(),
-            sel_same: Default::default(),
+            n_hi: Default::default(),
+            n_lo: Default::default(),
             wd_seen_r: Default::default(),
             en: Default::default(),
             trip: Default::default(),
@@ -187,9 +174,11 @@ impl Logic for FaultUnit {
             quad_errors_r,
             armed_r,
             wd_next_r,
-            wd_next2_r,
             wd_q_r,
             wd_run_r,
+            cmp_hgt_r,
+            cmp_hge_r,
+            cmp_lge_r,
             wd_due_r,
             wd_seen_r
         );
@@ -204,62 +193,33 @@ impl Logic for FaultUnit {
         self.drv_enable.next = self.en.val();
         self.armed.next = self.armed_r.q.val();
         // ---- watchdog (against the registered WATCHDOG wd_q_r) ----
-        // next cycle's `wd_next >= wd_q` for each possible next wd_next:
-        // 1, wd_next + 1 (= wd_next2_r) or unchanged; one comparator each
-        self.one_ge.next = !self.watchdog.val().get_bits::<31>(1).any();
-        // (a >= w split into 16-bit halves: a_hi > w_hi | a_hi >= w_hi & a_lo >= w_lo,
-        // three 16-bit carry chains side by side, no equality tree)
-        self.w_hi.next = self.watchdog.val().get_bits::<16>(16);
-        self.w_lo.next = self.watchdog.val().get_bits::<16>(0);
-        self.i_hi.next = self.wd_next2_r.q.val().get_bits::<16>(16);
-        self.i_lo.next = self.wd_next2_r.q.val().get_bits::<16>(0);
-        self.s_hi.next = self.wd_next_r.q.val().get_bits::<16>(16);
-        self.s_lo.next = self.wd_next_r.q.val().get_bits::<16>(0);
-        self.i_hgt.next = self.i_hi.val() > self.w_hi.val();
-        self.i_hge.next = self.i_hi.val() >= self.w_hi.val();
-        self.i_lge.next = self.i_lo.val() >= self.w_lo.val();
-        self.s_hgt.next = self.s_hi.val() > self.w_hi.val();
-        self.s_hge.next = self.s_hi.val() >= self.w_hi.val();
-        self.s_lge.next = self.s_lo.val() >= self.w_lo.val();
-        self.inc_ge.next = self.i_hgt.val() | (self.i_hge.val() & self.i_lge.val());
-        self.same_ge.next = self.s_hgt.val() | (self.s_hge.val() & self.s_lge.val());
-        // The model's wd_due(t+1) = [wd_next(t+1) >= watchdog(t)], and
-        // wd_next(t+1) is 1, wd_next2(t) or wd_next(t) by the branch taken at
-        // t. The three comparisons run side by side and the branch picks one
-        // into the flip-flop `wd_due_r`, so the trip (and the fault latch and
-        // `armed` behind it) starts at a flip-flop (issue 11).
+        // wd_cmp ← wd_next >= wd_q, as three 16-bit comparisons of
+        // registers into registers (a >= w: a_hi > w_hi | a_hi >= w_hi &
+        // a_lo >= w_lo); wd_due ← wd_cmp (model docs)
+        self.w_hi.next = self.wd_q_r.q.val().get_bits::<16>(16);
+        self.w_lo.next = self.wd_q_r.q.val().get_bits::<16>(0);
+        self.n_hi.next = self.wd_next_r.q.val().get_bits::<16>(16);
+        self.n_lo.next = self.wd_next_r.q.val().get_bits::<16>(0);
+        self.cmp_hgt_r.d.next = self.n_hi.val() > self.w_hi.val();
+        self.cmp_hge_r.d.next = self.n_hi.val() >= self.w_hi.val();
+        self.cmp_lge_r.d.next = self.n_lo.val() >= self.w_lo.val();
+        self.wd_due_r.d.next =
+            self.cmp_hgt_r.q.val() | (self.cmp_hge_r.q.val() & self.cmp_lge_r.q.val());
         self.wd_due.next = self.wd_due_r.q.val();
-        self.sel_inc.next = self.wd_run_r.q.val()
-            & self.tick.val()
-            & !self.wd_seen_r.q.val()
-            & !self.dac_code_wr.val()
-            & !self.wd_due.val();
-        self.sel_same.next = self.wd_run_r.q.val() & !self.tick.val();
-        if self.sel_inc.val() {
-            self.wd_due_r.d.next = self.inc_ge.val();
-        } else if self.sel_same.val() {
-            self.wd_due_r.d.next = self.same_ge.val();
-        } else {
-            self.wd_due_r.d.next = self.one_ge.val();
-        }
         self.wd_q_r.d.next = self.watchdog.val();
         self.trip.next = false;
         if !self.wd_run_r.q.val() {
             self.wd_next_r.d.next = 1.into();
-            self.wd_next2_r.d.next = 2.into();
             self.wd_seen_r.d.next = true;
         } else if self.tick.val() {
             if self.wd_seen_r.q.val() | self.dac_code_wr.val() {
                 self.wd_next_r.d.next = 1.into();
-                self.wd_next2_r.d.next = 2.into();
             } else if self.wd_due.val() {
                 // wd_count >= watchdog - 1 (wd_next_r holds wd_count + 1)
                 self.trip.next = true;
                 self.wd_next_r.d.next = 1.into();
-                self.wd_next2_r.d.next = 2.into();
             } else {
-                self.wd_next_r.d.next = self.wd_next2_r.q.val();
-                self.wd_next2_r.d.next = self.wd_next2_r.q.val() + 1;
+                self.wd_next_r.d.next = self.wd_next_r.q.val() + 1;
             }
             self.wd_seen_r.d.next = false;
         } else {
@@ -303,9 +263,11 @@ impl Logic for FaultUnit {
             self.quad_errors_r.d.next = 0.into();
             self.armed_r.d.next = false;
             self.wd_next_r.d.next = 1.into();
-            self.wd_next2_r.d.next = 2.into();
             self.wd_q_r.d.next = 0.into();
             self.wd_run_r.d.next = false;
+            self.cmp_hgt_r.d.next = false;
+            self.cmp_hge_r.d.next = false;
+            self.cmp_lge_r.d.next = false;
             self.wd_due_r.d.next = false;
             self.wd_seen_r.d.next = true;
         }

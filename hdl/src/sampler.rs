@@ -10,7 +10,10 @@
 //! Timing (issue 11): `dsp_irq = irq_cnt ≠ 0` comes from the flip-flop
 //! `irq_nz`, kept equal to `irq_cnt ≠ 0` one edge ahead (`← 1` on a reload,
 //! as `irq_cycles ≥ 4`; `← irq_cnt ≠ 1` while counting down), so neither
-//! the output nor the decrement enable has a 24-input OR.
+//! the output nor the decrement enable has a 24-input OR. The decrement of
+//! `irq_cnt` and the increment of `snap_count` are split in halves, the high
+//! half stepping when the low half wraps (a borrow/carry select on a
+//! zero/all-ones test), so no carry chain exceeds 16 bits.
 
 use rust_hdl::prelude::*;
 
@@ -62,6 +65,15 @@ pub struct Sampler {
     irq_cnt: DFF<Bits<24>>,
     // irq_cnt ≠ 0, one edge ahead
     irq_nz: DFF<Bit>,
+    // halves of the two counters (module docs)
+    ic_lo: Signal<Local, Bits<12>>,
+    ic_hi: Signal<Local, Bits<12>>,
+    ic_hi_n: Signal<Local, Bits<12>>,
+    ic_dec: Signal<Local, Bits<24>>,
+    sc_lo: Signal<Local, Bits<16>>,
+    sc_hi: Signal<Local, Bits<16>>,
+    sc_hi_n: Signal<Local, Bits<16>>,
+    sc_inc: Signal<Local, Bits<32>>,
 }
 
 impl Sampler {
@@ -97,6 +109,14 @@ impl Sampler {
             tick_r: Default::default(),
             irq_cnt: Default::default(),
             irq_nz: Default::default(),
+            ic_lo: Default::default(),
+            ic_hi: Default::default(),
+            ic_hi_n: Default::default(),
+            ic_dec: Default::default(),
+            sc_lo: Default::default(),
+            sc_hi: Default::default(),
+            sc_hi_n: Default::default(),
+            sc_inc: Default::default(),
         })
     }
 }
@@ -140,6 +160,25 @@ impl Logic for Sampler {
         self.snap_tick_time.next = self.snap_tick.q.val();
         self.tick.next = self.tick_r.q.val();
         self.dsp_irq.next = self.irq_nz.q.val();
+        // --- the counters' next values, in halves ---
+        self.ic_lo.next = self.irq_cnt.q.val().get_bits::<12>(0);
+        self.ic_hi.next = self.irq_cnt.q.val().get_bits::<12>(12);
+        if self.ic_lo.val().any() {
+            self.ic_hi_n.next = self.ic_hi.val();
+        } else {
+            self.ic_hi_n.next = self.ic_hi.val() - 1;
+        }
+        self.ic_dec.next = (bit_cast::<24, 12>(self.ic_hi_n.val()) << 12)
+            | bit_cast::<24, 12>(self.ic_lo.val() - 1);
+        self.sc_lo.next = self.snap_count.q.val().get_bits::<16>(0);
+        self.sc_hi.next = self.snap_count.q.val().get_bits::<16>(16);
+        if self.sc_lo.val().all() {
+            self.sc_hi_n.next = self.sc_hi.val() + 1;
+        } else {
+            self.sc_hi_n.next = self.sc_hi.val();
+        }
+        self.sc_inc.next = (bit_cast::<32, 16>(self.sc_hi_n.val()) << 16)
+            | bit_cast::<32, 16>(self.sc_lo.val() + 1);
         // --- registers ---
         if self.rst.val() {
             self.snap_pos.d.next = 0.into();
@@ -151,7 +190,7 @@ impl Logic for Sampler {
             self.irq_nz.d.next = false;
         } else if self.est.done.val() {
             self.snap_pos.d.next = self.est.cap_position.val();
-            self.snap_count.d.next = self.snap_count.q.val() + 1;
+            self.snap_count.d.next = self.sc_inc.val();
             self.snap_edge.d.next = self.est.cap_edge_time.val();
             self.snap_tick.d.next = self.est.cap_tick_time.val();
             self.tick_r.d.next = true;
@@ -160,7 +199,7 @@ impl Logic for Sampler {
         } else {
             self.tick_r.d.next = false;
             if self.irq_nz.q.val() {
-                self.irq_cnt.d.next = self.irq_cnt.q.val() - 1;
+                self.irq_cnt.d.next = self.ic_dec.val();
                 self.irq_nz.d.next = self.irq_cnt.q.val() != 1;
             }
         }

@@ -108,6 +108,16 @@ pub struct VelocityEstimator {
     lt_hlt: Signal<Local, Bit>,
     lt_hle: Signal<Local, Bit>,
     lt_llt: Signal<Local, Bit>,
+    // −mag and −vmt_mag in 16-bit halves, the high half carry-selected
+    // (issue 11): −x = {lo_zero ? −x_hi : ~x_hi, −x_lo}, lo_zero = (x_lo = 0)
+    nm_x_lo: Signal<Local, Bits<16>>,
+    nm_x_hi: Signal<Local, Bits<16>>,
+    nm_lo: Signal<Local, Bits<16>>,
+    nm_hi: Signal<Local, Bits<16>>,
+    nv_x_lo: Signal<Local, Bits<16>>,
+    nv_x_hi: Signal<Local, Bits<16>>,
+    nv_lo: Signal<Local, Bits<16>>,
+    nv_hi: Signal<Local, Bits<16>>,
 }
 
 impl VelocityEstimator {
@@ -180,6 +190,14 @@ impl VelocityEstimator {
             lt_hlt: Default::default(),
             lt_hle: Default::default(),
             lt_llt: Default::default(),
+            nm_x_lo: Default::default(),
+            nm_x_hi: Default::default(),
+            nm_lo: Default::default(),
+            nm_hi: Default::default(),
+            nv_x_lo: Default::default(),
+            nv_x_hi: Default::default(),
+            nv_lo: Default::default(),
+            nv_hi: Default::default(),
             num64: Default::default(),
             dp_hi: Default::default(),
             dp_in_range: Default::default(),
@@ -322,8 +340,27 @@ impl Logic for VelocityEstimator {
                 self.vmt_mag.q.val().get_bits::<16>(0) < self.mag.q.val().get_bits::<16>(0);
             self.lt.d.next = self.lt_hlt.val() | (self.lt_hle.val() & self.lt_llt.val());
             self.idle_hit.d.next = self.idle.q.val() >= self.standstill_m1.val();
-            self.neg_mag.d.next = !self.mag.q.val() + 1;
-            self.neg_vmt.d.next = !self.vmt_mag.q.val() + 1;
+            // −x in halves: no carry chain over 16 bits
+            self.nm_x_lo.next = self.mag.q.val().get_bits::<16>(0);
+            self.nm_x_hi.next = self.mag.q.val().get_bits::<16>(16);
+            self.nm_lo.next = !self.nm_x_lo.val() + 1;
+            if self.nm_x_lo.val().any() {
+                self.nm_hi.next = !self.nm_x_hi.val();
+            } else {
+                self.nm_hi.next = !self.nm_x_hi.val() + 1;
+            }
+            self.neg_mag.d.next =
+                (bit_cast::<32, 16>(self.nm_hi.val()) << 16) | bit_cast::<32, 16>(self.nm_lo.val());
+            self.nv_x_lo.next = self.vmt_mag.q.val().get_bits::<16>(0);
+            self.nv_x_hi.next = self.vmt_mag.q.val().get_bits::<16>(16);
+            self.nv_lo.next = !self.nv_x_lo.val() + 1;
+            if self.nv_x_lo.val().any() {
+                self.nv_hi.next = !self.nv_x_hi.val();
+            } else {
+                self.nv_hi.next = !self.nv_x_hi.val() + 1;
+            }
+            self.neg_vmt.d.next =
+                (bit_cast::<32, 16>(self.nv_hi.val()) << 16) | bit_cast::<32, 16>(self.nv_lo.val());
             // result stage R1: saturation (a mux)
             if self.sat.val() {
                 self.mag.d.next = self.vel_max.val();

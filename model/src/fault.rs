@@ -36,21 +36,27 @@
 //! Lowering WATCHDOG below the running count trips at the next silent tick
 //! (`>=`, never a wrap-around).
 //!
-//! **WATCHDOG is registered** (timing, issue 3): the rules above use
-//! `watchdog` = the WATCHDOG input *of the previous cycle* (register
-//! `wd_q`, 0 after reset), i.e. a WATCHDOG write takes effect in the fault
-//! unit one cycle after it is visible on the input. This lets the trip
-//! comparison be computed one cycle ahead:
+//! **WATCHDOG is registered and the trip comparison pipelined** (timing,
+//! issues 3 and 11): the rules above use `watchdog` = the WATCHDOG input *of
+//! the previous cycle* (register `wd_q`, 0 after reset), and the test
+//! `wd_count >= watchdog - 1` is read from two flip-flop stages:
 //!
 //! * the count is held as `wd_next = wd_count + 1` (1 after reset;
-//!   `wd_count` ≤ 2³² − 2, so it never wraps), and
-//! * the register `wd_due` holds `wd_next >= wd_q` for the present cycle,
-//!   computed on the previous edge from the value `wd_next` takes there and
-//!   the WATCHDOG input (which `wd_q` takes there). `wd_next >= wd_q` is
-//!   `wd_count >= watchdog − 1` for `watchdog ≥ 1`.
+//!   `wd_count` ≤ 2³² − 2, so it never wraps), so the test is
+//!   `wd_next >= wd_q` for `watchdog ≥ 1`;
+//! * `wd_cmp ← wd_next >= wd_q` (both registers, their present values), then
+//!   `wd_due ← wd_cmp`: the rules read `wd_due`, which is the comparison of
+//!   `wd_next` and `wd_q` two cycles earlier.
 //!
-//! After reset `wd_due` is 0 for one cycle; no trip can happen then (the
-//! output is not armed).
+//! `wd_next` changes only at a `tick` or on the reload, and ticks are at
+//! least 256 cycles apart (`sample_div`), so at every tick `wd_due` is the
+//! comparison of the running count; a reload sets `wd_seen`, which decides
+//! the next tick without `wd_due`. The one visible consequence: a WATCHDOG
+//! write takes effect at a tick only if it is visible on the input at least
+//! three cycles before that tick (else one period later).
+//!
+//! After reset `wd_cmp` and `wd_due` are 0; no trip can happen before the
+//! output is armed.
 //!
 //! **CLEAR vs simultaneous events (race-free).** The `clear` pulse clears
 //! the state *before* this edge; the events of the same cycle are then
@@ -157,7 +163,9 @@ pub struct FaultUnit {
     wd_seen: bool,
     /// WATCHDOG of the previous cycle.
     wd_q: u32,
-    /// `wd_next >= wd_q` (valid from the second cycle after reset).
+    /// `wd_next >= wd_q` of the previous cycle.
+    wd_cmp: bool,
+    /// `wd_cmp` of the previous cycle (the comparison the rules read).
     wd_due: bool,
 }
 
@@ -201,6 +209,8 @@ impl FaultUnit {
             return out;
         }
         // ---- watchdog (against the registered WATCHDOG `wd_q`) ----
+        // the comparison stage reads the registers before this edge
+        let cmp = u64::from(self.wd_next) >= u64::from(self.wd_q);
         let mut trip = false;
         if !out.drv_enable || self.wd_q == 0 {
             self.wd_next = 1;
@@ -219,8 +229,8 @@ impl FaultUnit {
         } else {
             self.wd_seen |= i.dac_code_wr;
         }
-        // the comparison for the next cycle, against the next `wd_q`
-        self.wd_due = u64::from(self.wd_next) >= u64::from(i.watchdog);
+        self.wd_due = self.wd_cmp;
+        self.wd_cmp = cmp;
         self.wd_q = i.watchdog;
         // ---- clear, then this cycle's events ----
         let fault_next = (self.fault && !i.clear) || trip || (i.qerr && i.qerr_fault);
@@ -245,10 +255,13 @@ impl FaultUnit {
     /// ([`crate::event`]). Every event of this block is an input pulse
     /// (`tick`, `qerr`, `overspeed`, `dac_code_wr`, `clear`, `control_wr`):
     /// with none of them the registers reach a fixed point after one edge
-    /// (`wd_q`, `wd_due` follow WATCHDOG; `armed` falls with OUT_EN; the
-    /// watchdog is reloaded while the output is off), so this is [`NEVER`]
-    /// at that fixed point and 1 otherwise (and in reset or on a pulse).
-    /// The watchdog's check is the next `tick`: the sampler's event.
+    /// (`wd_q` follows WATCHDOG; `armed` falls with OUT_EN; the watchdog is
+    /// reloaded while the output is off), so this is [`NEVER`] at that
+    /// fixed point and 1 otherwise (and in reset or on a pulse). The
+    /// comparison pipeline (`wd_cmp`, `wd_due`) may still be settling
+    /// there: nothing reads it before a `tick`, and [`skip`](Self::skip)
+    /// settles it in closed form. The watchdog's check is the next `tick`:
+    /// the sampler's event.
     pub fn next_event(&self, i: &FaultUnitIn) -> u64 {
         let pulse = i.tick || i.qerr || i.overspeed || i.dac_code_wr || i.clear || i.control_wr;
         if i.rst || pulse {
@@ -256,7 +269,6 @@ impl FaultUnit {
         }
         let reload = !self.armed || self.wd_q == 0;
         let at_rest = (!reload || (self.wd_next == 1 && self.wd_seen))
-            && self.wd_due == (u64::from(self.wd_next) >= u64::from(i.watchdog))
             && self.wd_q == i.watchdog
             && (!self.armed || (i.out_en && !self.fault));
         if at_rest {
@@ -267,9 +279,23 @@ impl FaultUnit {
     }
 
     /// `n` cycles with `i` held, `n < next_event(i)` ([`crate::event`]):
-    /// at the fixed point nothing changes.
+    /// at the fixed point only the comparison pipeline moves.
     pub fn skip(&mut self, i: &FaultUnitIn, n: u64) {
         check_skip(n, self.next_event(i));
+        self.jump(n);
+    }
+
+    /// [`skip`](Self::skip) without the check: `wd_next` and `wd_q` are
+    /// constant, so `wd_cmp` takes their comparison after one edge and
+    /// `wd_due` after two.
+    #[inline]
+    pub(crate) fn jump(&mut self, n: u64) {
+        if n == 0 {
+            return;
+        }
+        let cmp = u64::from(self.wd_next) >= u64::from(self.wd_q);
+        self.wd_due = if n >= 2 { cmp } else { self.wd_cmp };
+        self.wd_cmp = cmp;
     }
 
     /// Silent sample periods counted so far by the watchdog (`wd_next − 1`;

@@ -367,8 +367,8 @@ impl JcservoCore {
 
     /// `n` cycles in closed form, `n < next_event(i)`: the blocks that move
     /// at rest (encoder counters and filters, sample timer and irq counter,
-    /// DAC half-period counter); the fault unit and the register bank are
-    /// at a fixed point.
+    /// DAC half-period counter, the fault unit's comparison pipeline); the
+    /// register bank is at a fixed point.
     fn jump(&mut self, i: &CoreIn, n: u64, frames: bool) {
         self.encoder.jump(
             &EncoderIn {
@@ -379,6 +379,7 @@ impl JcservoCore {
             n,
         );
         self.sampler.jump(n);
+        self.fault.jump(n);
         if frames {
             self.dac.frame_jump(n);
         } else {
