@@ -210,7 +210,7 @@ impl FaultUnit {
         }
         // ---- watchdog (against the registered WATCHDOG `wd_q`) ----
         // the comparison stage reads the registers before this edge
-        let cmp = u64::from(self.wd_next) >= u64::from(self.wd_q);
+        let cmp = self.wd_compare();
         let mut trip = false;
         if !out.drv_enable || self.wd_q == 0 {
             self.wd_next = 1;
@@ -293,9 +293,16 @@ impl FaultUnit {
         if n == 0 {
             return;
         }
-        let cmp = u64::from(self.wd_next) >= u64::from(self.wd_q);
+        let cmp = self.wd_compare();
         self.wd_due = if n >= 2 { cmp } else { self.wd_cmp };
         self.wd_cmp = cmp;
+    }
+
+    /// The comparison stage's input: `wd_next >= wd_q` of the present
+    /// registers (`wd_count >= watchdog − 1` for `watchdog ≥ 1`).
+    #[inline]
+    fn wd_compare(&self) -> bool {
+        self.wd_next >= self.wd_q
     }
 
     /// Silent sample periods counted so far by the watchdog (`wd_next − 1`;
