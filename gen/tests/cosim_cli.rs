@@ -254,7 +254,7 @@ fn dsp_timing_options_set_the_interrupt_to_dac_latency() {
     // irq 2 µs = 180 cycles, compute 20 µs = 1800, reads 1/6/3 (10), write 1/2/5: the
     // write takes effect when its strobe is first sampled high (SPEC §2), after
     // setup 1 + strobe 2 + 2 cycles, whatever the hold; the update is the SYNC
-    // rising edge: + 2 cycles frame start + 24 SCLK of clk/4 (SPEC §2).
+    // rising edge: + 3 cycles frame start (docs/cosim.md) + 24 SCLK of clk/4 (SPEC §2).
     let base = scratch("timing");
     let out = base.join("out");
     ok(
@@ -280,7 +280,7 @@ fn dsp_timing_options_set_the_interrupt_to_dac_latency() {
         &out,
     );
     let s = summary(&out);
-    let cycles = 180 + 5 * 10 + 1800 + (1 + 2 + 2) + 2 + 24 * 4;
+    let cycles = 180 + 5 * 10 + 1800 + (1 + 2 + 2) + 3 + 24 * 4;
     let want_us = cycles as f64 / CLOCK * 1e6;
     for k in ["min_us", "mean_us", "max_us"] {
         let got = s["latency"][k].as_f64().unwrap();

@@ -224,6 +224,16 @@ pub struct DacControl {
     // ---- sub-blocks and registers ----
     master: DacMaster,
     init: DFF<Bits<2>>,
+    // the request stage (the model's `req`): the clamp's comparisons and
+    // bounds of the request cycle, registered (free-running; only `req_r`
+    // says whether they mean anything)
+    req_r: DFF<Bit>,
+    we_r: DFF<Bit>,
+    code_r: DFF<Bits<16>>,
+    above_r: DFF<Bit>,
+    below_r: DFF<Bit>,
+    hi_r: DFF<Bits<16>>,
+    lo_r: DFF<Bits<16>>,
     pend: DFF<Bit>,
     pend_code: DFF<Bits<16>>,
     en_prev: DFF<Bit>,
@@ -268,6 +278,13 @@ impl DacControl {
             busy: Default::default(),
             master: DacMaster::new(sclk_div)?,
             init: Default::default(),
+            req_r: Default::default(),
+            we_r: Default::default(),
+            code_r: Default::default(),
+            above_r: Default::default(),
+            below_r: Default::default(),
+            hi_r: Default::default(),
+            lo_r: Default::default(),
             pend: Default::default(),
             pend_code: Default::default(),
             en_prev: Default::default(),
@@ -301,13 +318,19 @@ impl Clocked for DacControl {
 impl Logic for DacControl {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, init, pend, pend_code, en_prev);
+        dff_setup!(
+            self, clock, init, req_r, we_r, code_r, above_r, below_r, hi_r, lo_r, pend, pend_code,
+            en_prev
+        );
         clock!(self, clock, master);
         // ---- outputs: registers only ----
         self.dac_sclk.next = self.master.dac_sclk.val();
         self.dac_sync_n.next = self.master.dac_sync_n.val();
         self.dac_sdin.next = self.master.dac_sdin.val();
-        self.busy.next = self.master.busy.val() | self.pend.q.val() | (self.init.q.val() != 2);
+        self.busy.next = self.master.busy.val()
+            | self.req_r.q.val()
+            | self.pend.q.val()
+            | (self.init.q.val() != 2);
         // ---- clamp: |code - 0x8000| <= limit, one comparator per bound ----
         // code > 0x8000 + limit  <=>  code[15] & (code[14:0] > limit)
         // code + limit < 0x8000  <=>  !code[15] & (limit <= 0x7FFF - code[14:0]),
@@ -319,20 +342,29 @@ impl Logic for DacControl {
         self.limit17.next = bit_cast::<17, 16>(self.dac_limit.val());
         self.hi17.next = self.midscale17.val() + self.limit17.val();
         self.lo17.next = self.midscale17.val() - self.limit17.val();
-        // the code to latch, in two LUT levels after the comparators: at most
+        // ---- request stage: comparators and bounds end in flip-flops ----
+        // (`we` = a write while enabled; else the request is midscale)
+        self.we.next = self.dac_code_wr.val() & self.drv_enable.val();
+        self.req_r.d.next =
+            (self.en_prev.q.val() & !self.drv_enable.val()) | self.dac_code_wr.val();
+        self.we_r.d.next = self.we.val();
+        self.code_r.d.next = self.dac_code.val();
+        self.above_r.d.next = self.above_cmp.val();
+        self.below_r.d.next = self.below_cmp.val();
+        self.hi_r.d.next = self.hi17.val().get_bits::<16>(0);
+        self.lo_r.d.next = self.lo17.val().get_bits::<16>(0);
+        // the code to latch, in two LUT levels after the registers: at most
         // one bound can apply (code[15] tells which), `clip` says whether it
         // does, and every case that latches midscale is folded into `keep`
-        // (`we` = a write while enabled; else midscale)
-        self.we.next = self.dac_code_wr.val() & self.drv_enable.val();
-        if self.dac_code.val().get_bit(15) {
-            self.clip.next = self.we.val() & self.above_cmp.val();
-            self.bound.next = self.hi17.val().get_bits::<16>(0);
+        if self.code_r.q.val().get_bit(15) {
+            self.clip.next = self.we_r.q.val() & self.above_r.q.val();
+            self.bound.next = self.hi_r.q.val();
         } else {
-            self.clip.next = self.we.val() & self.below_cmp.val();
-            self.bound.next = self.lo17.val().get_bits::<16>(0);
+            self.clip.next = self.we_r.q.val() & self.below_r.q.val();
+            self.bound.next = self.lo_r.q.val();
         }
-        if self.we.val() {
-            self.keep.next = self.dac_code.val();
+        if self.we_r.q.val() {
+            self.keep.next = self.code_r.q.val();
         } else {
             self.keep.next = self.midscale.val();
         }
@@ -368,14 +400,9 @@ impl Logic for DacControl {
                 self.pend.d.next = false;
             }
         }
-        // ---- new requests (the latest wins) ----
-        if self.en_prev.q.val() & !self.drv_enable.val() {
-            // `clamped` is midscale here (`we` = 0): the same D as a write
-            self.pend.d.next = true;
-            self.pend_code.d.next = self.clamped.val();
-        }
-        if self.dac_code_wr.val() {
-            // `clamped` is midscale unless enabled
+        // ---- last cycle's request (the latest wins) ----
+        // `clamped` is midscale unless it was a write while enabled
+        if self.req_r.q.val() {
             self.pend.d.next = true;
             self.pend_code.d.next = self.clamped.val();
         }
@@ -384,6 +411,7 @@ impl Logic for DacControl {
         if self.rst.val() {
             self.master.start.next = false;
             self.init.d.next = 0.into();
+            self.req_r.d.next = false;
             self.pend.d.next = false;
             self.pend_code.d.next = 0.into();
             self.en_prev.d.next = false;

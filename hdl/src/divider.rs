@@ -6,7 +6,7 @@
 //! start ─┐  rem (33) ◄─ dividend[63:32]      each busy cycle:
 //!        │  lo  (32) ◄─ dividend[31:0]        r = rem<<1 | lo[31]
 //!        │  dv  (32) ◄─ divisor               r ≥ dv ? (rem = r−dv, q = q<<1|1)
-//!        └─ ovf ◄─ dividend[63:32] ≥ divisor          : (rem = r,    q = q<<1)
+//!        └─ ovf ◄─ rem ≥ dv (first busy cycle)       : (rem = r,    q = q<<1)
 //! ```
 //!
 //! # Timing structure (equivalent to the model's registers)
@@ -27,9 +27,11 @@
 //! bits with and without the low borrow, selected by it before `dhi` is
 //! registered; the final borrow is `r < dv`, so `ge` = no borrow. After
 //! `start` (and reset) `ge = 0` and `rp` holds `N >> 32` (0), so `rem` and
-//! `quotient` equal the model's in every cycle. The start-cycle overflow
-//! test `N >> 32 >= d` is split into 16-bit halves
-//! (`hi_h > d_h | hi_h == d_h & hi_l >= d_l`): no carry chain above 17 bits.
+//! `quotient` equal the model's in every cycle. The overflow test
+//! `N >> 32 >= d` is made in the first busy cycle from the latched `rp`
+//! (= `N >> 32` there) and `dv`, split into 16-bit halves
+//! (`hi_h > d_h | hi_h == d_h & hi_l >= d_l`): no carry chain above 17 bits,
+//! and none from the divider's inputs.
 
 use rust_hdl::prelude::*;
 
@@ -175,10 +177,11 @@ impl Logic for Divider {
         } else {
             self.hi_d.next = self.hi0.val();
         }
-        // --- start-cycle overflow test, in 16-bit halves ---
-        self.o_hgt.next = self.hi.val().get_bits::<16>(16) > self.divisor.val().get_bits::<16>(16);
-        self.o_heq.next = self.hi.val().get_bits::<16>(16) == self.divisor.val().get_bits::<16>(16);
-        self.o_lge.next = self.hi.val().get_bits::<16>(0) >= self.divisor.val().get_bits::<16>(0);
+        // --- overflow test in the first busy cycle (rp = N >> 32 there), from
+        // the latched operands, in 16-bit halves ---
+        self.o_hgt.next = self.rp.q.val().get_bits::<16>(16) > self.dv.q.val().get_bits::<16>(16);
+        self.o_heq.next = self.rp.q.val().get_bits::<16>(16) == self.dv.q.val().get_bits::<16>(16);
+        self.o_lge.next = self.rp.q.val().get_bits::<16>(0) >= self.dv.q.val().get_bits::<16>(0);
         // --- registers ---
         if self.rst.val() {
             self.rp.d.next = 0.into();
@@ -201,8 +204,11 @@ impl Logic for Divider {
             self.count.d.next = 0.into();
             self.busy_r.d.next = true;
             self.done_r.d.next = false;
-            self.ovf.d.next = self.o_hgt.val() | (self.o_heq.val() & self.o_lge.val());
+            self.ovf.d.next = false;
         } else if self.busy_r.q.val() {
+            if self.count.q.val() == 0 {
+                self.ovf.d.next = self.o_hgt.val() | (self.o_heq.val() & self.o_lge.val());
+            }
             self.rp.d.next = self.r.val();
             self.dlo.d.next = self.lo_d.val().get_bits::<16>(0);
             self.dhi.d.next = self.hi_d.val().get_bits::<17>(0);

@@ -42,20 +42,24 @@
 //!   [`clamp_code`]`(dac_code, dac_limit)` if `drv_enable` (OUT_EN, armed,
 //!   no fault; see `fault`) else 0x8000. The code is decided when the write
 //!   arrives.
+//! - Every request first goes through one register stage (`req`,
+//!   `req_code`) and reaches the request register in the next cycle (issue
+//!   11: the clamp's comparators end in flip-flops; the HDL registers
+//!   their results there).
 //! - `drv_enable` falling (entering FAULT, OUT_EN cleared) requests a
 //!   midscale frame.
 //! - One request register (`pend`, `pend_code`): a new request replaces a
 //!   pending one (the latest wins). A request is started in the first cycle
 //!   the master is idle and the reset sequence is done, i.e. at once when the
-//!   bus is idle (`sync_n` falls 2 cycles after the request pulse), and
+//!   bus is idle (`sync_n` falls 3 cycles after the request pulse), and
 //!   right after the frame in flight otherwise: **a frame in flight is never
 //!   aborted** ("at once" = the next frame; at most one frame of
 //!   `25 · sclk_div` cycles, 1.1 µs at the defaults, before the midscale
 //!   frame starts). Requests during the reset sequence wait for its end.
 //! - Invariant: whenever `drv_enable` = 0, the last frame requested is
 //!   midscale.
-//! - `busy` (STATUS.DAC_BUSY) = frame in flight or gap, or a request pending,
-//!   or the reset sequence not finished.
+//! - `busy` (STATUS.DAC_BUSY) = frame in flight or gap, or a request pending
+//!   (in either stage), or the reset sequence not finished.
 //!
 //! Both blocks' outputs are register outputs ([`DacMaster::outputs`],
 //! [`DacControl::outputs`] need no inputs).
@@ -298,6 +302,9 @@ pub struct DacControl {
     ctrl_word: u16,
     master: DacMaster,
     init: u8,
+    // the request stage (what arrived last cycle)
+    req: bool,
+    req_code: u16,
     pend: bool,
     pend_code: u16,
     en_prev: bool,
@@ -311,6 +318,8 @@ impl DacControl {
             ctrl_word,
             master: DacMaster::new(sclk_div)?,
             init: 0,
+            req: false,
+            req_code: 0,
             pend: false,
             pend_code: 0,
             en_prev: false,
@@ -321,7 +330,7 @@ impl DacControl {
     pub fn outputs(&self) -> DacOut {
         let m = self.master.outputs();
         DacOut {
-            busy: m.busy || self.pend || self.init != INIT_DONE,
+            busy: m.busy || self.req || self.pend || self.init != INIT_DONE,
             ..m
         }
     }
@@ -335,6 +344,8 @@ impl DacControl {
                 ..Default::default()
             });
             self.init = INIT_CTRL;
+            self.req = false;
+            self.req_code = 0;
             self.pend = false;
             self.pend_code = 0;
             self.en_prev = false;
@@ -363,13 +374,19 @@ impl DacControl {
                 }
             }
         }
-        if self.en_prev && !i.drv_enable {
+        // last cycle's request reaches the request register (the latest wins)
+        if self.req {
             self.pend = true;
-            self.pend_code = MIDSCALE;
+            self.pend_code = self.req_code;
+        }
+        self.req = false;
+        if self.en_prev && !i.drv_enable {
+            self.req = true;
+            self.req_code = MIDSCALE;
         }
         if i.dac_code_wr {
-            self.pend = true;
-            self.pend_code = if i.drv_enable {
+            self.req = true;
+            self.req_code = if i.drv_enable {
                 clamp_code(i.dac_code, i.dac_limit)
             } else {
                 MIDSCALE
@@ -385,20 +402,22 @@ impl DacControl {
     }
 
     /// This cycle is an event of the control itself, whatever the master
-    /// does: reset, a DAC_CODE write, a change of `drv_enable`, or a frame
-    /// starting now (master idle with the reset sequence not done or a
-    /// request pending).
+    /// does: reset, a DAC_CODE write, a request in the request stage, a
+    /// change of `drv_enable`, or a frame starting now (master idle with the
+    /// reset sequence not done or a request pending).
     #[inline]
     fn control_event_now(&self, i: &DacControlIn) -> bool {
         i.rst
             || i.dac_code_wr
+            || self.req
             || self.en_prev != i.drv_enable
             || (!self.master.active && (self.init != INIT_DONE || self.pend))
     }
 
     /// Cycles (from this one) with unchanged outputs for `i` held
-    /// ([`crate::event`]): 1 in reset, on a DAC_CODE write, when
-    /// `drv_enable` differs from last cycle's (a fall requests midscale),
+    /// ([`crate::event`]): 1 in reset, on a DAC_CODE write, with a request
+    /// in the request stage, when `drv_enable` differs from last cycle's (a
+    /// fall requests midscale),
     /// and when a frame starts now (master idle with the reset sequence
     /// not done or a request pending); else the master's.
     pub fn next_event(&self, i: &DacControlIn) -> u64 {
@@ -448,7 +467,7 @@ impl DacControl {
         &self.master
     }
 
-    /// A request is pending.
+    /// A request is pending (the request register).
     pub fn pending(&self) -> bool {
         self.pend
     }

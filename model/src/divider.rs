@@ -17,7 +17,9 @@
 //!
 //! `done` is high exactly [`DIV_LATENCY`] = 33 cycles after the `start`
 //! cycle; `quotient` and `overflow` are registers, valid from the `done`
-//! cycle until the next `start`.
+//! cycle until the next `start`. `overflow` is decided in the first busy
+//! cycle (from the latched operands; `start` clears it), so that its
+//! comparison starts at flip-flops (issue 11: timing).
 //!
 //! # Exact rule
 //!
@@ -109,6 +111,13 @@ impl Divider {
         }
     }
 
+    /// The overflow rule on the latched operands: `N >> 32 >= d` (`rem`
+    /// holds `N >> 32` until the first iteration).
+    #[inline]
+    fn first_overflow(&self) -> bool {
+        self.rem >= u64::from(self.dv)
+    }
+
     /// One restoring iteration (a busy cycle).
     #[inline]
     fn iterate(&mut self) {
@@ -121,9 +130,10 @@ impl Divider {
 
     // -- fast-forward (crate::event) ----------------------------------------
 
-    /// Cycles (from this one) with `busy`, `done` and `overflow` unchanged
-    /// ([`crate::event`]); while busy, `quotient` is exempt (it holds the
-    /// partial quotient, which nothing may use before `done`). Busy with
+    /// Cycles (from this one) with `busy` and `done` unchanged
+    /// ([`crate::event`]); while busy, `quotient` and `overflow` are exempt
+    /// (the partial quotient, and the overflow decided in the first busy
+    /// cycle: nothing may use them before `done`). Busy with
     /// `count` iterations done: `32 − count` (the remaining steps); 1 on
     /// `start`, in reset and in the `done` cycle; idle: [`NEVER`].
     pub fn next_event(&self, i: &DividerIn) -> u64 {
@@ -161,6 +171,9 @@ impl Divider {
             return;
         }
         debug_assert!(n < 32, "a busy divider has fewer than 32 iterations left");
+        if self.count == 0 {
+            self.ovf = self.first_overflow();
+        }
         let k = n as u32;
         if !self.ovf && self.rem < u64::from(self.dv) {
             let d = u64::from(self.dv);
@@ -191,8 +204,11 @@ impl Divider {
             self.count = 0;
             self.busy = true;
             self.done = false;
-            self.ovf = hi >= i.divisor as u64;
+            self.ovf = false;
         } else if self.busy {
+            if self.count == 0 {
+                self.ovf = self.first_overflow();
+            }
             self.iterate();
             if self.count == 31 {
                 self.busy = false;

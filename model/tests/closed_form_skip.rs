@@ -53,9 +53,9 @@ fn divider_closed_form_equals_iterations() {
             dividend: n,
             divisor: d,
         });
-        let ovf = div.outputs().overflow;
-        overflows += u32::from(ovf);
-        assert_eq!(ovf, d == 0 || (n >> 32) >= u64::from(d), "overflow rule");
+        // `overflow` is valid from `done` (decided in the first busy cycle)
+        let rule = d == 0 || (n >> 32) >= u64::from(d);
+        let mut dones = 0;
         for _ in 0..34 {
             let e = div.next_event(&idle);
             for m in 1..e.min(40) {
@@ -68,10 +68,16 @@ fn divider_closed_form_equals_iterations() {
                 assert_eq!(a, b, "N={n:#x} d={d:#x}: skip({m})");
             }
             let o = div.step(&idle);
-            if o.done && !o.overflow {
-                assert_eq!(u64::from(o.quotient), n / u64::from(d), "N={n:#x} d={d:#x}");
+            if o.done {
+                dones += 1;
+                assert_eq!(o.overflow, rule, "overflow rule, N={n:#x} d={d:#x}");
+                overflows += u32::from(o.overflow);
+                if !o.overflow {
+                    assert_eq!(u64::from(o.quotient), n / u64::from(d), "N={n:#x} d={d:#x}");
+                }
             }
         }
+        assert_eq!(dones, 1, "N={n:#x} d={d:#x}: one done");
     }
     assert!(overflows > 50, "{overflows} overflow cases");
 }

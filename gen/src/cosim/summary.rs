@@ -319,8 +319,9 @@ mod tests {
         // 5 reads of 9 cycles + a write of 7
         assert_eq!(t.bus_cycles, 5 * 9 + 7);
         // latency + 5 reads + compute + the write until its strobe is sampled
-        // high and registered (setup 2 + strobe 3 + 2) + frame start 2 + 24-bit frame
-        let want = 90 + 45 + 900 + 7 + 2 + 24 * cfg.core.sclk_div;
+        // high and registered (setup 2 + strobe 3 + 2) + frame start 3 (the request
+        // stage, the request register, the master's start) + 24-bit frame
+        let want = 90 + 45 + 900 + 7 + 3 + 24 * cfg.core.sclk_div;
         assert_eq!(t.expected_delay_cycles, want);
     }
 }

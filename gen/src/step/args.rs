@@ -110,8 +110,8 @@ pub enum SensorKind {
 /// simulates the loop (flatten it with `#[command(flatten)]`).
 #[derive(Args, Debug, Clone)]
 pub struct LoopArgs {
-    /// Nominal control law.
-    #[arg(long, value_enum)]
+    /// Nominal control law (default jctoc, the thesis's JCTOC).
+    #[arg(long, value_enum, default_value_t = ControllerKind::Jctoc)]
     pub controller: ControllerKind,
     /// JCTOC and JCTOC-LIM: admissible jerk k in rad/s^3 (default 1024);
     /// TOC2: k_SO in rad/s^2 (default 100). Not used by PD.

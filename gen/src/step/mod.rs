@@ -379,6 +379,22 @@ mod tests {
     }
 
     #[test]
+    fn the_controller_defaults_to_jctoc() {
+        // no --controller: the thesis's JCTOC at its defaults, not PD or TOC2
+        let c = build_config(&loop_args(&[])).unwrap();
+        assert!(
+            matches!(c.law, LawConfig::Jctoc { k, lambda, .. } if k == 1024.0 && lambda == 10.0),
+            "{:?}",
+            c.law
+        );
+        // and the options that belong to another law are still refused
+        assert_eq!(
+            refused(&["--wpd", "20"]),
+            refused(&["--controller", "jctoc", "--wpd", "20"])
+        );
+    }
+
+    #[test]
     fn jctoc_lim_defaults_options_and_ranges() {
         // defaults: A = 0.65 x b x 5.5 V for the model's b, V = 0.95 x 200 rad/s
         let c = build_config(&loop_args(&["--controller", "jctoc-lim", "--k", "1e5"])).unwrap();

@@ -160,7 +160,8 @@ impl CosimConfig {
     /// Expected tick → DAC update delay, cycles: latency, the five reads,
     /// compute, the write up to the cycle after its strobe is first sampled
     /// high again (setup + strobe + 2; the hold after it does not delay the
-    /// frame), the core's frame start (2 cycles) and the 24-bit frame.
+    /// frame), the core's frame start (3 cycles: the request stage, the
+    /// request register, the master's start) and the 24-bit frame.
     pub fn expected_delay_cycles(&self) -> u32 {
         let w = self.timing.write;
         self.timing.irq_latency
@@ -169,7 +170,7 @@ impl CosimConfig {
             + w.setup
             + w.strobe
             + 2
-            + 2
+            + 3
             + jcservo_regs::DAC_FRAME_BITS * self.core.sclk_div
     }
 
