@@ -22,18 +22,14 @@ fn diff(m: &DacOut, h: &DacOut) -> Option<String> {
     None
 }
 
-fn xorshift(seed: u64) -> impl FnMut() -> u32 {
-    let mut x = seed | 1;
-    move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 16) as u32
-    }
+/// 32 random bits per call, deterministic from `seed`.
+fn bits(seed: u64) -> impl FnMut() -> u32 {
+    let mut r = fastrand::Rng::with_seed(seed);
+    move || r.u32(..)
 }
 
 fn stimulus(seed: u64, n: usize, wr_density: u32, rst_density: u32) -> Vec<DacControlIn> {
-    let mut r = xorshift(seed);
+    let mut r = bits(seed);
     let mut v = Vec::with_capacity(n);
     let (mut code, mut limit, mut en) = (0x8000u16, 18022u16, false);
     for c in 0..n {
@@ -104,7 +100,7 @@ proptest! {
         seed in any::<u64>(),
         div in prop_oneof![Just(4u32), Just(2), Just(8)],
     ) {
-        let mut r = xorshift(seed);
+        let mut r = bits(seed);
         let mut model = DacMaster::new(div).unwrap();
         let mut h = Harness::new(HdlMaster::new(div).unwrap());
         for c in 0..5000 {

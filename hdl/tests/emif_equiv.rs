@@ -121,14 +121,9 @@ fn expand(ops: &[(u8, u8, u32, u8, u8)], seed: u32) -> Vec<EmifRegsIn> {
         }
     }
     // read-only values: change every cycle
-    let mut x = seed | 1;
+    let mut rng = fastrand::Rng::with_seed(u64::from(seed));
     for i in v.iter_mut() {
-        let mut r = || {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            x
-        };
+        let mut r = || rng.u32(..);
         i.status = r();
         i.position = r();
         i.velocity = r();

@@ -8,16 +8,6 @@ use jcservo_hdl::emit::{self, check, tb::Vectors, Header, Lang};
 use jcservo_hdl::harness::Harness;
 use rust_hdl::prelude::*;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-}
-
 fn dir(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
         .join("emit_sim")
@@ -50,7 +40,7 @@ fn names(v: &[&str]) -> Vec<String> {
 fn encoder_matches_rust_hdl() {
     use jcservo_hdl::encoder::Encoder;
     let mut hs = Harness::new(Encoder::new(3).unwrap());
-    let mut rng = Rng(0xDEAD_BEEF_1234);
+    let mut rng = fastrand::Rng::with_seed(0xDEAD_BEEF_1234);
     let gray = [(0u64, 0u64), (1, 0), (1, 1), (0, 1)];
     let (mut phase, mut period, mut dirn) = (0usize, 8u64, 1isize);
     let mut vec = Vectors {
@@ -66,7 +56,7 @@ fn encoder_matches_rust_hdl() {
         rows: vec![],
     };
     for cyc in 0..4000u64 {
-        let r = rng.next();
+        let r = rng.u64(..);
         if r.is_multiple_of(300) {
             period = 1 + (r >> 8) % 24;
             dirn = if r >> 20 & 1 == 0 { 1 } else { -1 };
@@ -109,7 +99,7 @@ fn encoder_matches_rust_hdl() {
 fn fault_unit_matches_rust_hdl() {
     use jcservo_hdl::fault::FaultUnit;
     let mut hs = Harness::new(FaultUnit::new());
-    let mut rng = Rng(0x0BAD_F00D);
+    let mut rng = fastrand::Rng::with_seed(0x0BAD_F00D);
     let ins = [
         "rst",
         "tick",
@@ -137,7 +127,7 @@ fn fault_unit_matches_rust_hdl() {
         rows: vec![],
     };
     for cyc in 0..3000u64 {
-        let r = rng.next();
+        let r = rng.u64(..);
         let bit = |k: u32, m: u64| (r >> k).is_multiple_of(m);
         let i = vec![
             (cyc == 0 || bit(1, 1500)) as u64,
@@ -199,7 +189,7 @@ fn core_matches_rust_hdl() {
         ..Default::default()
     };
     let mut hs = Harness::new(JcservoCore::new(&cfg).unwrap());
-    let mut rng = Rng(0x5EED_0000_C0DE);
+    let mut rng = fastrand::Rng::with_seed(0x5EED_0000_C0DE);
     let gray = [(0u64, 0u64), (1, 0), (1, 1), (0, 1)];
     let (mut phase, mut period) = (0usize, 9u64);
     // bus state: (cycles left, is_write, addr, data)
@@ -228,7 +218,7 @@ fn core_matches_rust_hdl() {
         rows: vec![],
     };
     for cyc in 0..6000u64 {
-        let r = rng.next();
+        let r = rng.u64(..);
         if r.is_multiple_of(400) {
             period = 3 + (r >> 8) % 30;
         }

@@ -197,17 +197,6 @@ fn header() -> Header {
     }
 }
 
-/// Deterministic xorshift stimulus.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-}
-
 fn lint_both(name: &str, v: &Emitted, h: &Emitted) {
     check::verilator_lint(&dir(&format!("{name}_verilator")), v).unwrap_or_else(|e| panic!("{e}"));
     check::yosys_check(&dir(&format!("{name}_yosys")), v).unwrap_or_else(|e| panic!("{e}"));
@@ -241,14 +230,14 @@ fn counter_lints_and_matches_rust_hdl() {
     let (v, h) = emit2(&Counter::default(), "toy_counter");
     lint_both("counter", &v, &h);
     let mut hs = Harness::new(Counter::default());
-    let mut rng = Rng(0x1234_5678);
+    let mut rng = fastrand::Rng::with_seed(0x1234_5678);
     let mut vec = Vectors {
         inputs: vec!["rst".into(), "en".into()],
         outputs: vec!["count".into()],
         rows: vec![],
     };
     for cyc in 0..400 {
-        let r = rng.next();
+        let r = rng.u64(..);
         let rst = cyc == 0 || cyc == 350;
         let en = r >> 8 & 3 != 0;
         let out = hs.step(
@@ -293,7 +282,7 @@ fn stress_lints_and_matches_rust_hdl() {
     assert!(top.contains("v_y1 = ((v_a & v_b) == v_c);"), "{top}");
     lint_both("stress", &v, &h);
     let mut hs = Harness::new(Stress::default());
-    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let mut rng = fastrand::Rng::with_seed(0x9E37_79B9_7F4A_7C15);
     let ins = ["rst", "a", "b", "c", "d", "sel"];
     let outs = ["y1", "y2", "y3", "y4", "y5", "y6", "y7", "y8", "y9", "y10"];
     let mut vec = Vectors {
@@ -302,7 +291,7 @@ fn stress_lints_and_matches_rust_hdl() {
         rows: vec![],
     };
     for cyc in 0..600 {
-        let r = rng.next();
+        let r = rng.u64(..);
         let mut i = vec![
             (cyc == 0 || r.is_multiple_of(61)) as u64,
             r >> 8 & 0xFF,
@@ -361,14 +350,14 @@ fn pair_shares_module_and_matches_rust_hdl() {
     assert_eq!(h.files[0].module, "jcservo_pkg");
     lint_both("pair", &v, &h);
     let mut hs = Harness::new(Pair::default());
-    let mut rng = Rng(77);
+    let mut rng = fastrand::Rng::with_seed(77);
     let mut vec = Vectors {
         inputs: vec!["rst".into(), "en".into()],
         outputs: vec!["sum".into(), "both".into()],
         rows: vec![],
     };
     for cyc in 0..300 {
-        let r = rng.next();
+        let r = rng.u64(..);
         let rst = cyc == 0 || r.is_multiple_of(101);
         let en = r >> 9 & 1 != 0;
         let out = hs.step(
@@ -476,7 +465,7 @@ fn signed_lints_and_matches_rust_hdl() {
     let (v, h) = emit2(&Sgn::default(), "toy_signed");
     lint_both("signed", &v, &h);
     let mut hs = Harness::new(Sgn::default());
-    let mut rng = Rng(0xABCD_EF01);
+    let mut rng = fastrand::Rng::with_seed(0xABCD_EF01);
     let mut vec = Vectors {
         inputs: vec!["a".into(), "b".into(), "ub".into()],
         outputs: ["s", "lt", "n", "u", "c", "m"]
@@ -487,7 +476,7 @@ fn signed_lints_and_matches_rust_hdl() {
     };
     let sv = |x: Signed<8>| x.inner().to_u64();
     for _ in 0..300 {
-        let r = rng.next();
+        let r = rng.u64(..);
         let (a, b, ub) = (r & 0xFF, r >> 8 & 0xFF, r >> 16 & 0xFF);
         let out = hs.step(
             |u| {

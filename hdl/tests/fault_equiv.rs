@@ -58,13 +58,8 @@ fn diff(m: &FaultUnitOut, h: &FaultUnitOut) -> Option<String> {
 
 /// Per-cycle random stimulus from a seed: pulse densities chosen per case.
 fn stimulus(seed: u64, n: usize, dens: [u32; 6], period: usize) -> Vec<FaultUnitIn> {
-    let mut x = seed | 1;
-    let mut r = move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 16) as u32
-    };
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let mut r = move || rng.u32(..);
     let mut v = Vec::with_capacity(n);
     let (mut out_en, mut qf, mut wd) = (false, false, 3u32);
     for c in 0..n {

@@ -24,29 +24,9 @@ use proptest::prelude::*;
 // Deterministic stimulus
 // ---------------------------------------------------------------------------
 
-/// splitmix64.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// True with probability 1/n.
-    fn one_in(&mut self, n: u64) -> bool {
-        self.below(n) == 0
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-}
-
 /// Encoder-like signals: position, edge_time, now.
 struct Motion {
-    rng: Rng,
+    rng: fastrand::Rng,
     pos: u32,
     edge_time: u32,
     now: u32,
@@ -59,7 +39,7 @@ struct Motion {
 impl Motion {
     fn new(seed: u64) -> Motion {
         Motion {
-            rng: Rng(seed),
+            rng: fastrand::Rng::with_seed(seed),
             pos: 0,
             edge_time: 0,
             now: 0,
@@ -75,15 +55,15 @@ impl Motion {
     fn next(&mut self, rst_one_in: u64) -> (bool, u32, u32, u32, bool) {
         let r = &mut self.rng;
         if self.seg_left == 0 {
-            self.seg_left = 100 + r.below(5000) as u32;
-            self.rate = [0, 20_000, 2_000, 200, 30, 3][r.below(6) as usize];
-            self.dir = r.one_in(2);
+            self.seg_left = 100 + r.u64(..5000) as u32;
+            self.rate = [0, 20_000, 2_000, 200, 30, 3][r.u64(..6) as usize];
+            self.dir = r.u64(..2) == 0;
         }
         self.seg_left -= 1;
-        if r.one_in(300) {
+        if r.u64(..300) == 0 {
             self.vel_mode = !self.vel_mode;
         }
-        let rst = r.one_in(rst_one_in);
+        let rst = r.u64(..rst_one_in) == 0;
         if rst {
             // the encoder resets with the core: position, now, edge_time 0
             self.pos = 0;
@@ -94,13 +74,13 @@ impl Motion {
         let out = (false, self.pos, self.edge_time, self.now, self.vel_mode);
         // advance for the next cycle
         self.now = self.now.wrapping_add(1);
-        if r.one_in(20_000) {
-            self.now = r.next() as u32; // timestamp discontinuity
+        if r.u64(..20_000) == 0 {
+            self.now = r.u64(..) as u32; // timestamp discontinuity
         }
-        if r.one_in(7_000) {
-            self.pos = r.next() as u32; // huge jump: saturation paths
+        if r.u64(..7_000) == 0 {
+            self.pos = r.u64(..) as u32; // huge jump: saturation paths
             self.edge_time = self.now;
-        } else if self.rate != 0 && r.one_in(self.rate) {
+        } else if self.rate != 0 && r.u64(..self.rate) == 0 {
             self.pos = if self.dir {
                 self.pos.wrapping_add(1)
             } else {
@@ -132,25 +112,25 @@ macro_rules! compare {
 // ---------------------------------------------------------------------------
 
 fn run_divider(seed: u64, cycles: u64) -> Result<u64, String> {
-    let mut rng = Rng(seed);
+    let mut rng = fastrand::Rng::with_seed(seed);
     let mut m = Divider::new();
     let mut h = Harness::new(HDivider::new());
     let mut dones = 0;
     for c in 0..cycles {
         let i = DividerIn {
-            rst: c == 0 || rng.one_in(700),
-            start: rng.one_in(40),
-            dividend: match rng.below(4) {
-                0 => rng.next(),
-                1 => rng.next() >> rng.below(64),
-                2 => rng.below(1 << 40),
-                _ => (rng.next() as u32 as u64) << 29,
+            rst: c == 0 || rng.u64(..700) == 0,
+            start: rng.u64(..40) == 0,
+            dividend: match rng.u64(..4) {
+                0 => rng.u64(..),
+                1 => rng.u64(..) >> rng.u64(..64),
+                2 => rng.u64(..1 << 40),
+                _ => (rng.u64(..) as u32 as u64) << 29,
             },
-            divisor: match rng.below(4) {
-                0 => rng.next() as u32,
-                1 => rng.below(64) as u32,
+            divisor: match rng.u64(..4) {
+                0 => rng.u64(..) as u32,
+                1 => rng.u64(..64) as u32,
                 2 => 0,
-                _ => (rng.next() as u32) >> rng.below(32),
+                _ => (rng.u64(..) as u32) >> rng.u64(..32),
             },
         };
         let mo = m.step(&i);
@@ -190,17 +170,17 @@ fn run_velocity(seed: u64, params: (u32, u32, u32), cycles: u64) -> Result<u64, 
     let mut m = VelocityEstimator::new(sd, sp, bits).unwrap();
     let mut h = Harness::new(HVelocity::new(sd, sp, bits).unwrap());
     let mut mot = Motion::new(seed);
-    let mut cap_rng = Rng(seed ^ 0xA5A5);
+    let mut cap_rng = fastrand::Rng::with_seed(seed ^ 0xA5A5);
     let mut next_cap = 50u64;
     let mut dones = 0;
     for c in 0..cycles {
         let (rst, position, edge_time, now, vel_mode) = mot.next(if c == 0 { 1 } else { 9_000 });
         let capture = c == next_cap;
         if capture {
-            next_cap = c + if cap_rng.one_in(10) {
-                1 + cap_rng.below(40)
+            next_cap = c + if cap_rng.u64(..10) == 0 {
+                1 + cap_rng.u64(..40)
             } else {
-                36 + cap_rng.below(300)
+                36 + cap_rng.u64(..300)
             };
         }
         let i = VelocityIn {

@@ -353,15 +353,13 @@ mod tests {
     /// no earlier than `next_event`, and `skip(n)` equals n steps.
     #[test]
     fn next_event_and_skip_agree_with_stepping() {
-        let mut seed = 0xD1B5_4A32_D192_ED03u64;
+        let mut rng = fastrand::Rng::with_seed(0xD1B5_4A32_D192_ED03);
         for n in [0u8, 2, 7] {
             let mut e = Encoder::new(n).unwrap();
             let (mut a, mut b) = (false, false);
             let (mut tight, mut rest) = (0, 0);
             for c in 0..3000 {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
+                let seed = rng.u64(..);
                 match seed % 16 {
                     0 => a = !a,
                     1 => b = !b,

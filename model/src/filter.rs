@@ -221,7 +221,7 @@ mod tests {
     /// admissible n.
     #[test]
     fn next_event_and_skip_agree_with_stepping() {
-        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rng = fastrand::Rng::with_seed(0x9E37_79B9_7F4A_7C15);
         for n in [0u8, 1, 3, 15] {
             let mut f = EncFilter::new(n).unwrap();
             f.step(&EncFilterIn {
@@ -229,10 +229,7 @@ mod tests {
                 x: false,
             });
             for _ in 0..400 {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
-                let x = seed & 1 == 1;
+                let x = rng.bool();
                 f.step(&EncFilterIn { rst: false, x });
                 for held in [false, true] {
                     let i = EncFilterIn {

@@ -189,13 +189,10 @@ mod tests {
     /// every held input, every admissible n up to 40.
     #[test]
     fn next_event_and_skip_agree_with_stepping() {
-        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut rng = fastrand::Rng::with_seed(0x2545_F491_4F6C_DD1D);
         let mut q = QuadDecoder::new(5).unwrap();
         for _ in 0..300 {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            let r = seed;
+            let r = rng.u64(..);
             q.step(&QuadDecoderIn {
                 rst: r & 0x70 == 0,
                 a: r & 1 == 1,

@@ -22,20 +22,6 @@ use jcservo_model::regs;
 use jcservo_model::sampler::{Sampler, SamplerIn};
 use std::fmt::Debug;
 
-/// xorshift64.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn one_in(&mut self, n: u64) -> bool {
-        self.next().is_multiple_of(n)
-    }
-}
-
 /// How often `next_event` was exact (the first change) and how often the
 /// block was at rest — the checks must see both kinds of state.
 #[derive(Default, Debug)]
@@ -87,17 +73,17 @@ fn check<B, I, O>(
 
 #[test]
 fn sampler_skip_matches_stepping() {
-    let mut rng = Rng(0x1234_5678_9ABC_DEF1);
+    let mut rng = fastrand::Rng::with_seed(0x1234_5678_9ABC_DEF1);
     let mut s = Sampler::new(64, 5, 3, 8).unwrap();
     let mut t = Tally::default();
     let (mut pos, mut edge, mut now) = (0u32, 0u32, 0u32);
     for c in 0..6000 {
-        if rng.one_in(23) {
-            pos = pos.wrapping_add(if rng.one_in(3) { u32::MAX } else { 1 });
+        if rng.u64(..23) == 0 {
+            pos = pos.wrapping_add(if rng.u64(..3) == 0 { u32::MAX } else { 1 });
             edge = now;
         }
         let i = SamplerIn {
-            rst: c < 2 || rng.one_in(1500),
+            rst: c < 2 || rng.u64(..1500) == 0,
             position: pos,
             edge_time: edge,
             now,
@@ -121,28 +107,28 @@ fn sampler_skip_matches_stepping() {
 
 #[test]
 fn fault_unit_skip_matches_stepping() {
-    let mut rng = Rng(0x0F0F_1234_8888_2222);
+    let mut rng = fastrand::Rng::with_seed(0x0F0F_1234_8888_2222);
     let mut f = FaultUnit::new();
     let mut t = Tally::default();
     let mut out_en = false;
     let mut watchdog = 2;
     for c in 0..20_000u32 {
-        if rng.one_in(300) {
+        if rng.u64(..300) == 0 {
             out_en = !out_en;
         }
-        if rng.one_in(400) {
-            watchdog = (rng.next() % 4) as u32;
+        if rng.u64(..400) == 0 {
+            watchdog = rng.u64(..4) as u32;
         }
         let i = FaultUnitIn {
-            rst: c < 2 || rng.one_in(5000),
+            rst: c < 2 || rng.u64(..5000) == 0,
             tick: c.is_multiple_of(64),
             out_en,
             qerr_fault: c % 5000 < 2500,
-            qerr: rng.one_in(700),
-            overspeed: rng.one_in(900),
-            dac_code_wr: rng.one_in(90),
-            clear: rng.one_in(500),
-            control_wr: rng.one_in(150),
+            qerr: rng.u64(..700) == 0,
+            overspeed: rng.u64(..900) == 0,
+            dac_code_wr: rng.u64(..90) == 0,
+            clear: rng.u64(..500) == 0,
+            control_wr: rng.u64(..150) == 0,
             watchdog,
         };
         f.step(&i);
@@ -156,8 +142,8 @@ fn fault_unit_skip_matches_stepping() {
                 dac_code_wr: false,
                 clear: false,
                 control_wr: false,
-                watchdog: (rng.next() % 3) as u32,
-                out_en: out_en ^ rng.one_in(3),
+                watchdog: rng.u64(..3) as u32,
+                out_en: out_en ^ (rng.u64(..3) == 0),
                 ..i
             },
         ] {
@@ -177,13 +163,13 @@ fn fault_unit_skip_matches_stepping() {
 
 #[test]
 fn emif_regs_skip_matches_stepping() {
-    let mut rng = Rng(0x5555_AAAA_1357_9BDF);
+    let mut rng = fastrand::Rng::with_seed(0x5555_AAAA_1357_9BDF);
     let mut r = EmifRegs::new();
     let mut t = Tally::default();
     let mut bus = EmifRegsIn::default();
     for c in 0..20_000u32 {
-        if rng.one_in(4) {
-            let x = rng.next();
+        if rng.u64(..4) == 0 {
+            let x = rng.u64(..);
             bus.emif_ce_n = x & 1 == 0;
             bus.emif_aoe_n = x & 2 == 0;
             bus.emif_are_n = x & 2 == 0;
@@ -191,12 +177,12 @@ fn emif_regs_skip_matches_stepping() {
             bus.emif_ea = (x >> 8) as u8 % 16;
             bus.emif_ed_in = if x & 16 == 0 { 0 } else { (x >> 32) as u32 };
         }
-        if rng.one_in(50) {
-            bus.status = (rng.next() % 32) as u32;
-            bus.position = rng.next() as u32;
+        if rng.u64(..50) == 0 {
+            bus.status = rng.u64(..32) as u32;
+            bus.position = rng.u64(..) as u32;
         }
         let i = EmifRegsIn {
-            rst: c < 2 || rng.one_in(4000),
+            rst: c < 2 || rng.u64(..4000) == 0,
             config_word: 0xC0FF_EE00,
             ..bus
         };
@@ -207,7 +193,11 @@ fn emif_regs_skip_matches_stepping() {
             emif_aoe_n: true,
             emif_are_n: true,
             emif_awe_n: true,
-            emif_ed_in: if rng.one_in(2) { 0 } else { bus.emif_ed_in ^ 1 },
+            emif_ed_in: if rng.u64(..2) == 0 {
+                0
+            } else {
+                bus.emif_ed_in ^ 1
+            },
             ..i
         };
         for held in [EmifRegsIn { rst: false, ..i }, idle] {
@@ -251,16 +241,16 @@ fn emif_regs_skip_matches_stepping() {
 #[test]
 fn dac_master_and_control_skip_match_stepping() {
     for sclk_div in [2u32, 4, 10] {
-        let mut rng = Rng(0x7777_0000_1111_3333 ^ u64::from(sclk_div));
+        let mut rng = fastrand::Rng::with_seed(0x7777_0000_1111_3333 ^ u64::from(sclk_div));
         let mut m = DacMaster::new(sclk_div).unwrap();
         let mut d = DacControl::new(sclk_div, 0x0248).unwrap();
         let (mut tm, mut td) = (Tally::default(), Tally::default());
         let mut en = false;
         for c in 0..20_000u32 {
             let mi = DacMasterIn {
-                rst: c < 2 || rng.one_in(3000),
-                start: rng.one_in(60),
-                word: rng.next() as u32,
+                rst: c < 2 || rng.u64(..3000) == 0,
+                start: rng.u64(..60) == 0,
+                word: rng.u64(..) as u32,
             };
             m.step(&mi);
             let idle = DacMasterIn::default();
@@ -273,13 +263,15 @@ fn dac_master_and_control_skip_match_stepping() {
                 DacMaster::skip,
                 &mut tm,
             );
-            if rng.one_in(700) {
+            if rng.u64(..700) == 0 {
                 en = !en;
             }
             let ci = DacControlIn {
-                rst: c < 2 || rng.one_in(4000),
-                dac_code: rng.next() as u16,
-                dac_code_wr: rng.one_in(120),
+                rst: c < 2 || rng.u64(..4000) == 0,
+                dac_code: rng.u64(..) as u16,
+                // a write per ≈ 60·sclk_div cycles: frames (≈ 24·sclk_div
+                // cycles) with idle time between them at every divider
+                dac_code_wr: rng.u64(..60 * u64::from(sclk_div)) == 0,
                 dac_limit: 0x6000,
                 drv_enable: en,
             };

@@ -16,35 +16,24 @@ use jcservo_model::divider::{Divider, DividerIn};
 use jcservo_model::event::NEVER;
 use jcservo_model::velocity::{VelocityEstimator, VelocityIn, PUBLISH_LATENCY};
 
-/// xorshift64.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-}
-
 /// From every cycle of divisions with and without overflow (divisor 0,
 /// high word ≥ divisor), `skip(m)` equals `m` steps for every
 /// `m < next_event`, and without overflow the result is ⌊N/d⌋.
 #[test]
 fn divider_closed_form_equals_iterations() {
-    let mut rng = Rng(0x5EED_0000_D1D1_0001);
+    let mut rng = fastrand::Rng::with_seed(0x5EED_0000_D1D1_0001);
     let idle = DividerIn::default();
     let mut overflows = 0;
     for case in 0..300 {
         let d = match case % 5 {
             0 => 0,
-            1 => (rng.next() as u32) >> (rng.next() % 31),
-            _ => (rng.next() as u32) | 1,
+            1 => (rng.u64(..) as u32) >> rng.u64(..31),
+            _ => (rng.u64(..) as u32) | 1,
         };
         let n = match case % 3 {
-            0 => rng.next(),
-            1 => rng.next() >> 20,
-            _ => (u64::from(d) << 32).wrapping_sub(rng.next() % 4),
+            0 => rng.u64(..),
+            1 => rng.u64(..) >> 20,
+            _ => (u64::from(d) << 32).wrapping_sub(rng.u64(..4)),
         };
         let mut div = Divider::new();
         div.step(&DividerIn {
@@ -101,21 +90,17 @@ fn outs(e: &mut VelocityEstimator, i: &VelocityIn) -> (bool, i32, u32, u32, u32)
 #[test]
 fn estimator_jumps_to_its_done_cycle() {
     for (mode, bits) in [(true, 8u32), (false, 8), (true, 3)] {
-        let mut rng = Rng(0xE57_0000_1234 ^ u64::from(bits));
+        let mut rng = fastrand::Rng::with_seed(0xE57_0000_1234 ^ u64::from(bits));
         let mut est = VelocityEstimator::new(64, 3, bits).unwrap();
         let (mut pos, mut edge, mut now) = (0u32, 0u32, 0u32);
         let mut exact = 0;
         for c in 0..4000u32 {
-            if rng.next().is_multiple_of(9) {
-                pos = pos.wrapping_add(if rng.next().is_multiple_of(3) {
-                    u32::MAX
-                } else {
-                    5
-                });
+            if rng.u64(..9) == 0 {
+                pos = pos.wrapping_add(if rng.u64(..3) == 0 { u32::MAX } else { 5 });
                 edge = now;
             }
             let drive = VelocityIn {
-                rst: c < 2 || rng.next().is_multiple_of(1500),
+                rst: c < 2 || rng.u64(..1500) == 0,
                 capture: c % 64 == 63,
                 position: pos,
                 edge_time: edge,
@@ -165,10 +150,10 @@ fn estimator_jumps_to_its_done_cycle() {
 #[test]
 fn dac_frame_mode_equals_stepping_and_pins_follow_the_word() {
     for sclk_div in [2u32, 4, 10] {
-        let mut rng = Rng(0xDAC0_0000_0000_0001 ^ u64::from(sclk_div));
+        let mut rng = fastrand::Rng::with_seed(0xDAC0_0000_0000_0001 ^ u64::from(sclk_div));
         let idle = DacMasterIn::default();
         for _ in 0..40 {
-            let word = (rng.next() as u32) & 0xff_ffff;
+            let word = (rng.u64(..) as u32) & 0xff_ffff;
             let mut m = DacMaster::new(sclk_div).unwrap();
             m.step(&DacMasterIn {
                 rst: true,

@@ -10,13 +10,8 @@ use jcservo_model::regs;
 /// Deterministic stimulus: reset, bus writes and reads, encoder motion
 /// with a few illegal two-step jumps.
 fn stimulus(cycles: u64) -> Vec<CoreIn> {
-    let mut x = 0x2545_F491_4F6C_DD1Du64;
-    let mut rnd = move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        x
-    };
+    let mut rng = fastrand::Rng::with_seed(0x2545_F491_4F6C_DD1D);
+    let mut rnd = move || rng.u64(..);
     let gray = [(false, false), (true, false), (true, true), (false, true)];
     let mut count: i64 = 0;
     let mut out = Vec::with_capacity(cycles as usize);

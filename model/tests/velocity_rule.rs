@@ -9,22 +9,6 @@
 use jcservo_model::sampler::{Sampler, SamplerIn};
 use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};
 
-/// splitmix64.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-}
-
 /// The documented rule, state kept between ticks.
 struct Reference {
     s: u64,
@@ -80,7 +64,7 @@ impl Reference {
 /// Random motion (standstill, creeping, fast, both directions, rare huge
 /// jumps), random vel_mode; every tick compared with the reference.
 fn check_rule(name: &str, seed: u64, s: u32, sp: u32, bits: u32, cycles: u32) -> (u32, u32, u32) {
-    let mut rng = Rng(seed);
+    let mut rng = fastrand::Rng::with_seed(seed);
     let mut smp = Sampler::new(s, 4, sp, bits).unwrap();
     let mut r = Reference {
         s: s as u64,
@@ -118,19 +102,19 @@ fn check_rule(name: &str, seed: u64, s: u32, sp: u32, bits: u32, cycles: u32) ->
     let (mut ticks, mut mt_nonzero, mut saturated) = (0, 0, 0);
     for now in 0..cycles {
         if seg == 0 {
-            seg = 50 + rng.below(6 * s as u64) as u32;
-            rate = [0, 0, 5 * s as u64, s as u64 / 2, 40, 9, 3][rng.below(7) as usize];
-            dir = if rng.below(2) == 0 { 1 } else { -1 };
+            seg = 50 + rng.u64(..6 * s as u64) as u32;
+            rate = [0, 0, 5 * s as u64, s as u64 / 2, 40, 9, 3][rng.u64(..7) as usize];
+            dir = if rng.u64(..2) == 0 { 1 } else { -1 };
         }
         seg -= 1;
-        if rng.below(5 * s as u64) == 0 {
+        if rng.u64(..5 * s as u64) == 0 {
             mode = !mode;
         }
         // the encoder output of this cycle (position includes this cycle's step)
-        if rng.below(40 * s as u64) == 0 {
-            pos = rng.next() as u32;
+        if rng.u64(..40 * s as u64) == 0 {
+            pos = rng.u64(..) as u32;
             edge_time = now;
-        } else if rate != 0 && rng.below(rate) == 0 {
+        } else if rate != 0 && rng.u64(..rate) == 0 {
             pos = pos.wrapping_add(dir as u32);
             edge_time = now;
         }

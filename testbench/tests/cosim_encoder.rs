@@ -13,16 +13,6 @@ const F: f64 = 90e6;
 /// One count, rad.
 const COUNT: f64 = TAU / (1u64 << 18) as f64;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 fn plant(theta0: f64, omega0: f64, a: f64, coulomb: f64) -> PlantConfig {
     PlantConfig {
         a,
@@ -39,7 +29,7 @@ fn plant(theta0: f64, omega0: f64, a: f64, coulomb: f64) -> PlantConfig {
 fn random_run(cfg: &PlantConfig, seed: u64, periods: u64, vmax: f64) -> (u64, u64, i64, u32, u32) {
     let mut m = Motion::new(cfg, &EncoderConfig::default(), F).unwrap();
     let mut twin = EventPlant::new(cfg).unwrap();
-    let mut rng = Rng(seed);
+    let mut rng = fastrand::Rng::with_seed(seed);
     let mut v = 0.0;
     let (mut prev_ab, mut prev_n) = (quadrature(cfg.theta0), encoder_count(cfg.theta0));
     assert_eq!(m.ab(0), prev_ab);
@@ -48,8 +38,8 @@ fn random_run(cfg: &PlantConfig, seed: u64, periods: u64, vmax: f64) -> (u64, u6
     for k in 0..periods {
         let c0 = k * 8192;
         // a new level every ~5 periods (re-applied each period all the same)
-        if k == 0 || rng.next() < 0.2 {
-            v = vmax * (2.0 * rng.next() - 1.0);
+        if k == 0 || rng.f64() < 0.2 {
+            v = vmax * (2.0 * rng.f64() - 1.0);
         }
         m.set_input(c0, v);
         twin.advance_to(c0 as f64 / F);
@@ -93,7 +83,7 @@ fn ab_follow_quadrature_of_sampled_theta_random_inputs() {
 #[test]
 fn ab_follow_quadrature_with_coulomb_stops() {
     // F_c = 1 V against ±5 V inputs: stops, sticks and breakaways
-    let (bad, crossings, _, stops, stuck) = random_run(&plant(-1.0, 0.5, 0.5, 1.0), 12, 600, 5.0);
+    let (bad, crossings, _, stops, stuck) = random_run(&plant(-1.0, 0.5, 0.5, 1.0), 12, 2000, 5.0);
     eprintln!("Coulomb: {crossings} crossing cycles, {stops} stops, {stuck} stuck periods, {bad} mismatches");
     assert!(crossings > 1_000, "too little motion: {crossings}");
     assert!(stops > 10 && stuck > 10, "{stops} stops, {stuck} stuck");
@@ -210,12 +200,12 @@ fn counts_stay_exact_a_million_revolutions_out() {
         Motion::new(&plant(x, 0.3, 0.001642, 0.0), &enc, F).unwrap(),
         Motion::new(&plant(big, 0.3, 0.001642, 0.0), &enc, F).unwrap(),
     );
-    let mut rng = Rng(5);
+    let mut rng = fastrand::Rng::with_seed(5);
     let (mut es, mut el) = (Vec::new(), Vec::new());
     let (mut ps, mut pl) = (s.ab(0), l.ab(0));
     assert_eq!(ps, pl);
     for k in 0..200u64 {
-        let v = 0.4 * rng.next() - 0.2;
+        let v = 0.4 * rng.f64() - 0.2;
         s.set_input(k * 8192, v);
         l.set_input(k * 8192, v);
         for c in k * 8192..(k + 1) * 8192 {

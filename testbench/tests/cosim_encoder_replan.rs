@@ -16,17 +16,6 @@ use jcservo_testbench::plant::PlantConfig;
 
 const F: f64 = 90e6;
 
-/// xorshift64 → [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// Returns (cycles with a count change, mismatching cycles).
 fn run(cfg: &PlantConfig, seed: u64, cycles: u64, v0: f64) -> (u64, u64) {
     run_h(cfg, seed, cycles, v0, None)
@@ -37,16 +26,16 @@ fn run(cfg: &PlantConfig, seed: u64, cycles: u64, v0: f64) -> (u64, u64) {
 fn run_h(cfg: &PlantConfig, seed: u64, cycles: u64, v0: f64, horizon: Option<u64>) -> (u64, u64) {
     let mut m = Motion::new(cfg, &EncoderConfig::default(), F).unwrap();
     let mut twin = EventPlant::new(cfg).unwrap();
-    let mut rng = Rng(seed);
+    let mut rng = fastrand::Rng::with_seed(seed);
     let mut v = v0;
     let mut prev_n = encoder_count(cfg.theta0);
     let (mut crossings, mut bad) = (0, 0);
     for c in 0..cycles {
         if c % 97 == 0 {
-            v += if rng.next() < 0.2 {
-                6.0 * rng.next() - 3.0
+            v += if rng.f64() < 0.2 {
+                6.0 * rng.f64() - 3.0
             } else {
-                1e-3 * (rng.next() - 0.5)
+                1e-3 * (rng.f64() - 0.5)
             };
             v = v.clamp(-3.0, 3.0);
             if let Some(h) = horizon {

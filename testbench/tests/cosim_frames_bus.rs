@@ -61,11 +61,9 @@ fn script(fast: bool) -> (Seen, JcservoCore, u64) {
     bus(&mut w, &mut |b| {
         b.write(regs::ADDR_CONTROL, regs::CONTROL_OUT_EN);
     });
-    let mut x = 0x9E37_79B9u32;
+    let mut rng = fastrand::Rng::with_seed(0x9E37_79B9);
     for k in 0..24u32 {
-        x ^= x << 13;
-        x ^= x >> 17;
-        x ^= x << 5;
+        let x = rng.u32(..);
         let irq = w.wait_irq(20_000).expect("an interrupt");
         assert!(irq > 0);
         w.idle(u64::from(x % 60));

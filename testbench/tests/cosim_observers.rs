@@ -6,8 +6,9 @@
 //!   2× the floating ideal-sensor loop's figure for the same preset, or
 //!   5 counts, whichever is larger — reached by IDOB, IMP, MIMP and T1O2
 //!   (17.5 counts against 17.6: by 0.5 %, and at this r only — over
-//!   r = 1.94 … 2.06 T1O2 is 1.99 … 2.34 × ideal).  T2O3 does NOT reach it
-//!   (see `jcservo_dsp::sensor::chain`, "What limits T1O2 and T2O3"): its
+//!   r = 1.94 … 2.06 T1O2 is 1.99 … 2.34 × ideal).  T2O3 does NOT reach it,
+//!   and cannot through a one-count sensor (`sensing_limits.rs`; see
+//!   `jcservo_dsp::sensor::chain`, "What limits T1O2 and T2O3"): its
 //!   test pins the best achieved with a margin (measured 25.9 counts =
 //!   2.78 × ideal, 2.72 … 2.99 × over r; pinned at 3.1 ×), so a regression
 //!   still fails.

@@ -4,20 +4,6 @@
 use jcservo_testbench::cosim::plant::EventPlant;
 use jcservo_testbench::plant::{Plant, PlantConfig};
 
-/// xorshift64*: deterministic test inputs.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
 fn cfg(a: f64, viscous: f64, coulomb: f64, omega0: f64) -> PlantConfig {
     PlantConfig {
         a,
@@ -40,9 +26,9 @@ fn matches_floating_exact_zoh_on_random_piecewise_constant_inputs() {
         let ts = 1.0 / 90e6 * 8192.0;
         let mut float = Plant::new(&c, ts).unwrap();
         let mut ev = EventPlant::new(&c).unwrap();
-        let mut rng = Rng(seed);
+        let mut rng = fastrand::Rng::with_seed(seed);
         for k in 0..3000 {
-            let u = rng.range(-5.0, 5.0);
+            let u = 10.0 * rng.f64() - 5.0;
             float.advance(u, &|_| 0.0);
             ev.set_input(u);
             ev.advance_to((k + 1) as f64 * ts);

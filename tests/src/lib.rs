@@ -1,6 +1,6 @@
 //! Cross-crate test support for jcservo (see `tests/tests/`).
 //!
-//! - [`Rng`]: a tiny deterministic xorshift generator for stimulus;
+//! - [`Rng`]: deterministic stimulus bits (over `fastrand`);
 //! - [`fixture`]: the hand-written Verilog/VHDL fixture designs in
 //!   `tests/fixtures/` and their Rust reference model, used to test the
 //!   flows of `jcservo_hdl::flow` independently of the real core;
@@ -22,39 +22,34 @@ pub mod twins;
 
 // ───────────────────────────── stimulus RNG ─────────────────────────────
 
-/// xorshift64* — deterministic, seedable, good enough for stimulus.
+/// Deterministic, seedable stimulus bits ([`fastrand`]'s wyrand).
 #[derive(Clone, Debug)]
-pub struct Rng(u64);
+pub struct Rng(fastrand::Rng);
 
 impl Rng {
-    /// A generator from a non-zero-ised seed.
+    /// A generator from `seed`.
     pub fn new(seed: u64) -> Rng {
-        Rng((seed ^ 0x9E37_79B9_7F4A_7C15) | 1)
+        Rng(fastrand::Rng::with_seed(seed))
     }
 
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        self.0.u64(..)
     }
 
     /// Next 32 random bits.
     pub fn next_u32(&mut self) -> u32 {
-        (self.next_u64() >> 32) as u32
+        self.0.u32(..)
     }
 
-    /// True with probability `num/den`.
+    /// True with probability `num/den` (`den > 0`).
     pub fn chance(&mut self, num: u32, den: u32) -> bool {
-        (self.next_u64() % den as u64) < num as u64
+        self.0.u32(..den) < num
     }
 
     /// Uniform in `0..n` (`n > 0`).
     pub fn below(&mut self, n: u64) -> u64 {
-        self.next_u64() % n
+        self.0.u64(..n)
     }
 }
 

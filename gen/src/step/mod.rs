@@ -270,6 +270,7 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
         duration,
         ts: TS,
         record_every,
+        chain: None,
     })
 }
 

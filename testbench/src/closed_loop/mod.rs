@@ -51,7 +51,7 @@
 //! * max_abs_jerk: max over k of |ā_{k+1} − ā_k|/Ts where ā_k is the
 //!   plant's mean acceleration over period k (see [`crate::plant`]).
 
-use jcservo_dsp::controller::{ControlOutput, Controller, Law};
+use jcservo_dsp::controller::{ControlOutput, Controller, Law, Measurement};
 use jcservo_dsp::dob::{Dob, DobError, DobSpec};
 use jcservo_dsp::frontend::{Frontend, FrontendConfig, RegSample, VelocitySource};
 use jcservo_dsp::jctoc::{Jctoc, Reference, Terminal};
@@ -68,12 +68,14 @@ use crate::plant::{Plant, PlantConfig};
 use crate::reference::RefKind;
 
 mod figures;
+pub mod probe;
 mod trace;
 
 pub use figures::{
     jerk_reversals, max_abs_jerk, max_abs_jerk_window, max_abs_u, max_abs_u_star, overshoot,
     settling_2pct, stays_within, t_f, t_s1, t_s2, Summary, JERK_WINDOW,
 };
+pub use probe::LawProbe;
 pub use trace::{Row, Trace};
 
 /// Radians per encoder count.
@@ -225,6 +227,9 @@ pub struct LoopConfig {
     pub ts: f64,
     /// Keep every N-th row in the trace (1: all; ≥ 1).
     pub record_every: u32,
+    /// The sensor chain's design for the estimated sensors (None:
+    /// [`ChainConfig::for_observer`] of [`LoopConfig::observer`]).
+    pub chain: Option<ChainConfig>,
 }
 
 impl LoopConfig {
@@ -244,6 +249,7 @@ impl LoopConfig {
             duration: 0.6,
             ts: TS,
             record_every: 1,
+            chain: None,
         }
     }
 }
@@ -277,7 +283,9 @@ impl LoopConfig {
                 }
             },
             home: self.home(),
-            chain: ChainConfig::for_observer(self.observer.as_ref()),
+            chain: self
+                .chain
+                .unwrap_or_else(|| ChainConfig::for_observer(self.observer.as_ref())),
             ..FrontendConfig::default()
         }
     }
@@ -449,7 +457,7 @@ pub fn run_with_progress(
     tr.reserve((n / cfg.record_every.max(1) as usize + 1).min(1 << 21));
     let every = cfg.record_every.max(1) as usize;
     let mut k = 0usize;
-    run_inner(cfg, None, progress, &mut |w| {
+    run_inner(cfg, None, None, progress, &mut |w| {
         if k.is_multiple_of(every) {
             tr.push(w);
         }
@@ -462,14 +470,22 @@ pub fn run_with_progress(
 /// ([`jcservo_dsp::jctoc::Terminal`]); other laws ignore it.
 pub fn run_with_terminal(cfg: &LoopConfig, terminal: Terminal) -> Result<Trace, LoopError> {
     let mut tr = Trace::new(cfg.ts, 1, cfg.plant.theta0, cfg.reference.first_move_end());
-    run_inner(cfg, Some(terminal), &mut |_| {}, &mut |w| tr.push(w))?;
+    run_inner(cfg, Some(terminal), None, &mut |_| {}, &mut |w| tr.push(w))?;
     Ok(tr)
 }
 
 /// Run a configuration handing every row to `sink` and storing nothing
 /// (`record_every` is ignored): soak runs of any length.
 pub fn run_streaming(cfg: &LoopConfig, sink: &mut dyn FnMut(&Row)) -> Result<(), LoopError> {
-    run_inner(cfg, None, &mut |_| {}, sink)
+    run_inner(cfg, None, None, &mut |_| {}, sink)
+}
+
+/// Run a configuration whose law measurement `probe` may replace each tick
+/// (see [`probe`]): sensing-limit experiments.
+pub fn run_probed(cfg: &LoopConfig, probe: &mut dyn LawProbe) -> Result<Trace, LoopError> {
+    let mut tr = Trace::new(cfg.ts, 1, cfg.plant.theta0, cfg.reference.first_move_end());
+    run_inner(cfg, None, Some(probe), &mut |_| {}, &mut |w| tr.push(w))?;
+    Ok(tr)
 }
 
 /// The registers the core would show, synthesised from the plant: POSITION
@@ -520,6 +536,7 @@ impl Registers {
 fn run_inner(
     cfg: &LoopConfig,
     terminal: Option<Terminal>,
+    mut probe: Option<&mut dyn LawProbe>,
     progress: &mut dyn FnMut(f64),
     sink: &mut dyn FnMut(&Row),
 ) -> Result<(), LoopError> {
@@ -545,11 +562,18 @@ fn run_inner(
             _ => fe.from_registers(&regs.read(th, w, t, cfg.ts), u_prev, d_hat_prev),
         };
         ctl.shift(sensed.shift);
+        let law = match probe.as_deref_mut().and_then(|p| p.law(t, th, w)) {
+            Some((theta, omega)) => Measurement {
+                theta: counts_of(theta).map_or(f32::NAN, |c| fe.frame().to_rel(c)),
+                omega: omega as f32,
+            },
+            None => sensed.law,
+        };
         let r_abs = cfg.target_at(t);
         let target = counts_of(r_abs).unwrap_or_default();
         let (rd, rdd) = cfg.target_rates_at(t);
         let o = ctl.step_split(
-            &sensed.law,
+            &law,
             &sensed.observer,
             &Reference {
                 r: fe.reference(target),
@@ -558,6 +582,9 @@ fn run_inner(
             },
         );
         (u_prev, d_hat_prev) = (o.u, o.d_hat);
+        if let Some(p) = probe.as_deref_mut() {
+            p.applied(o.u, o.d_hat);
+        }
         let iv = plant.advance(o.u as f64, &dfn);
         let mut w_row = row(t, r_abs, th, w, &o);
         w_row.acc = iv.mean_acc;

@@ -75,11 +75,9 @@ mod tests {
             f64::NEG_INFINITY,
             f64::NAN,
         ];
-        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rng = fastrand::Rng::with_seed(0x9E37_79B9_7F4A_7C15);
         for _ in 0..200_000 {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
+            let s = rng.u64(..);
             let mag = 10f64.powi((s % 40) as i32 - 10);
             let frac = (s >> 11) as f64 / (1u64 << 53) as f64;
             let x = (frac - 0.5) * 2.0 * mag;
