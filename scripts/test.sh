@@ -8,7 +8,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 need=()
-for pair in iverilog:iverilog verilator:verilator ghdl:ghdl yosys:yosys nextpnr-ice40:nextpnr-ice40 icetime:fpga-icestorm gtkwave:gtkwave; do
+# GHDL: the benches run on its LLVM back end (≈ 3 × faster than mcode on long vectors), lint and
+# formal on mcode (faster for short analyses): both back ends, named so that apt installs both
+# (hdl/src/flow/sim.rs)
+for pair in iverilog:iverilog verilator:verilator ghdl:ghdl ghdl-mcode:ghdl-mcode ghdl-llvm:ghdl-llvm yosys:yosys nextpnr-ice40:nextpnr-ice40 icetime:fpga-icestorm gtkwave:gtkwave; do
     tool=${pair%%:*}; pkg=${pair#*:}
     command -v "$tool" >/dev/null 2>&1 || need+=("$pkg")
 done
@@ -20,7 +23,7 @@ if [ ${#need[@]} -gt 0 ]; then
     $SUDO apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}" >/dev/null
 fi
-for tool in iverilog verilator ghdl yosys nextpnr-ice40 icepack icetime icepll; do
+for tool in iverilog verilator ghdl ghdl-mcode ghdl-llvm yosys nextpnr-ice40 icepack icetime icepll; do
     command -v "$tool" >/dev/null || { echo "error: $tool is still missing after apt-get" >&2; exit 1; }
 done
 python3 -c 'import venv, ensurepip' || { echo "error: python3 venv/ensurepip still missing after apt-get" >&2; exit 1; }

@@ -134,24 +134,25 @@
 //! triangle, in which it sees the nominal model's prediction from the
 //! corner (u + d̂ known, the new residual d − d̂ not); the DOB reads this
 //! chain's DOB-side observer at ω_o.  Worst × ideal over r = 1.94 … 2.06
-//! (in brackets: how far, in counts, the residual had moved the shaft when
-//! the law was told):
+//! (in brackets: how far, in counts, the residual had moved T2O3's shaft
+//! when the law was told, at the three ω_o):
 //!
 //! | | T2O3 265 | T1O2 650 |
 //! |---|---|---|
 //! | exact law (H = 0), ω_o 10000 / 3000 / 1000 | 3.07 / 2.80 / **1.66** | 1.68 / 1.49 / 2.16 |
-//! | H = 1 ms (≤ 0.05 … 0.11 c) | 2.62 / 2.74 / 2.44 | 1.65 / 1.60 / 2.23 |
-//! | H = 3 ms (≤ 0.7 … 1.4 c) | 2.76 / 3.21 / 5.13 | 1.52 / 1.48 / 2.07 |
+//! | H = 1 ms (≤ 0.05 / 0.05 / 0.11 c) | 2.62 / 2.74 / 2.44 | 1.65 / 1.60 / 2.23 |
+//! | H = 3 ms (≤ 0.68 / 0.80 / 1.36 c) | 2.76 / 3.21 / 5.13 | 1.52 / 1.48 / 2.07 |
 //! | this chain (as shipped) | 2.95 | 2.14 |
 //!
 //! (ω_o 500 … 5000 in the example: T2O3 misses at H = 1 ms for every one.)
 //! A sensor that resolves one count learns of the residual when it has
 //! moved the shaft by about a count, ≈ 3 … 4 ms after the corner (the
-//! residual grows like b·Δḋ·t³/6, Δḋ = 16 V/s); by then T2O3 has lost the
-//! 2 × bound for every DOB-side bandwidth, even with the exact state from
-//! then on, while T1O2 holds it at the shipped ω_o.  T2O3's 2 × needs a finer position sensor
-//! than 2¹⁸ counts/rev (or about 3 × for this one); T1O2 sits at the bound
-//! because its law side costs what the oracle says it may.
+//! motion it causes grows like b·Δḋ·t³/6, Δḋ = 16 V/s); by then T2O3 has
+//! lost the 2 × bound for every DOB-side bandwidth, even with the exact
+//! state from then on, while T1O2 holds it at the shipped ω_o.  T2O3's
+//! 2 × needs a finer position sensor than 2¹⁸ counts/rev (or a bound of
+//! about 3 × for this one); T1O2 sits at its bound because its law side
+//! costs about what the oracle allows.
 //!
 //! The earlier measurements (before the per-observer design; the argument
 //! holds):

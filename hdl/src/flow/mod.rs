@@ -54,7 +54,8 @@ pub mod vectors;
 pub use formal::{prove_equivalent, EquivReport};
 pub use lint::{lint_ghdl, lint_verilator, lint_yosys};
 pub use sim::{
-    run_ghdl, run_icarus, run_verilator, Bench, Mismatch, SimOutcome, SimReport, Simulator,
+    ghdl_bench_tool, run_ghdl, run_icarus, run_verilator, Bench, Mismatch, SimOutcome, SimReport,
+    Simulator,
 };
 pub use synth::{synth_report, synth_report_seeds, SynthReport};
 pub use tb::{DesignPorts, VhdlPortStyle};
@@ -189,6 +190,7 @@ fn package_of(tool: &str) -> &'static str {
         "iverilog" | "vvp" => "iverilog",
         "verilator" => "verilator",
         "ghdl" => "ghdl",
+        "ghdl-llvm" => "ghdl-llvm",
         "yosys" => "yosys",
         "nextpnr-ice40" => "nextpnr-ice40",
         "icepack" | "icetime" | "icepll" => "fpga-icestorm",

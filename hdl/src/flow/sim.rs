@@ -14,6 +14,13 @@
 //! of the whole bench; Verilator benches are built without tracing and
 //! refuse). It is off in [`Bench::run`].
 //!
+//! GHDL benches use its LLVM back end (`ghdl-llvm`, Debian package
+//! `ghdl-llvm`) when it is installed and `GHDL_BACKEND` is not set: it
+//! compiles the design to native code and replays the core's long vectors
+//! ≈ 3 × faster than the default mcode back end (same results; see
+//! [`ghdl_bench_tool`]). Lint and formal flows keep plain `ghdl`, whose many
+//! short analyses are faster on mcode.
+//!
 //! A missing simulator is `Err(FlowError::ToolMissing)`, never a skip. The
 //! work directory is deleted after a pass and kept (path in the report or
 //! error) otherwise.
@@ -194,8 +201,22 @@ pub struct Bench {
     simulator: Simulator,
     design: DesignPorts,
     wd: WorkDir,
+    /// The tool that runs the built bench: `vvp`, the GHDL executable it
+    /// was built with ([`ghdl_bench_tool`]); unused for Verilator.
+    runner: &'static str,
     /// Seconds spent compiling/elaborating.
     pub build_seconds: f64,
+}
+
+/// The GHDL executable a [`Bench`] builds and runs with: `ghdl-llvm` when
+/// installed and `GHDL_BACKEND` is unset, else `ghdl` (the Debian wrapper,
+/// which honours `GHDL_BACKEND` and defaults to mcode).
+pub fn ghdl_bench_tool() -> &'static str {
+    if std::env::var_os("GHDL_BACKEND").is_none() && require_tool("ghdl-llvm").is_ok() {
+        "ghdl-llvm"
+    } else {
+        "ghdl"
+    }
 }
 
 fn step(
@@ -235,6 +256,7 @@ impl Bench {
             simulator: Simulator::Icarus,
             design: d.clone(),
             wd,
+            runner: "vvp",
             build_seconds: secs,
         })
     }
@@ -276,6 +298,7 @@ impl Bench {
             simulator: Simulator::Verilator,
             design: d.clone(),
             wd,
+            runner: "",
             build_seconds: secs,
         })
     }
@@ -287,20 +310,22 @@ impl Bench {
         d: &DesignPorts,
         style: VhdlPortStyle,
     ) -> Result<Bench, FlowError> {
-        require_tool("ghdl")?;
+        let ghdl = ghdl_bench_tool();
+        require_tool(ghdl)?;
         let wd = WorkDir::new(&format!("ghdl-{}", d.top))?;
         let tb = wd.write("tb.vhd", &vhdl_tb(d, style))?;
         let mut args: Vec<String> = vec!["-a".into(), "--std=08".into()];
         args.extend(abs_paths(files)?);
         args.push(tb.to_string_lossy().into_owned());
         let mut secs = 0.0;
-        step(&wd, "analyse.log", "ghdl", &args, &mut secs).inspect_err(|_| keep(&wd))?;
+        step(&wd, "analyse.log", ghdl, &args, &mut secs).inspect_err(|_| keep(&wd))?;
         let elab = vec!["-e".into(), "--std=08".into(), format!("tb_{}", d.top)];
-        step(&wd, "elab.log", "ghdl", &elab, &mut secs).inspect_err(|_| keep(&wd))?;
+        step(&wd, "elab.log", ghdl, &elab, &mut secs).inspect_err(|_| keep(&wd))?;
         Ok(Bench {
             simulator: Simulator::Ghdl,
             design: d.clone(),
             wd,
+            runner: ghdl,
             build_seconds: secs,
         })
     }
@@ -339,7 +364,7 @@ impl Bench {
                 if let Some(w) = &wpath {
                     args.push(format!("+waves={w}"));
                 }
-                run_tool(self.wd.path(), &log, "vvp", &args)?
+                run_tool(self.wd.path(), &log, self.runner, &args)?
             }
             Simulator::Verilator => {
                 let exe = self.wd.path().join("obj").join("vsim");
@@ -356,7 +381,7 @@ impl Bench {
                 if let Some(w) = &wpath {
                     args.push(format!("--vcd={w}"));
                 }
-                run_tool(self.wd.path(), &log, "ghdl", &args)?
+                run_tool(self.wd.path(), &log, self.runner, &args)?
             }
         };
         let loop_seconds = run
