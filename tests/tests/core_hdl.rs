@@ -23,8 +23,8 @@ fn long_cycles() -> u64 {
     }
 }
 
-/// The two event-driven simulators (Icarus ≈ 12 k, GHDL ≈ 6 k cycles/s on
-/// the core) replay the first 500 000 cycles of the same stimulus: every
+/// The two event-driven simulators (Icarus ≈ 17 k, GHDL ≈ 14 k cycles/s on
+/// the core with its LLVM back end, 5 k with mcode) replay the first 500 000 cycles of the same stimulus: every
 /// stimulus feature (reset, EMIF traffic, encoder motion with glitches and
 /// illegal transitions, DAC frames, faults) appears many times in them, and
 /// the CI budget holds. Verilator replays the whole long run.
