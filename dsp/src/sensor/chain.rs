@@ -145,9 +145,10 @@
 //! | this chain (as shipped) | 2.95 | 2.14 |
 //!
 //! (ω_o 500 … 5000 in the example: T2O3 misses at H = 1 ms for every one.)
-//! A sensor that resolves one count learns of the residual when it has
-//! moved the shaft by about a count, ≈ 3 … 4 ms after the corner (the
-//! motion it causes grows like b·Δḋ·t³/6, Δḋ = 16 V/s); by then T2O3 has
+//! A sensor that resolves one count learns of the residual when it moves
+//! the shaft across the next count boundary: ≈ 3 … 4 ms after the corner
+//! for a shaft resting mid-cell (the motion grows like b·Δḋ·t³/6, Δḋ =
+//! 16 V/s), and the figure is the worst of ten corners; by then T2O3 has
 //! lost the 2 × bound for every DOB-side bandwidth, even with the exact
 //! state from then on, while T1O2 holds it at the shipped ω_o.  T2O3's
 //! 2 × needs a finer position sensor than 2¹⁸ counts/rev (or a bound of
