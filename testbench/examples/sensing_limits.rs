@@ -66,12 +66,9 @@ fn main() {
         .unwrap_or_else(|| "t2o3:265".into())
         .parse()
         .unwrap_or_else(|e| panic!("OBSERVER: {e}"));
-    let tri = Disturbance::thesis_triangle();
-    let Disturbance::Triangle { freq, .. } = tri else {
-        unreachable!("the thesis triangle is a triangle")
-    };
-    // corners: d peaks at 1/(4f) and every half period after
-    let (first, every) = (0.25 / freq, 0.5 / freq);
+    let (first, every) = Disturbance::thesis_triangle()
+        .corners()
+        .expect("the thesis triangle has corners");
     // (max |e1|, the largest shaft motion the law was not told of), counts
     let run_one = |lp: &LoopConfig, window: Option<f64>| -> (f64, f64) {
         match window {

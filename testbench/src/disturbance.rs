@@ -79,6 +79,16 @@ impl Disturbance {
         }
     }
 
+    /// A triangle's corners, `(first, every)`: d turns at `first + k·every`
+    /// (k ≥ 0), the peak at ¼ period and every half period after it. None
+    /// for every other kind.
+    pub fn corners(&self) -> Option<(f64, f64)> {
+        match self {
+            Disturbance::Triangle { freq, .. } => Some((0.25 / freq, 0.5 / freq)),
+            _ => None,
+        }
+    }
+
     /// True if d is constant within every sample (no sub-stepping needed).
     pub fn is_piecewise_constant(&self) -> bool {
         match self {
@@ -136,6 +146,28 @@ mod tests {
         assert!((d.at(0.075) + 0.4).abs() < 1e-12); // trough
         assert!((d.at(0.0125) + 0.1).abs() < 1e-12); // halfway up
         assert!((d.at(0.1) - d.at(0.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn corners_are_where_the_triangle_turns() {
+        // ground truth: d's slope changes sign there, and nowhere between
+        let d = Disturbance::Triangle {
+            freq: 7.0,
+            amp: 0.3,
+            offset: 0.1,
+        };
+        let (first, every) = d.corners().unwrap();
+        let turns = |t: f64| (d.at(t) - d.at(t - 1e-5)) * (d.at(t + 1e-5) - d.at(t)) < 0.0;
+        for k in 0..4 {
+            let c = first + k as f64 * every;
+            assert!(turns(c), "no turn at {c} s");
+            assert!(!turns(c + 0.5 * every), "a turn between corners at {c} s");
+        }
+        assert_eq!(
+            Disturbance::thesis_triangle().corners(),
+            Some((0.025, 0.05))
+        );
+        assert_eq!(Disturbance::None.corners(), None);
     }
 
     #[test]

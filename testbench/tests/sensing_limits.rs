@@ -22,10 +22,6 @@ use jcservo_testbench::closed_loop::{self, LawConfig, LoopConfig, SensorConfig, 
 use jcservo_testbench::disturbance::Disturbance;
 use jcservo_testbench::indices::max_ss_error;
 
-/// The thesis triangle's corners: d peaks at 25 ms, then every 50 ms.
-const FIRST: f64 = 0.025;
-const EVERY: f64 = 0.05;
-
 fn cfg(obs: &str, sensor: SensorConfig, omega_o: Option<f32>) -> LoopConfig {
     let spec: DobSpec = obs.parse().unwrap();
     let mut lp = LoopConfig::thesis(LawConfig::jctoc(1024.0));
@@ -44,31 +40,24 @@ fn mss(tr: &closed_loop::Trace) -> f64 {
     max_ss_error(&tr.t, &tr.e1, 1.2).unwrap()
 }
 
-/// (max |e1|, the largest shaft motion withheld from the law), rad.
-fn withheld(lp: &LoopConfig, window: f64) -> (f64, f64) {
-    let mut p = WithheldResidual::new(lp.model().unwrap(), window, FIRST, EVERY).unwrap();
-    let tr = closed_loop::run_probed(lp, &mut p).unwrap();
-    (mss(&tr), p.max_gap())
+/// The oracle with `window` s after each corner of the run's triangle.
+fn oracle(lp: &LoopConfig, window: f64) -> WithheldResidual {
+    let (first, every) = lp.disturbance.corners().expect("a triangle");
+    WithheldResidual::new(lp.model().unwrap(), window, first, every).unwrap()
 }
 
-#[test]
-fn corners_are_where_the_triangle_turns() {
-    let d = Disturbance::thesis_triangle();
-    for k in 0..4 {
-        let c = FIRST + k as f64 * EVERY;
-        let (before, at, after) = (d.at(c - 1e-4), d.at(c), d.at(c + 1e-4));
-        assert!(
-            (at - before) * (after - at) < 0.0,
-            "no turn at {c} s: {before} {at} {after}"
-        );
-    }
+/// (max |e1|, the largest shaft motion withheld from the law), rad.
+fn withheld(lp: &LoopConfig, window: f64) -> (f64, f64) {
+    let mut p = oracle(lp, window);
+    let tr = closed_loop::run_probed(lp, &mut p).unwrap();
+    (mss(&tr), p.max_gap())
 }
 
 #[test]
 fn with_no_window_on_the_ideal_sensor_the_probe_is_the_ideal_loop() {
     let lp = cfg("t2o3:265", SensorConfig::Ideal, None);
     let plain = closed_loop::run(&lp).unwrap();
-    let mut p = WithheldResidual::new(lp.model().unwrap(), 0.0, FIRST, EVERY).unwrap();
+    let mut p = oracle(&lp, 0.0);
     let probed = closed_loop::run_probed(&lp, &mut p).unwrap();
     assert_eq!(plain.e1, probed.e1);
     assert_eq!(plain.u, probed.u);

@@ -201,9 +201,9 @@ pub struct Bench {
     simulator: Simulator,
     design: DesignPorts,
     wd: WorkDir,
-    /// The tool that runs the built bench: `vvp`, the GHDL executable it
-    /// was built with ([`ghdl_bench_tool`]); unused for Verilator.
-    runner: &'static str,
+    /// What runs the built bench: `vvp`, the Verilated executable, or the
+    /// GHDL executable the bench was built with ([`ghdl_bench_tool`]).
+    runner: String,
     /// Seconds spent compiling/elaborating.
     pub build_seconds: f64,
 }
@@ -256,7 +256,7 @@ impl Bench {
             simulator: Simulator::Icarus,
             design: d.clone(),
             wd,
-            runner: "vvp",
+            runner: "vvp".into(),
             build_seconds: secs,
         })
     }
@@ -294,11 +294,17 @@ impl Bench {
         args.extend(abs_paths(files)?);
         let mut secs = 0.0;
         step(&wd, "build.log", "verilator", &args, &mut secs).inspect_err(|_| keep(&wd))?;
+        let runner = wd
+            .path()
+            .join("obj")
+            .join("vsim")
+            .to_string_lossy()
+            .into_owned();
         Ok(Bench {
             simulator: Simulator::Verilator,
             design: d.clone(),
             wd,
-            runner: "",
+            runner,
             build_seconds: secs,
         })
     }
@@ -325,7 +331,7 @@ impl Bench {
             simulator: Simulator::Ghdl,
             design: d.clone(),
             wd,
-            runner: ghdl,
+            runner: ghdl.into(),
             build_seconds: secs,
         })
     }
@@ -358,18 +364,15 @@ impl Bench {
             "run-{}.log",
             RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
         );
-        let run = match self.simulator {
+        let args = match self.simulator {
             Simulator::Icarus => {
                 let mut args = vec!["-n".into(), "sim.vvp".into(), format!("+vectors={path}")];
                 if let Some(w) = &wpath {
                     args.push(format!("+waves={w}"));
                 }
-                run_tool(self.wd.path(), &log, self.runner, &args)?
+                args
             }
-            Simulator::Verilator => {
-                let exe = self.wd.path().join("obj").join("vsim");
-                run_tool(self.wd.path(), &log, &exe.to_string_lossy(), &[path])?
-            }
+            Simulator::Verilator => vec![path],
             Simulator::Ghdl => {
                 let mut args = vec![
                     "-r".into(),
@@ -381,9 +384,10 @@ impl Bench {
                 if let Some(w) = &wpath {
                     args.push(format!("--vcd={w}"));
                 }
-                run_tool(self.wd.path(), &log, self.runner, &args)?
+                args
             }
         };
+        let run = run_tool(self.wd.path(), &log, &self.runner, &args)?;
         let loop_seconds = run
             .output
             .lines()

@@ -469,9 +469,7 @@ pub fn run_with_progress(
 /// Run a configuration whose JCTOC law has the opt-in terminal hand-over
 /// ([`jcservo_dsp::jctoc::Terminal`]); other laws ignore it.
 pub fn run_with_terminal(cfg: &LoopConfig, terminal: Terminal) -> Result<Trace, LoopError> {
-    let mut tr = Trace::new(cfg.ts, 1, cfg.plant.theta0, cfg.reference.first_move_end());
-    run_inner(cfg, Some(terminal), None, &mut |_| {}, &mut |w| tr.push(w))?;
-    Ok(tr)
+    run_every_row(cfg, Some(terminal), None)
 }
 
 /// Run a configuration handing every row to `sink` and storing nothing
@@ -483,8 +481,17 @@ pub fn run_streaming(cfg: &LoopConfig, sink: &mut dyn FnMut(&Row)) -> Result<(),
 /// Run a configuration whose law measurement `probe` may replace each tick
 /// (see [`probe`]): sensing-limit experiments.
 pub fn run_probed(cfg: &LoopConfig, probe: &mut dyn LawProbe) -> Result<Trace, LoopError> {
+    run_every_row(cfg, None, Some(probe))
+}
+
+/// A run keeping every row (`record_every` ignored), without progress.
+fn run_every_row(
+    cfg: &LoopConfig,
+    terminal: Option<Terminal>,
+    probe: Option<&mut dyn LawProbe>,
+) -> Result<Trace, LoopError> {
     let mut tr = Trace::new(cfg.ts, 1, cfg.plant.theta0, cfg.reference.first_move_end());
-    run_inner(cfg, None, Some(probe), &mut |_| {}, &mut |w| tr.push(w))?;
+    run_inner(cfg, terminal, probe, &mut |_| {}, &mut |w| tr.push(w))?;
     Ok(tr)
 }
 

@@ -19,6 +19,7 @@
 //! measurement.
 
 use jcservo_dsp::params::Model;
+use nalgebra::{Matrix2, Vector2};
 
 /// Replaces the law's measurement (see the module docs).
 pub trait LawProbe {
@@ -35,13 +36,13 @@ pub trait LawProbe {
 /// instant `first + k·every` (see the module docs).
 #[derive(Debug, Clone)]
 pub struct WithheldResidual {
-    phi: [[f64; 2]; 2],
-    gamma: [f64; 2],
+    phi: Matrix2<f64>,
+    gamma: Vector2<f64>,
     window: f64,
     first: f64,
     every: f64,
-    /// The predicted state while a window is open.
-    pred: Option<[f64; 2]>,
+    /// The predicted (θ, θ̇) while a window is open.
+    pred: Option<Vector2<f64>>,
     /// Index of the last instant whose window was opened.
     opened: Option<i64>,
     /// Largest |θ − θ_predicted| seen inside a window, rad.
@@ -65,8 +66,8 @@ impl WithheldResidual {
         }
         let (phi, gamma) = crate::plant::zoh(m.a as f64, m.b as f64, m.ts as f64);
         Ok(Self {
-            phi: [[phi[(0, 0)], phi[(0, 1)]], [phi[(1, 0)], phi[(1, 1)]]],
-            gamma: [gamma[0], gamma[1]],
+            phi,
+            gamma,
             window,
             first,
             every,
@@ -95,7 +96,7 @@ impl LawProbe for WithheldResidual {
         }
         if self.opened != Some(k) {
             self.opened = Some(k);
-            self.pred = Some([theta, omega]);
+            self.pred = Some(Vector2::new(theta, omega));
         }
         let p = self.pred?;
         self.max_gap = self.max_gap.max((theta - p[0]).abs());
@@ -104,12 +105,7 @@ impl LawProbe for WithheldResidual {
 
     fn applied(&mut self, u: f32, d_hat: f32) {
         if let Some(x) = self.pred.as_mut() {
-            let v = u as f64 + d_hat as f64;
-            let (p, g) = (&self.phi, &self.gamma);
-            *x = [
-                p[0][0] * x[0] + p[0][1] * x[1] + g[0] * v,
-                p[1][0] * x[0] + p[1][1] * x[1] + g[1] * v,
-            ];
+            *x = self.phi * *x + self.gamma * (u as f64 + d_hat as f64);
         }
     }
 }
