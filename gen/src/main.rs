@@ -72,9 +72,11 @@ enum LangArg {
 
 #[derive(clap::Args, Debug)]
 struct GenArgs {
-    /// Output directory (replaced atomically).
+    /// Output directory: created, or replaced atomically if jcservo wrote it.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    #[command(flatten)]
+    force: out::Force,
     /// Generator configuration (TOML); defaults are used for missing keys.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
@@ -93,9 +95,12 @@ struct BuildArgs {
     /// Board name (default hx8k-breakout).
     #[arg(long, value_name = "NAME", default_value = jcservo_hdl::board::DEFAULT_BOARD)]
     board: String,
-    /// Output directory (replaced atomically, then built in place).
+    /// Output directory: created, or replaced atomically if jcservo wrote it,
+    /// once the build has finished.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    #[command(flatten)]
+    force: out::Force,
     /// Generator configuration (TOML).
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
@@ -145,7 +150,15 @@ fn lang_dir(lang: Lang) -> &'static str {
     }
 }
 
-fn run_gen(args: &GenArgs) -> Result<(), String> {
+/// What `gen` writes: the HDL to write and the board's top, if any.
+struct GenFiles {
+    cfg: CoreConfig,
+    hdl: Vec<Emitted>,
+    tops: Option<jcservo_hdl::board::files::TopSet>,
+}
+
+/// The files of `jcservo gen` (and of the first half of `build`).
+fn gen_files(args: &GenArgs) -> Result<GenFiles, String> {
     let cfg = load_config(args.config.as_ref())?;
     let langs: &[Lang] = match args.lang {
         LangArg::Verilog => &[Lang::Verilog],
@@ -179,21 +192,34 @@ fn run_gen(args: &GenArgs) -> Result<(), String> {
     } else {
         langs
     };
-    let hdl: Vec<Emitted> = all
+    let hdl = all
         .into_iter()
         .filter(|e| langs.contains(&e.lang))
         .collect();
-    let stage =
-        out::StagedDir::new(&args.out).map_err(|e| format!("--out {}: {e}", args.out.display()))?;
+    Ok(GenFiles { cfg, hdl, tops })
+}
+
+/// Opens `--out DIR` for `command` ([`out::StagedDir::new`]'s rules).
+fn open_out(
+    dir: &std::path::Path,
+    command: &str,
+    force: out::Force,
+) -> Result<out::StagedDir, String> {
+    out::StagedDir::new(dir, command, force.force)
+        .map_err(|e| format!("--out {}: {e}", dir.display()))
+}
+
+/// Writes `g` into `stage`.
+fn write_gen(stage: &out::StagedDir, g: &GenFiles) -> Result<(), String> {
     let w = |name: &str, text: &str| {
         stage
             .write(name, text)
             .map_err(|e| format!("writing {name}: {e}"))
     };
-    w("jcservo_regs.md", &regdoc::markdown(&cfg))?;
-    w("jcservo_regs.h", &regdoc::c_header(&cfg))?;
-    w("jcservo.rdl", &rdl::rdl(&cfg))?;
-    for e in &hdl {
+    w("jcservo_regs.md", &regdoc::markdown(&g.cfg))?;
+    w("jcservo_regs.h", &regdoc::c_header(&g.cfg))?;
+    w("jcservo.rdl", &rdl::rdl(&g.cfg))?;
+    for e in &g.hdl {
         let dir = lang_dir(e.lang);
         for f in &e.files {
             w(&format!("{dir}/{}", f.name), &f.contents)?;
@@ -203,23 +229,25 @@ fn run_gen(args: &GenArgs) -> Result<(), String> {
             &e.file_list(),
         )?;
     }
-    if let Some(t) = &tops {
+    if let Some(t) = &g.tops {
         for f in &t.files {
             w(&format!("top/{}", f.path), &f.contents)?;
         }
     }
-    let dest = stage
-        .commit()
-        .map_err(|e| format!("--out {}: {e}", args.out.display()))?;
+    Ok(())
+}
+
+/// What `gen` wrote, for the terminal.
+fn print_gen(dest: &std::path::Path, g: &GenFiles) {
     println!("wrote {}", dest.display());
-    if let Some(t) = &tops {
+    if let Some(t) = &g.tops {
         println!(
             "  top/: board {}, {}",
             t.board.name,
             jcservo_hdl::board::files::clock_line(&t.board, t.clock)
         );
     }
-    for e in &hdl {
+    for e in &g.hdl {
         println!(
             "  {}/: {} files, top {} ({})",
             lang_dir(e.lang),
@@ -228,6 +256,16 @@ fn run_gen(args: &GenArgs) -> Result<(), String> {
             e.lang.file_list_name()
         );
     }
+}
+
+fn run_gen(args: &GenArgs) -> Result<(), String> {
+    let g = gen_files(args)?;
+    let stage = open_out(&args.out, "gen", args.force)?;
+    write_gen(&stage, &g)?;
+    let dest = stage
+        .commit()
+        .map_err(|e| format!("--out {}: {e}", args.out.display()))?;
+    print_gen(&dest, &g);
     Ok(())
 }
 
@@ -236,7 +274,7 @@ fn run_synth(args: &SynthArgs) -> Result<(), String> {
     let cfg = load_config(args.config.as_ref())?;
     let v = emit_core(&cfg, &[Lang::Verilog])?.remove(0);
     let stage_root = std::env::temp_dir().join(format!("jcservo-synth-{}", std::process::id()));
-    let stage = out::StagedDir::new(&stage_root).map_err(|e| e.to_string())?;
+    let stage = out::StagedDir::new(&stage_root, "synth", false).map_err(|e| e.to_string())?;
     for f in &v.files {
         stage
             .write(&f.name, &f.contents)
@@ -261,22 +299,69 @@ fn run_synth(args: &SynthArgs) -> Result<(), String> {
 
 fn run_build(args: &BuildArgs) -> Result<(), String> {
     let board = jcservo_hdl::board::by_name(&args.board).map_err(|e| format!("--board: {e}"))?;
-    run_gen(&GenArgs {
+    let g = gen_files(&GenArgs {
         out: args.out.clone(),
+        force: args.force,
         config: args.config.clone(),
         lang: LangArg::All,
         board: Some(args.board.clone()),
     })?;
+    let stage = open_out(&args.out, "build", args.force)?;
+    write_gen(&stage, &g)?;
+    let commit = |stage: out::StagedDir| {
+        stage
+            .commit()
+            .map_err(|e| format!("--out {}: {e}", args.out.display()))
+    };
     if board.family != jcservo_hdl::board::Family::Ice40 {
+        let dest = commit(stage)?;
+        print_gen(&dest, &g);
         return Err(format!(
             "board {}: the bitstream needs Vivado, which jcservo does not run; \
              run {}/top/build.sh where Vivado is installed",
             board.name,
-            args.out.display()
+            dest.display()
         ));
     }
-    let cfg = load_config(args.config.as_ref())?;
-    let top = args.out.join("top");
+    let r = build_bitstream(&stage, &board, g.cfg.clk_hz)?;
+    let dest = commit(stage)?;
+    // the report's paths named the stage; the files are now under DIR
+    let build = dest.join("top/build");
+    let at = |p: &std::path::Path| build.join(p.file_name().unwrap_or_default());
+    println!("wrote {}", dest.display());
+    println!("timing report {}", at(&r.timing_report).display());
+    print!("utilisation:\n{}", r.utilisation);
+    println!(
+        "icetime {:.2} ns = {:.2} MHz, nextpnr {:.2} MHz, target {:.2} MHz",
+        r.icetime_ns, r.icetime_mhz, r.nextpnr_mhz, r.target_mhz
+    );
+    if r.meets_timing() {
+        println!("bitstream {}", at(&r.bin).display());
+        Ok(())
+    } else {
+        Err(format!(
+            "timing: icetime {:.2} MHz is below the {:.2} MHz core clock (clk_hz); \
+             the bitstream is kept as {} and {} names the critical path",
+            r.icetime_mhz,
+            r.target_mhz,
+            build.join(TIMING_FAILED_BIN).display(),
+            at(&r.timing_report).display()
+        ))
+    }
+}
+
+/// The name a bitstream that misses its clock is kept under.
+const TIMING_FAILED_BIN: &str = "jcservo.timing-failed.bin";
+
+/// Yosys → nextpnr → icepack → icetime on the board top staged in
+/// `stage`/top, into `stage`/top/build; a bitstream that misses the core
+/// clock is renamed to [`TIMING_FAILED_BIN`].
+fn build_bitstream(
+    stage: &out::StagedDir,
+    board: &jcservo_hdl::board::Board,
+    clk_hz: u32,
+) -> Result<jcservo_hdl::flow::bitstream::BitstreamReport, String> {
+    let top = stage.path("top").map_err(|e| e.to_string())?;
     let list = std::fs::read_to_string(top.join("verilog/files.f")).map_err(|e| e.to_string())?;
     let files: Vec<PathBuf> = list
         .lines()
@@ -284,7 +369,6 @@ fn run_build(args: &BuildArgs) -> Result<(), String> {
         .map(|l| top.join("verilog").join(l))
         .collect();
     let out_dir = top.join("build");
-    let target = f64::from(cfg.clk_hz) / 1e6;
     let r = jcservo_hdl::flow::bitstream::build_ice40(
         &jcservo_hdl::flow::bitstream::Ice40Build {
             files: &files,
@@ -292,35 +376,19 @@ fn run_build(args: &BuildArgs) -> Result<(), String> {
             pcf: &top.join("jcservo.pcf"),
             device: &board.device,
             package: &board.package,
-            target_mhz: target,
+            target_mhz: f64::from(clk_hz) / 1e6,
             out_dir: &out_dir,
         },
         &mut |line: &str| eprintln!("{line}"),
     )
     .map_err(|e| format!("build: {e}"))?;
     std::fs::write(out_dir.join("utilisation.txt"), &r.utilisation).map_err(|e| e.to_string())?;
-    println!("timing report {}", r.timing_report.display());
-    print!("utilisation:\n{}", r.utilisation);
-    println!(
-        "icetime {:.2} ns = {:.2} MHz, nextpnr {:.2} MHz, target {:.2} MHz",
-        r.icetime_ns, r.icetime_mhz, r.nextpnr_mhz, r.target_mhz
-    );
-    if r.meets_timing() {
-        println!("bitstream {}", r.bin.display());
-        Ok(())
-    } else {
+    if !r.meets_timing() {
         // no jcservo.bin that misses its clock: keep it under a name that says so
-        let failed = out_dir.join("jcservo.timing-failed.bin");
+        let failed = out_dir.join(TIMING_FAILED_BIN);
         std::fs::rename(&r.bin, &failed).map_err(|e| format!("{}: {e}", r.bin.display()))?;
-        Err(format!(
-            "timing: icetime {:.2} MHz is below the {:.2} MHz core clock (clk_hz); \
-             the bitstream is kept as {} and {} names the critical path",
-            r.icetime_mhz,
-            r.target_mhz,
-            failed.display(),
-            r.timing_report.display()
-        ))
     }
+    Ok(r)
 }
 
 fn main() -> ExitCode {

@@ -53,6 +53,14 @@ pub fn markdown(cfg: &CoreConfig) -> String {
          low with `emif_ce_n = 0`, with the address and data of the last low cycle. Unmapped addresses read 0 \
          and ignore writes.\n"
     );
+    md_registers(&mut s, cfg);
+    md_dac_control(&mut s, cfg);
+    md_notes_and_scales(&mut s, cfg);
+    s
+}
+
+/// The register table, then each register's fields.
+fn md_registers(s: &mut String, cfg: &CoreConfig) {
     let _ = writeln!(s, "| addr | name | access | reset | description |");
     let _ = writeln!(s, "|---|---|---|---|---|");
     for r in REGISTERS {
@@ -82,6 +90,10 @@ pub fn markdown(cfg: &CoreConfig) -> String {
             );
         }
     }
+}
+
+/// The AD5761R control word the core sends after reset, field by field.
+fn md_dac_control(s: &mut String, cfg: &CoreConfig) {
     let w = u32::from(cfg.dac_ctrl_word);
     let _ = writeln!(s, "\n## DAC control word (AD5761R control register)\n");
     let _ = writeln!(
@@ -103,6 +115,10 @@ pub fn markdown(cfg: &CoreConfig) -> String {
             width = f.pos.width as usize
         );
     }
+}
+
+/// The firmware notes and the scales.
+fn md_notes_and_scales(s: &mut String, cfg: &CoreConfig) {
     let _ = writeln!(s, "\n## Firmware notes\n");
     for (title, text) in regs::FIRMWARE_NOTES {
         let _ = writeln!(s, "- **{title}.** {text}");
@@ -122,7 +138,6 @@ pub fn markdown(cfg: &CoreConfig) -> String {
         regs::DAC_MIDSCALE + regs::DAC_LIMIT_RESET,
         regs::DAC_MIDSCALE - regs::DAC_LIMIT_RESET
     );
-    s
 }
 
 /// `text` in lines of at most `width` characters (words are not split).
@@ -165,6 +180,23 @@ const ACCESSOR: &[&str] = &[
 /// The C header `jcservo_regs.h`.
 pub fn c_header(cfg: &CoreConfig) -> String {
     let mut s = String::new();
+    c_preamble(&mut s, cfg);
+    let _ = writeln!(s, "#ifndef JCSERVO_REGS_H");
+    let _ = writeln!(s, "#define JCSERVO_REGS_H\n");
+    let _ = writeln!(s, "#include <stdint.h>\n");
+    for l in ACCESSOR {
+        let _ = writeln!(s, "{l}");
+    }
+    let _ = writeln!(s);
+    c_registers(&mut s, cfg);
+    c_dac_control(&mut s, cfg);
+    c_scales(&mut s, cfg);
+    let _ = writeln!(s, "\n#endif /* JCSERVO_REGS_H */");
+    s
+}
+
+/// The header's opening comment: generator, configuration, firmware notes.
+fn c_preamble(s: &mut String, cfg: &CoreConfig) {
     let _ = writeln!(s, "/* jcservo_regs.h: jcservo_core register map.");
     let _ = writeln!(
         s,
@@ -185,13 +217,10 @@ pub fn c_header(cfg: &CoreConfig) -> String {
         }
         let _ = writeln!(s, " */");
     }
-    let _ = writeln!(s, "#ifndef JCSERVO_REGS_H");
-    let _ = writeln!(s, "#define JCSERVO_REGS_H\n");
-    let _ = writeln!(s, "#include <stdint.h>\n");
-    for l in ACCESSOR {
-        let _ = writeln!(s, "{l}");
-    }
-    let _ = writeln!(s);
+}
+
+/// Word addresses, reset values and the field shifts and masks.
+fn c_registers(s: &mut String, cfg: &CoreConfig) {
     let _ = writeln!(s, "/* ---- register word addresses ---- */");
     for r in REGISTERS {
         let _ = writeln!(
@@ -218,6 +247,10 @@ pub fn c_header(cfg: &CoreConfig) -> String {
             let _ = writeln!(s, "#define {p}_MASK 0x{:08X}u", f.pos.mask());
         }
     }
+}
+
+/// The AD5761R control word the core sends after reset, and its fields.
+fn c_dac_control(s: &mut String, cfg: &CoreConfig) {
     let _ = writeln!(
         s,
         "\n/* ---- DAC control word (AD5761R control register, sent after reset) ---- */"
@@ -232,6 +265,10 @@ pub fn c_header(cfg: &CoreConfig) -> String {
         let _ = writeln!(s, "#define {p}_SHIFT {}u /* {} */", f.pos.lsb, f.doc);
         let _ = writeln!(s, "#define {p}_MASK 0x{:04X}u", f.pos.mask());
     }
+}
+
+/// The scales firmware needs: ID, velocity format, counts, clock, DAC codes.
+fn c_scales(s: &mut String, cfg: &CoreConfig) {
     let _ = writeln!(s, "\n/* ---- scales ---- */");
     let _ = writeln!(s, "#define JCSERVO_ID_VALUE 0x{:08X}u", regs::ID_VALUE);
     let _ = writeln!(
@@ -271,8 +308,6 @@ pub fn c_header(cfg: &CoreConfig) -> String {
         "#define JCSERVO_DAC_CODES_PER_VOLT {:.6}f",
         1.0 / regs::DAC_LSB_V
     );
-    let _ = writeln!(s, "\n#endif /* JCSERVO_REGS_H */");
-    s
 }
 
 #[cfg(test)]

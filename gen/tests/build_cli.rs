@@ -15,10 +15,22 @@ fn has_sync_word(bytes: &[u8]) -> bool {
 #[test]
 fn build_writes_a_bitstream_that_meets_the_90_mhz_core_clock() {
     let d = scratch("build_ok");
+    // a previous build's output (its marker, a stale bitstream), reached
+    // through a symlink: replaced whole, the link kept (out_dir_cli.rs has
+    // the refusals)
     let out = d.join("out");
+    std::fs::create_dir_all(out.join("top/build")).unwrap();
+    std::fs::write(
+        out.join(".jcservo-out"),
+        "# jcservo output directory\ncommand = \"build\"\n",
+    )
+    .unwrap();
+    std::fs::write(out.join("top/build/stale.bin"), "old").unwrap();
+    let link = d.join("link");
+    std::os::unix::fs::symlink(&out, &link).unwrap();
     let r = bin()
         .args(["build", "--board", "hx8k-breakout", "--out"])
-        .arg(&out)
+        .arg(&link)
         .output()
         .unwrap();
     let (so, se) = (
@@ -26,13 +38,25 @@ fn build_writes_a_bitstream_that_meets_the_90_mhz_core_clock() {
         String::from_utf8_lossy(&r.stderr),
     );
     assert!(r.status.success(), "{so}\n{se}");
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
     let b = out.join("top/build");
+    assert!(
+        !b.join("stale.bin").exists(),
+        "the previous output replaced"
+    );
+    let marker = std::fs::read_to_string(out.join(".jcservo-out")).unwrap();
+    assert!(marker.contains("command = \"build\""), "{marker}");
     let bits = std::fs::read(b.join("jcservo.bin")).unwrap();
     assert!(has_sync_word(&bits), "no iCE40 sync word in jcservo.bin");
     assert!(b.join("timing.rpt").is_file());
     assert!(!b.join("jcservo.timing-failed.bin").exists());
     assert!(so.contains("target 90.00 MHz"), "{so}");
-    assert!(so.contains("bitstream "), "{so}");
+    // the paths printed are where the files are now, not the stage
+    let shown = format!("bitstream {}", b.join("jcservo.bin").display());
+    assert!(so.contains(&shown), "{so}");
     // progress for each tool
     for t in ["yosys", "nextpnr-ice40", "icepack", "icetime"] {
         assert!(se.contains(&format!("{t} done in")), "{t}: {se}");

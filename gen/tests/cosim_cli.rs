@@ -114,6 +114,7 @@ fn short_run_writes_every_file_with_step_columns_then_raw_registers() {
 
     // every file, the waveform pair included (default window 0..3 ms)
     let want = vec![
+        ".jcservo-out",
         "cosim.gtkw",
         "cosim.vcd",
         "dac.png",

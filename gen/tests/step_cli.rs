@@ -54,6 +54,7 @@ fn jctoc_run_writes_csv_summary_and_plots() {
     assert_eq!(
         entries(&out),
         [
+            ".jcservo-out",
             "effort.png",
             "error.png",
             "summary.json",
@@ -217,10 +218,12 @@ fn bad_arguments_fail_clearly_and_write_nothing() {
 fn failure_keeps_the_old_output_and_success_replaces_it() {
     let base = scratch("replace");
     let out = base.join("out");
-    std::fs::create_dir_all(&out).unwrap();
+    // a previous output of step, with a file added since
+    step::run_step(&args(&["--controller", "toc2", "--duration", "0.1"], &out)).unwrap();
     std::fs::write(out.join("old.txt"), "keep").unwrap();
+    let before = entries(&out);
     assert!(step::run_step(&args(&["--controller", "pd", "--k", "3"], &out)).is_err());
-    assert_eq!(entries(&out), ["old.txt"]);
+    assert_eq!(entries(&out), before);
     step::run_step(&args(&["--controller", "toc2", "--duration", "0.2"], &out)).unwrap();
     assert!(!out.join("old.txt").exists());
     assert!(out.join("summary.json").exists());

@@ -194,9 +194,13 @@ pub struct CosimArgs {
     /// The simulator's own waveform of the HDL internals, into DIR/hdl/.
     #[arg(long)]
     pub hdl_trace: bool,
-    /// Output directory (replaced whole, atomically).
+    /// Output directory: created, or replaced whole and atomically if
+    /// jcservo wrote it.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Replacing a directory jcservo did not write.
+    #[command(flatten)]
+    pub force: crate::out::Force,
 }
 
 /// The VCD's window: as given (s) and in cycles [c0, c1).

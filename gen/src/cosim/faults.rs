@@ -142,92 +142,17 @@ fn level(text: &str) -> Option<StuckLevel> {
 pub fn parse_fault(spec: &str, ctx: &FaultContext) -> Result<Fault, String> {
     let f: Vec<&str> = spec.trim().split(':').collect();
     let kind = f[0].trim().to_ascii_lowercase();
-    let form = |form: &str| {
-        err(
-            spec,
-            format!("{kind} takes {form}, got {} fields", f.len() - 1),
-        )
+    let fields = Fields {
+        spec,
+        kind: &kind,
+        f: &f,
     };
     match kind.as_str() {
-        "glitch" => {
-            if !(3..=6).contains(&f.len()) {
-                return Err(form("a|b:T[:PULSES[:WIDTH[:GAP]]]"));
-            }
-            let ch = channel(spec, f[1])?;
-            let t = ctx.time(spec, "T", f[2])?;
-            let opt = |i: usize, name: &str, unit: &str, def: u32| {
-                f.get(i).map_or(Ok(def), |x| count(spec, name, x, unit))
-            };
-            Ok(Fault::Glitch(GlitchBurst {
-                channel: ch,
-                start: ctx.cycles(t),
-                pulses: opt(3, "PULSES", "", DEFAULT_PULSES)?,
-                width: opt(4, "WIDTH", " cycles", DEFAULT_WIDTH)?,
-                gap: opt(5, "GAP", " cycles", DEFAULT_GAP)?,
-            }))
-        }
-        "stuck" => {
-            if !(3..=5).contains(&f.len()) {
-                return Err(form("a|b:T[:T_END][:hold|0|1]"));
-            }
-            let ch = channel(spec, f[1])?;
-            let t = ctx.time(spec, "T", f[2])?;
-            let (end_text, lvl) = match f.len() {
-                3 => (None, StuckLevel::Hold),
-                4 => match level(f[3]) {
-                    Some(l) => (None, l),
-                    None => (Some(f[3]), StuckLevel::Hold),
-                },
-                _ => (
-                    Some(f[3]),
-                    level(f[4]).ok_or_else(|| {
-                        err(spec, format!("level must be hold, 0 or 1, got `{}`", f[4]))
-                    })?,
-                ),
-            };
-            let start = ctx.cycles(t);
-            let end = match end_text {
-                None => None,
-                Some(x) => {
-                    let te = ctx.time(spec, "T_END", x)?;
-                    let e = ctx.cycles(te);
-                    if e <= start {
-                        return Err(err(
-                            spec,
-                            format!(
-                                "T_END must be later than T (by a cycle at least), got {x} <= {}",
-                                f[2].trim()
-                            ),
-                        ));
-                    }
-                    Some(e)
-                }
-            };
-            Ok(Fault::Stuck(StuckChannel {
-                channel: ch,
-                start,
-                end,
-                level: lvl,
-            }))
-        }
-        "illegal" => {
-            if !(2..=4).contains(&f.len()) {
-                return Err(form("T[:COUNT[:GAP]]"));
-            }
-            let t = ctx.time(spec, "T", f[1])?;
-            let opt = |i: usize, name: &str, unit: &str, def: u32| {
-                f.get(i).map_or(Ok(def), |x| count(spec, name, x, unit))
-            };
-            Ok(Fault::Illegal(IllegalBurst {
-                start: ctx.cycles(t).max(1),
-                count: opt(2, "COUNT", "", DEFAULT_ILLEGAL)?,
-                gap: opt(3, "GAP", " cycles", DEFAULT_ILLEGAL_GAP)?,
-            }))
-        }
+        "glitch" => glitch(&fields, ctx),
+        "stuck" => stuck(&fields, ctx),
+        "illegal" => illegal(&fields, ctx),
         "hang" | "nan" | "rearm" => {
-            if f.len() != 2 {
-                return Err(form("T"));
-            }
+            fields.arity(2..=2, "T")?;
             let at = ctx.time(spec, "T", f[1])?;
             Ok(Fault::Loop(match kind.as_str() {
                 "hang" => LoopFault::DspHang { at },
@@ -243,6 +168,105 @@ pub fn parse_fault(spec: &str, ctx: &FaultContext) -> Result<Fault, String> {
             ),
         )),
     }
+}
+
+/// One spec split at its colons: `f[0]` is the kind.
+struct Fields<'a> {
+    spec: &'a str,
+    kind: &'a str,
+    f: &'a [&'a str],
+}
+
+impl Fields<'_> {
+    /// The spec has a field count in `n` (kind included), else the form it takes.
+    fn arity(&self, n: std::ops::RangeInclusive<usize>, form: &str) -> Result<(), String> {
+        if n.contains(&self.f.len()) {
+            return Ok(());
+        }
+        Err(err(
+            self.spec,
+            format!(
+                "{} takes {form}, got {} fields",
+                self.kind,
+                self.f.len() - 1
+            ),
+        ))
+    }
+
+    /// Optional count field `i`, `def` when absent.
+    fn count_or(&self, i: usize, name: &str, unit: &str, def: u32) -> Result<u32, String> {
+        self.f
+            .get(i)
+            .map_or(Ok(def), |x| count(self.spec, name, x, unit))
+    }
+}
+
+/// `glitch:a|b:T[:PULSES[:WIDTH[:GAP]]]`.
+fn glitch(x: &Fields, ctx: &FaultContext) -> Result<Fault, String> {
+    x.arity(3..=6, "a|b:T[:PULSES[:WIDTH[:GAP]]]")?;
+    let ch = channel(x.spec, x.f[1])?;
+    let t = ctx.time(x.spec, "T", x.f[2])?;
+    Ok(Fault::Glitch(GlitchBurst {
+        channel: ch,
+        start: ctx.cycles(t),
+        pulses: x.count_or(3, "PULSES", "", DEFAULT_PULSES)?,
+        width: x.count_or(4, "WIDTH", " cycles", DEFAULT_WIDTH)?,
+        gap: x.count_or(5, "GAP", " cycles", DEFAULT_GAP)?,
+    }))
+}
+
+/// `stuck:a|b:T[:T_END][:hold|0|1]`.
+fn stuck(x: &Fields, ctx: &FaultContext) -> Result<Fault, String> {
+    let (spec, f) = (x.spec, x.f);
+    x.arity(3..=5, "a|b:T[:T_END][:hold|0|1]")?;
+    let ch = channel(spec, f[1])?;
+    let t = ctx.time(spec, "T", f[2])?;
+    let (end_text, lvl) = match f.len() {
+        3 => (None, StuckLevel::Hold),
+        4 => match level(f[3]) {
+            Some(l) => (None, l),
+            None => (Some(f[3]), StuckLevel::Hold),
+        },
+        _ => (
+            Some(f[3]),
+            level(f[4])
+                .ok_or_else(|| err(spec, format!("level must be hold, 0 or 1, got `{}`", f[4])))?,
+        ),
+    };
+    let start = ctx.cycles(t);
+    let end = match end_text {
+        None => None,
+        Some(text) => {
+            let e = ctx.cycles(ctx.time(spec, "T_END", text)?);
+            if e <= start {
+                return Err(err(
+                    spec,
+                    format!(
+                        "T_END must be later than T (by a cycle at least), got {text} <= {}",
+                        f[2].trim()
+                    ),
+                ));
+            }
+            Some(e)
+        }
+    };
+    Ok(Fault::Stuck(StuckChannel {
+        channel: ch,
+        start,
+        end,
+        level: lvl,
+    }))
+}
+
+/// `illegal:T[:COUNT[:GAP]]`.
+fn illegal(x: &Fields, ctx: &FaultContext) -> Result<Fault, String> {
+    x.arity(2..=4, "T[:COUNT[:GAP]]")?;
+    let t = ctx.time(x.spec, "T", x.f[1])?;
+    Ok(Fault::Illegal(IllegalBurst {
+        start: ctx.cycles(t).max(1),
+        count: x.count_or(2, "COUNT", "", DEFAULT_ILLEGAL)?,
+        gap: x.count_or(3, "GAP", " cycles", DEFAULT_ILLEGAL_GAP)?,
+    }))
 }
 
 #[cfg(test)]

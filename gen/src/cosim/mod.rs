@@ -68,8 +68,8 @@ pub mod vcd;
 use std::time::Instant;
 
 use jcservo_testbench::closed_loop::Trace;
-use jcservo_testbench::cosim::hdl::{run_hdl, Fpga};
-use jcservo_testbench::cosim::run::RegTrace;
+use jcservo_testbench::cosim::hdl::{run_hdl, Fpga, HdlCheck, HdlOptions};
+use jcservo_testbench::cosim::run::{CosimRun, RegTrace};
 
 pub use args::CosimArgs;
 
@@ -143,36 +143,16 @@ pub fn dac_plot(tr: &Trace, regs: &RegTrace) -> Result<Vec<u8>, PlotError> {
 /// Runs `jcservo cosim`.
 pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
     let setup = args::build_setup(a)?;
-    let cfg = &setup.cfg;
-    let clock = f64::from(cfg.core.clk_hz);
-    // the model's internals go into cosim.vcd; Verilator's are in its own trace
-    let probe = setup.hdl.fpga != Fpga::Verilator;
-    if let Some(w) = &setup.vcd {
-        println!("{}", vcd::estimate_line(w, vcd::estimate_bytes(w, probe)));
-    }
     let io = |e: &dyn std::fmt::Display| format!("--out {}: {e}", a.out.display());
-    let stage = StagedDir::new(&a.out).map_err(|e| io(&e))?;
-    let recorder = match &setup.vcd {
-        Some(w) => {
-            let path = stage.path(vcd::VCD_FILE).map_err(|e| io(&e))?;
-            // the .gtkw names the VCD where it will be once DIR is in place
-            let dest = std::path::absolute(&a.out)
-                .unwrap_or_else(|_| a.out.clone())
-                .join(vcd::VCD_FILE);
-            vcd::recorder(&path, &dest, w, clock, probe).map_err(|e| io(&e))?
-        }
-        None => None,
-    };
-    let (hook, finish) = match recorder {
-        Some(r) => (Some(r.hook), Some(r.finish)),
-        None => (None, None),
-    };
-    let mut opts = setup.hdl.clone();
-    if setup.hdl_trace {
-        let d = stage.path(HDL_DIR).map_err(|e| io(&e))?;
-        std::fs::create_dir_all(&d).map_err(|e| io(&e))?;
-        opts.trace_dir = Some(d);
+    let clock = f64::from(setup.cfg.core.clk_hz);
+    if let Some(w) = &setup.vcd {
+        println!(
+            "{}",
+            vcd::estimate_line(w, vcd::estimate_bytes(w, probes(&setup)))
+        );
     }
+    let stage = StagedDir::new(&a.out, "cosim", a.force.force).map_err(|e| io(&e))?;
+    let (opts, recorder) = prepare(&setup, &stage).map_err(|e| io(&e))?;
     if opts.fpga.is_replay() {
         println!(
             "HDL window: cycles [0, {}) ({} ms from the reset), replayed on {} after the loop",
@@ -181,44 +161,120 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
             opts.fpga.name()
         );
     }
-
-    let kcycles = (cfg.lp.duration * clock / 1000.0) as usize;
-    let bar = Progress::new("co-simulating", kcycles);
-    let start = Instant::now();
-    let result = run_hdl(cfg, &opts, hook, &mut |f| bar.set_fraction(f));
-    let total = start.elapsed().as_secs_f64();
-    bar.finish();
-    let (r, hook, check) = result?;
-    let wall = total - check.as_ref().map_or(0.0, |c| c.check_seconds);
-    drop(hook); // the rig's share of the recorder, before it is finished
-    let vcd_bytes = match finish {
-        Some(f) => Some(f().map_err(|e| io(&format!("writing {}: {e}", vcd::VCD_FILE)))?),
-        None => None,
-    };
-    let speed = Speed::of(r.stats.cycles, clock, wall);
-    println!("{}", speed.line(r.stats.cycles));
-    if let Some(b) = vcd_bytes {
-        println!("VCD {}: {}", vcd::VCD_FILE, vcd::megabytes(b));
+    let done = simulate(&setup, &opts, recorder, &a.out)?;
+    let hdl = done.check.as_ref().map(|c| {
+        let out = summary::hdl(c, opts.trace_dir.as_deref());
+        println!("{}", summary::hdl_line(&out));
+        out
+    });
+    let summary = cosim_summary(a, &setup, &done, hdl);
+    write_outputs(&stage, a, &done.run, &summary).map_err(|e| io(&e))?;
+    stage.commit().map_err(|e| io(&e))?;
+    match done.check.and_then(|c| c.difference) {
+        Some(d) => Err(format!("{d} (the run's files are in {})", a.out.display())),
+        None => Ok(()),
     }
-    let hdl = match &check {
-        Some(c) => {
-            let out = summary::hdl(c, opts.trace_dir.as_deref());
-            println!("{}", summary::hdl_line(&out));
-            Some(out)
+}
+
+/// The model's internals go into cosim.vcd; Verilator's are in its own trace.
+fn probes(setup: &args::Setup) -> bool {
+    setup.hdl.fpga != Fpga::Verilator
+}
+
+/// The backend's options (`--hdl-trace` into DIR/hdl) and the waveform
+/// recorder, both writing into the stage.
+fn prepare(
+    setup: &args::Setup,
+    stage: &StagedDir,
+) -> Result<(HdlOptions, Option<vcd::Recorder>), String> {
+    let clock = f64::from(setup.cfg.core.clk_hz);
+    let recorder = match &setup.vcd {
+        Some(w) => {
+            let path = stage.path(vcd::VCD_FILE).map_err(|e| e.to_string())?;
+            // the .gtkw names the VCD where it will be once DIR is in place
+            let dest = stage.dest().join(vcd::VCD_FILE);
+            vcd::recorder(&path, &dest, w, clock, probes(setup)).map_err(|e| e.to_string())?
         }
         None => None,
     };
+    let mut opts = setup.hdl.clone();
+    if setup.hdl_trace {
+        let d = stage.path(HDL_DIR).map_err(|e| e.to_string())?;
+        std::fs::create_dir_all(&d).map_err(|e| e.to_string())?;
+        opts.trace_dir = Some(d);
+    }
+    Ok((opts, recorder))
+}
 
-    let s = &r.stats;
-    let summary = CosimSummary {
-        run: LoopSummary::new(&a.run, &cfg.lp, &r.trace),
+/// A finished run: the loop's results, the HDL check, the speed and the
+/// waveform's size.
+struct Simulated {
+    run: CosimRun,
+    check: Option<HdlCheck>,
+    speed: Speed,
+    vcd_bytes: Option<u64>,
+}
+
+/// Runs the loop with a progress bar, closes the waveform (its errors name
+/// `--out OUT`) and prints the speed line (the replay's time is not the
+/// loop's).
+fn simulate(
+    setup: &args::Setup,
+    opts: &HdlOptions,
+    recorder: Option<vcd::Recorder>,
+    out: &std::path::Path,
+) -> Result<Simulated, String> {
+    let cfg = &setup.cfg;
+    let clock = f64::from(cfg.core.clk_hz);
+    let (hook, finish) = match recorder {
+        Some(r) => (Some(r.hook), Some(r.finish)),
+        None => (None, None),
+    };
+    let kcycles = (cfg.lp.duration * clock / 1000.0) as usize;
+    let bar = Progress::new("co-simulating", kcycles);
+    let start = Instant::now();
+    let result = run_hdl(cfg, opts, hook, &mut |f| bar.set_fraction(f));
+    let total = start.elapsed().as_secs_f64();
+    bar.finish();
+    let (run, hook, check) = result?;
+    let wall = total - check.as_ref().map_or(0.0, |c| c.check_seconds);
+    drop(hook); // the rig's share of the recorder, before it is finished
+    let vcd_bytes = match finish {
+        Some(f) => Some(
+            f().map_err(|e| format!("--out {}: writing {}: {e}", out.display(), vcd::VCD_FILE))?,
+        ),
+        None => None,
+    };
+    let speed = Speed::of(run.stats.cycles, clock, wall);
+    println!("{}", speed.line(run.stats.cycles));
+    if let Some(b) = vcd_bytes {
+        println!("VCD {}: {}", vcd::VCD_FILE, vcd::megabytes(b));
+    }
+    Ok(Simulated {
+        run,
+        check,
+        speed,
+        vcd_bytes,
+    })
+}
+
+/// `summary.json` of the run.
+fn cosim_summary(
+    a: &CosimArgs,
+    setup: &args::Setup,
+    done: &Simulated,
+    hdl: Option<summary::HdlOut>,
+) -> CosimSummary {
+    let (cfg, s, speed) = (&setup.cfg, &done.run.stats, &done.speed);
+    CosimSummary {
+        run: LoopSummary::new(&a.run, &cfg.lp, &done.run.trace),
         stats: s.clone(),
         faults: summary::faults(s),
         wall_s: speed.wall_s,
         cycles_per_s: speed.cycles_per_s,
         realtime_factor: speed.realtime_factor,
         dsp_timing: summary::dsp_timing(cfg),
-        clock_hz: clock,
+        clock_hz: f64::from(cfg.core.clk_hz),
         vel_mode: value_name(a.vel_mode),
         qerr_fault: cfg.qerr_fault,
         watchdog: cfg.watchdog,
@@ -228,23 +284,29 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
         phase_error: cfg.encoder.phase_error,
         dac_settling: cfg.dac_settling,
         fault_specs: a.faults.iter().map(|f| f.trim().to_string()).collect(),
-        vcd: setup.vcd.as_ref().map(|w| summary::vcd(w, vcd_bytes)),
+        vcd: setup.vcd.as_ref().map(|w| summary::vcd(w, done.vcd_bytes)),
         hdl,
-    };
-    let json = json::to_pretty(&summary).map_err(|e| io(&e))?;
-    let table = trace_table(&r.trace, &r.regs).map_err(|e| io(&e))?;
-    let file = stage.create("trace.csv").map_err(|e| io(&e))?;
-    table.write(file).map_err(|e| io(&e))?;
-    stage.write("summary.json", json).map_err(|e| io(&e))?;
-    let plot_err = |e: PlotError| io(&format!("plotting: {e}"));
+    }
+}
+
+/// `trace.csv`, `summary.json` and the plots, into the stage.
+fn write_outputs(
+    stage: &StagedDir,
+    a: &CosimArgs,
+    r: &CosimRun,
+    summary: &CosimSummary,
+) -> Result<(), String> {
+    let e = |x: &dyn std::fmt::Display| x.to_string();
+    let json = json::to_pretty(summary).map_err(|x| e(&x))?;
+    let table = trace_table(&r.trace, &r.regs).map_err(|x| e(&x))?;
+    let file = stage.create("trace.csv").map_err(|x| e(&x))?;
+    table.write(file).map_err(|x| e(&x))?;
+    stage.write("summary.json", json).map_err(|x| e(&x))?;
+    let plot_err = |x: PlotError| format!("plotting: {x}");
     for (name, bytes) in plots(&r.trace, a.run.controller).map_err(plot_err)? {
-        stage.write(name, bytes).map_err(|e| io(&e))?;
+        stage.write(name, bytes).map_err(|x| e(&x))?;
     }
     let dac = dac_plot(&r.trace, &r.regs).map_err(plot_err)?;
-    stage.write("dac.png", dac).map_err(|e| io(&e))?;
-    stage.commit().map_err(|e| io(&e))?;
-    match check.and_then(|c| c.difference) {
-        Some(d) => Err(format!("{d} (the run's files are in {})", a.out.display())),
-        None => Ok(()),
-    }
+    stage.write("dac.png", dac).map_err(|x| e(&x))?;
+    Ok(())
 }

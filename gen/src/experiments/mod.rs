@@ -71,9 +71,12 @@ pub struct ExperimentsArgs {
     /// Core backend of the co-simulation.
     #[arg(long, value_enum, default_value_t = FpgaArg::Model)]
     pub fpga: FpgaArg,
-    /// Output directory (replaced atomically).
+    /// Output directory: created, or replaced atomically if jcservo wrote it.
     #[arg(long, value_name = "DIR", default_value = "experiments")]
     pub out: PathBuf,
+    /// Replacing a directory jcservo did not write.
+    #[command(flatten)]
+    pub force: crate::out::Force,
     /// Runs in parallel (0: one per core).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub jobs: usize,
@@ -147,10 +150,10 @@ pub fn check(a: &ExperimentsArgs) -> Result<(Vec<Experiment>, Backend, usize), S
 /// Runs `jcservo experiments`.
 pub fn run_experiments(a: &ExperimentsArgs) -> Result<(), String> {
     let (exps, backend, n_jobs) = check(a)?;
+    let io = |e: &dyn std::fmt::Display| format!("--out {}: {e}", a.out.display());
+    let stage = StagedDir::new(&a.out, "experiments", a.force.force).map_err(|e| io(&e))?;
     let core = CoreConfig::default();
     backend.prepare(&core)?;
-    let io = |e: &dyn std::fmt::Display| format!("--out {}: {e}", a.out.display());
-    let stage = StagedDir::new(&a.out).map_err(|e| io(&e))?;
     let (jobs, index) = plan(&exps, &core);
     let mut paths = Vec::new();
     for j in &jobs {
@@ -159,33 +162,9 @@ pub fn run_experiments(a: &ExperimentsArgs) -> Result<(), String> {
             None => None,
         });
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(n_jobs)
-        .build()
-        .map_err(|e| format!("--jobs {n_jobs}: {e}"))?;
-    let bar = Progress::items("experiments", jobs.len());
     let start = Instant::now();
-    let outs: Vec<Result<RunOutput, String>> = pool.install(|| {
-        jobs.par_iter()
-            .zip(&paths)
-            .map(|(j, p)| {
-                let w = match (&j.vcd, p) {
-                    (Some((_, c0, c1)), Some(path)) => Some(VcdWindow {
-                        path,
-                        c0: *c0,
-                        c1: *c1,
-                    }),
-                    _ => None,
-                };
-                let r = exec::run(&j.spec, backend, w);
-                bar.inc(&j.what);
-                r
-            })
-            .collect()
-    });
-    bar.finish();
+    let outs = run_jobs(&jobs, &paths, backend, n_jobs)?;
     let wall = start.elapsed().as_secs_f64();
-    let outs: Vec<RunOutput> = outs.into_iter().collect::<Result<_, _>>()?;
     let cycles: u64 = outs.iter().map(|o| o.cosim.stats.cycles).sum();
 
     let mut results = Vec::new();
@@ -234,6 +213,41 @@ pub fn run_experiments(a: &ExperimentsArgs) -> Result<(), String> {
             report.failed.join(", ")
         ))
     }
+}
+
+/// Runs `jobs` (the VCD of job i into `paths[i]`) on `n_jobs` threads
+/// with a progress bar; the first error ends the command.
+fn run_jobs(
+    jobs: &[Job],
+    paths: &[Option<PathBuf>],
+    backend: Backend,
+    n_jobs: usize,
+) -> Result<Vec<RunOutput>, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n_jobs)
+        .build()
+        .map_err(|e| format!("--jobs {n_jobs}: {e}"))?;
+    let bar = Progress::items("experiments", jobs.len());
+    let outs: Vec<Result<RunOutput, String>> = pool.install(|| {
+        jobs.par_iter()
+            .zip(paths)
+            .map(|(j, p)| {
+                let w = match (&j.vcd, p) {
+                    (Some((_, c0, c1)), Some(path)) => Some(VcdWindow {
+                        path,
+                        c0: *c0,
+                        c1: *c1,
+                    }),
+                    _ => None,
+                };
+                let r = exec::run(&j.spec, backend, w);
+                bar.inc(&j.what);
+                r
+            })
+            .collect()
+    });
+    bar.finish();
+    outs.into_iter().collect()
 }
 
 type Figures = Vec<figures::Png>;

@@ -11,13 +11,16 @@
 //!
 //! # Rules
 //! * A command writes every file through one [`StagedDir`], which becomes
-//!   the output directory only when all files are complete.
+//!   the output directory only when all files are complete, and replaces
+//!   only a directory that jcservo wrote ([`guard`]; `--force`, [`Force`],
+//!   is the one override).
 //! * The writers are deterministic: the same data gives the same bytes
 //!   (`trace.csv`, `summary.json` and the PNGs), so two runs can be diffed.
 //! * Each writer checks its own inputs (column lengths, figure sizes, …) and
 //!   says which one is wrong; none of them panics on bad data.
 
 pub mod csv;
+pub mod guard;
 pub mod json;
 pub mod plot;
 pub mod progress;
@@ -25,3 +28,13 @@ pub mod staged;
 pub mod xy;
 
 pub use staged::StagedDir;
+
+/// `--force`, the one override of the output-directory rules ([`guard`]).
+#[derive(clap::Args, Debug, Clone, Copy, Default)]
+pub struct Force {
+    /// Replace DIR even though jcservo did not write it (it has no
+    /// .jcservo-out). Never the current directory, its ancestors, the home
+    /// directory or /: those are refused whatever the flags.
+    #[arg(long)]
+    pub force: bool,
+}

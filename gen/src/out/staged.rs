@@ -1,66 +1,86 @@
 //! Atomic output directories: everything is written into a hidden temporary
-//! directory beside the destination and renamed into place at the end, so a
-//! failed run leaves no half-written output (and an earlier good output
-//! stays untouched).
+//! directory beside the destination and swapped into place at the end, so a
+//! failed or killed run leaves no half-written output (and an earlier good
+//! output stays untouched). Which directories may be replaced at all is
+//! [`super::guard`]'s business; every command that takes `--out` goes
+//! through [`StagedDir::new`], and so through those rules.
 //!
 //! ```text
-//!  new(DIR) ──► .DIR.tmp-PID/ ◄── write(rel, bytes) / create(rel) (streamed)
-//!                    │
-//!  commit() ── DIR ──► .DIR.old-PID ; .DIR.tmp-PID ──► DIR ; remove .DIR.old-PID
-//!  drop without commit ──► .DIR.tmp-PID removed, DIR untouched
+//!  new(DIR, command, force) ── guard::accept ──► .DIR.jcservo-tmp-PID/  (.jcservo-out first)
+//!                                                    ▲
+//!                      write(rel, bytes) / create(rel) / path(rel) (streamed)
+//!                                                    │
+//!  commit() ── DIR ⇄ .DIR.jcservo-tmp-PID (one atomic exchange) ; remove the old one
+//!  drop without commit ──► .DIR.jcservo-tmp-PID removed, DIR untouched
 //! ```
 //!
 //! # Rules
+//! * DIR is the resolved directory (a symlink at `--out` is followed once
+//!   and kept: its target is replaced).
+//! * At every instant DIR is either the old output or the new one. On
+//!   Linux the swap is one `renameat2(RENAME_EXCHANGE)`; where the file
+//!   system cannot exchange, two renames, with DIR missing between them.
+//! * A run that is killed (SIGKILL, Ctrl-C) leaves at most one sibling
+//!   `.DIR.jcservo-tmp-PID` (or `.DIR.jcservo-old-PID` after a failed
+//!   fallback); the next run for DIR removes those whose process is gone.
+//!   Removal never follows a symlink inside the removed tree (it deletes the
+//!   link, as `std::fs::remove_dir_all` does).
+//! * At the commit the rules are checked again: a directory that became
+//!   foreign meanwhile is not replaced, and the new output stays in the
+//!   temporary sibling, whose path the error names.
 //! * A file name `rel` is a relative path that stays inside the directory:
-//!   no root, no drive prefix and no `..` component (else `InvalidInput`).
-//! * Subdirectories of `rel` are created as needed.
+//!   no root, no drive prefix and no `..` component (else `InvalidInput`),
+//!   and not the marker's name. Subdirectories of `rel` are created as needed.
 
 use std::fs;
 use std::io;
 use std::path::{Component, Path, PathBuf};
+
+use super::guard::{self, MARKER};
+
+/// The temporary siblings of an output directory are named
+/// `.<name><TMP_TAG><pid>` (and `<OLD_TAG>` for a fallback's old copy).
+const TMP_TAG: &str = ".jcservo-tmp-";
+const OLD_TAG: &str = ".jcservo-old-";
 
 /// A temporary directory that becomes `dest` on [`StagedDir::commit`] and is
 /// removed if dropped uncommitted.
 pub struct StagedDir {
     tmp: PathBuf,
     dest: PathBuf,
+    force: bool,
     committed: bool,
 }
 
 impl StagedDir {
-    /// Creates `.<name>.tmp-<pid>` beside `dest` (the parent must exist or be creatable).
-    pub fn new(dest: &Path) -> io::Result<StagedDir> {
-        let name = dest.file_name().ok_or_else(|| {
-            io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!("--out {}: not a directory name", dest.display()),
-            )
-        })?;
-        let parent = match dest.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
+    /// Checks `dest` against the output rules ([`guard::accept`]; `force`
+    /// lets a foreign directory be replaced), removes stale temporaries a
+    /// killed run left beside it, and creates the staging directory with the
+    /// marker naming `command`. Refused: nothing is written.
+    pub fn new(dest: &Path, command: &str, force: bool) -> io::Result<StagedDir> {
+        let ok = guard::accept(dest, force)?;
+        let dest = ok.dir;
+        let (parent, name) = split(&dest)?;
         fs::create_dir_all(&parent)?;
-        if dest.exists() && !dest.is_dir() {
-            return Err(io::Error::new(
-                io::ErrorKind::AlreadyExists,
-                format!("--out {}: exists and is not a directory", dest.display()),
-            ));
-        }
-        let tmp = parent.join(format!(
-            ".{}.tmp-{}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        if tmp.exists() {
+        remove_stale(&parent, &name)?;
+        let tmp = parent.join(format!(".{name}{TMP_TAG}{}", std::process::id()));
+        if fs::symlink_metadata(&tmp).is_ok() {
             fs::remove_dir_all(&tmp)?;
         }
         fs::create_dir(&tmp)?;
-        Ok(StagedDir {
+        let stage = StagedDir {
             tmp,
-            dest: dest.to_path_buf(),
+            dest,
+            force,
             committed: false,
-        })
+        };
+        fs::write(stage.tmp.join(MARKER), guard::marker_text(command))?;
+        Ok(stage)
+    }
+
+    /// The directory this stage will replace (absolute, symlinks resolved).
+    pub fn dest(&self) -> &Path {
+        &self.dest
     }
 
     /// Writes one file into the staging directory (creating subdirectories).
@@ -95,6 +115,12 @@ impl StagedDir {
                 ),
             ));
         }
+        if r.components().eq(Path::new(MARKER).components()) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("file name `{rel}` is the output directory's marker"),
+            ));
+        }
         let p = self.tmp.join(r);
         if let Some(d) = p.parent() {
             fs::create_dir_all(d)?;
@@ -102,25 +128,28 @@ impl StagedDir {
         Ok(p)
     }
 
-    /// Replaces `dest` with the staged directory.
+    /// Replaces `dest` with the staged directory and returns `dest`.
     pub fn commit(mut self) -> io::Result<PathBuf> {
-        let old = self.dest.with_file_name(format!(
-            ".{}.old-{}",
-            self.dest.file_name().unwrap_or_default().to_string_lossy(),
-            std::process::id()
-        ));
-        let had_old = self.dest.exists();
-        if had_old {
-            fs::rename(&self.dest, &old)?;
-        }
-        if let Err(e) = fs::rename(&self.tmp, &self.dest) {
-            if had_old {
-                let _ = fs::rename(&old, &self.dest);
+        match fs::symlink_metadata(&self.dest) {
+            Err(e) if e.kind() == io::ErrorKind::NotFound => fs::rename(&self.tmp, &self.dest)?,
+            Err(e) => return Err(e),
+            Ok(m) => {
+                if !m.is_dir() || !(self.force || guard::is_ours_or_empty(&self.dest)?) {
+                    self.committed = true; // keep the new output where it is
+                    return Err(io::Error::new(
+                        io::ErrorKind::AlreadyExists,
+                        format!(
+                            "{} changed during the run and is no longer a jcservo output; \
+                             it was left as it is, and the new output is in {}",
+                            self.dest.display(),
+                            self.tmp.display()
+                        ),
+                    ));
+                }
+                swap(&self.tmp, &self.dest)?;
+                // the temporary name now holds the old output
+                fs::remove_dir_all(&self.tmp)?;
             }
-            return Err(e);
-        }
-        if had_old {
-            fs::remove_dir_all(&old)?;
         }
         self.committed = true;
         Ok(self.dest.clone())
@@ -132,6 +161,84 @@ impl Drop for StagedDir {
         if !self.committed {
             let _ = fs::remove_dir_all(&self.tmp);
         }
+    }
+}
+
+/// `dest`'s parent and file name.
+fn split(dest: &Path) -> io::Result<(PathBuf, String)> {
+    match (dest.parent(), dest.file_name()) {
+        (Some(p), Some(n)) => Ok((p.to_path_buf(), n.to_string_lossy().into_owned())),
+        _ => Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("{}: not a directory name", dest.display()),
+        )),
+    }
+}
+
+/// Exchanges the directories `a` and `b` (both exist): atomically where
+/// the system can, else by [`swap_by_renames`].
+fn swap(a: &Path, b: &Path) -> io::Result<()> {
+    #[cfg(target_os = "linux")]
+    {
+        use rustix::fs::{renameat_with, RenameFlags, CWD};
+        match renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE) {
+            Ok(()) => return Ok(()),
+            Err(e) if e == rustix::io::Errno::INVAL || e == rustix::io::Errno::NOSYS => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    swap_by_renames(a, b)
+}
+
+/// The exchange in three renames, through `.<b>.jcservo-old-PID` (DIR is
+/// missing between the first two).
+fn swap_by_renames(a: &Path, b: &Path) -> io::Result<()> {
+    let (parent, name) = split(b)?;
+    let old = parent.join(format!(".{name}{OLD_TAG}{}", std::process::id()));
+    fs::rename(b, &old)?;
+    if let Err(e) = fs::rename(a, b) {
+        let _ = fs::rename(&old, b);
+        return Err(e);
+    }
+    // as after an exchange: `a` holds the old output
+    fs::rename(&old, a)
+}
+
+/// Removes `.<name>.jcservo-tmp-PID` / `-old-PID` directories in `parent`
+/// whose process no longer runs (a killed run's leftovers).
+fn remove_stale(parent: &Path, name: &str) -> io::Result<()> {
+    let Ok(rd) = fs::read_dir(parent) else {
+        return Ok(());
+    };
+    for e in rd.flatten() {
+        let file = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = stale_pid(&file, name) else {
+            continue;
+        };
+        let is_dir = e.file_type().map(|t| t.is_dir()).unwrap_or(false);
+        if is_dir && pid != std::process::id() && !process_runs(pid) {
+            fs::remove_dir_all(e.path())?;
+        }
+    }
+    Ok(())
+}
+
+/// The PID in a temporary sibling's name `file` of the output `name`.
+fn stale_pid(file: &str, name: &str) -> Option<u32> {
+    let rest = file.strip_prefix('.')?.strip_prefix(name)?;
+    let pid = rest
+        .strip_prefix(TMP_TAG)
+        .or_else(|| rest.strip_prefix(OLD_TAG))?;
+    pid.parse().ok()
+}
+
+/// Whether process `pid` exists (Linux: `/proc/PID`; elsewhere every
+/// process is assumed to run, so nothing is removed).
+fn process_runs(pid: u32) -> bool {
+    if cfg!(target_os = "linux") {
+        Path::new("/proc").join(pid.to_string()).exists()
+    } else {
+        true
     }
 }
 
@@ -151,7 +258,7 @@ mod tests {
     fn a_path_opened_elsewhere_moves_with_the_commit() {
         let base = scratch("path");
         let dest = base.join("out");
-        let stage = StagedDir::new(&dest).unwrap();
+        let stage = StagedDir::new(&dest, "test", false).unwrap();
         let p = stage.path("sub/w.vcd").unwrap();
         std::fs::write(&p, "x").unwrap();
         assert!(!dest.exists(), "nothing at DIR before the commit");
@@ -169,7 +276,7 @@ mod tests {
         let base = scratch("replace");
         let dest = base.join("out");
         {
-            let s = StagedDir::new(&dest).unwrap();
+            let s = StagedDir::new(&dest, "test", false).unwrap();
             s.write("a.txt", "half").unwrap();
         }
         assert!(!dest.exists());
@@ -178,10 +285,10 @@ mod tests {
             0,
             "staging dir left behind"
         );
-        let s = StagedDir::new(&dest).unwrap();
+        let s = StagedDir::new(&dest, "test", false).unwrap();
         s.write("sub/b.txt", "one").unwrap();
         s.commit().unwrap();
-        let s = StagedDir::new(&dest).unwrap();
+        let s = StagedDir::new(&dest, "test", false).unwrap();
         s.write("c.txt", "two").unwrap();
         s.commit().unwrap();
         assert!(
@@ -198,7 +305,7 @@ mod tests {
         use std::io::Write as _;
         let base = scratch("create");
         let dest = base.join("out");
-        let s = StagedDir::new(&dest).unwrap();
+        let s = StagedDir::new(&dest, "test", false).unwrap();
         let mut f = io::BufWriter::new(s.create("deep/er/x.csv").unwrap());
         for k in 0..3 {
             writeln!(f, "{k}").unwrap();
@@ -215,7 +322,7 @@ mod tests {
     #[test]
     fn names_escaping_the_directory_are_refused() {
         let base = scratch("escape");
-        let s = StagedDir::new(&base.join("out")).unwrap();
+        let s = StagedDir::new(&base.join("out"), "test", false).unwrap();
         for bad in ["../x", "/tmp/x", "a/../../x", ""] {
             let e = s.write(bad, "no").unwrap_err();
             assert_eq!(e.kind(), io::ErrorKind::InvalidInput, "{bad}");
@@ -230,6 +337,123 @@ mod tests {
         }
         assert!(!base.join("x").exists());
         drop(s);
+        fs::remove_dir_all(&base).unwrap();
+    }
+
+    #[test]
+    fn the_marker_names_the_command_and_a_foreign_directory_is_refused() {
+        let base = scratch("marker");
+        let dest = base.join("out");
+        StagedDir::new(&dest, "cosim", false)
+            .unwrap()
+            .commit()
+            .unwrap();
+        let m = fs::read_to_string(dest.join(MARKER)).unwrap();
+        assert!(m.starts_with(guard::MARKER_SIGNATURE), "{m}");
+        assert!(m.contains("command = \"cosim\""), "{m}");
+        let s = StagedDir::new(&dest, "test", false).unwrap();
+        assert!(
+            s.write(MARKER, "x").is_err(),
+            "a writer may not forge the marker"
+        );
+        drop(s);
+        let foreign = base.join("foreign");
+        fs::create_dir_all(foreign.join("src")).unwrap();
+        let e = StagedDir::new(&foreign, "test", false).err().unwrap();
+        assert_eq!(e.kind(), io::ErrorKind::AlreadyExists);
+        assert!(
+            e.to_string()
+                .starts_with("holds 1 entry, e.g. src/ and has no .jcservo-out"),
+            "{e}"
+        );
+        assert_eq!(
+            fs::read_dir(&base).unwrap().count(),
+            2,
+            "nothing written beside it"
+        );
+        let s = StagedDir::new(&foreign, "test", true).unwrap();
+        s.commit().unwrap();
+        assert!(!foreign.join("src").exists(), "--force replaces it");
+        fs::remove_dir_all(&base).unwrap();
+    }
+
+    #[test]
+    fn a_directory_that_turns_foreign_during_the_run_is_kept() {
+        let base = scratch("turns");
+        let dest = base.join("out");
+        fs::create_dir_all(&dest).unwrap();
+        let s = StagedDir::new(&dest, "test", false).unwrap();
+        s.write("new.txt", "new").unwrap();
+        fs::write(dest.join("mine.txt"), "user").unwrap();
+        let e = s.commit().unwrap_err();
+        assert!(e.to_string().contains("changed during the run"), "{e}");
+        assert_eq!(fs::read_to_string(dest.join("mine.txt")).unwrap(), "user");
+        let left: Vec<_> = fs::read_dir(&base).unwrap().flatten().collect();
+        assert_eq!(left.len(), 2, "DIR and the kept stage");
+        fs::remove_dir_all(&base).unwrap();
+    }
+
+    #[test]
+    fn stale_temporaries_of_dead_processes_are_removed() {
+        let base = scratch("stale");
+        let dest = base.join("out");
+        // a PID above Linux's pid_max (2^22) never runs
+        let dead = base.join(".out.jcservo-tmp-4194305");
+        let dead_old = base.join(".out.jcservo-old-4194306");
+        let live = base.join(format!(".out.jcservo-tmp-{}", std::process::id()));
+        let other = base.join(".other.jcservo-tmp-4194305");
+        for d in [&dead, &dead_old, &other] {
+            fs::create_dir_all(d.join("x")).unwrap();
+        }
+        let s = StagedDir::new(&dest, "test", false).unwrap();
+        assert!(
+            !dead.exists() && !dead_old.exists(),
+            "a dead run's leftovers"
+        );
+        assert!(
+            other.exists(),
+            "another output's temporaries are not ours to remove"
+        );
+        assert!(live.exists(), "this run's own stage");
+        s.commit().unwrap();
+        assert_eq!(stale_pid(".out.jcservo-tmp-12", "out"), Some(12));
+        assert_eq!(stale_pid(".out.jcservo-old-7", "out"), Some(7));
+        assert_eq!(stale_pid(".outx.jcservo-tmp-7", "out"), None);
+        assert_eq!(stale_pid(".out.jcservo-tmp-x", "out"), None);
+        fs::remove_dir_all(&base).unwrap();
+    }
+
+    #[test]
+    fn removing_the_old_output_does_not_follow_its_links() {
+        let base = scratch("links");
+        let dest = base.join("out");
+        let keep = base.join("keep");
+        fs::create_dir_all(&keep).unwrap();
+        fs::write(keep.join("precious.txt"), "p").unwrap();
+        let s = StagedDir::new(&dest, "test", false).unwrap();
+        s.commit().unwrap();
+        std::os::unix::fs::symlink(&keep, dest.join("link")).unwrap();
+        let s = StagedDir::new(&dest, "test", false).unwrap();
+        s.write("a.txt", "a").unwrap();
+        s.commit().unwrap();
+        assert!(!dest.join("link").exists());
+        assert_eq!(fs::read_to_string(keep.join("precious.txt")).unwrap(), "p");
+        fs::remove_dir_all(&base).unwrap();
+    }
+
+    #[test]
+    fn the_fallback_swap_exchanges_like_the_atomic_one() {
+        let base = scratch("swap");
+        let (a, b) = (base.join("a"), base.join("b"));
+        fs::create_dir_all(&a).unwrap();
+        fs::create_dir_all(&b).unwrap();
+        fs::write(a.join("new"), "").unwrap();
+        fs::write(b.join("old"), "").unwrap();
+        swap(&a, &b).unwrap();
+        assert!(b.join("new").exists() && a.join("old").exists());
+        swap_by_renames(&a, &b).unwrap();
+        assert!(b.join("old").exists() && a.join("new").exists());
+        assert_eq!(fs::read_dir(&base).unwrap().count(), 2, "no old copy left");
         fs::remove_dir_all(&base).unwrap();
     }
 }

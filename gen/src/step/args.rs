@@ -177,9 +177,13 @@ pub struct StepArgs {
     /// The closed-loop run.
     #[command(flatten)]
     pub run: LoopArgs,
-    /// Output directory (replaced whole, atomically).
+    /// Output directory: created, or replaced whole and atomically if
+    /// jcservo wrote it.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Replacing a directory jcservo did not write.
+    #[command(flatten)]
+    pub force: crate::out::Force,
 }
 
 /// Why `jcservo step` failed.

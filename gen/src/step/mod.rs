@@ -91,127 +91,16 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
             a.rf
         )));
     }
-    // options of another law are refused, not ignored
-    let c = a.controller;
-    if a.k.is_some() && c == ControllerKind::Pd {
-        return Err(arg("--k is not used by --controller pd (use --wpd)"));
-    }
-    if a.wpd.is_some() && c != ControllerKind::Pd {
-        return Err(arg("--wpd is only used by --controller pd"));
-    }
-    let jctoc_like = matches!(c, ControllerKind::Jctoc | ControllerKind::JctocLim);
-    if a.lambda.is_some() && !jctoc_like {
-        return Err(arg(
-            "--lambda is only used by --controller jctoc and jctoc-lim",
-        ));
-    }
-    if a.amax.is_some() && c != ControllerKind::JctocLim {
-        return Err(arg("--amax is only used by --controller jctoc-lim"));
-    }
-    if a.vmax.is_some() && c != ControllerKind::JctocLim {
-        return Err(arg("--vmax is only used by --controller jctoc-lim"));
-    }
-    let law = match c {
-        ControllerKind::Jctoc => {
-            let k = finite_pos("--k (admissible jerk)", a.k.unwrap_or(DEFAULT_K), "rad/s^3")?;
-            let lambda = finite_pos("--lambda (S-plane pole)", a.lambda.unwrap_or(10.0), "1/s")?;
-            match LawConfig::jctoc(k) {
-                LawConfig::Jctoc { substeps, .. } => LawConfig::Jctoc {
-                    k,
-                    lambda,
-                    substeps,
-                },
-                other => other,
-            }
-        }
-        ControllerKind::JctocLim => {
-            let k = finite_pos("--k (admissible jerk)", a.k.unwrap_or(DEFAULT_K), "rad/s^3")?;
-            let lambda = finite_pos("--lambda (S-plane pole)", a.lambda.unwrap_or(10.0), "1/s")?;
-            // A and V are filled in (and checked) once the model is known
-            match LawConfig::jctoc_lim(k) {
-                LawConfig::JctocLim {
-                    amax,
-                    vmax,
-                    substeps,
-                    ..
-                } => LawConfig::JctocLim {
-                    k,
-                    amax,
-                    vmax,
-                    lambda,
-                    substeps,
-                },
-                other => other,
-            }
-        }
-        ControllerKind::Pd => LawConfig::Pd {
-            omega: finite_pos(
-                "--wpd (PD bandwidth)",
-                a.wpd.unwrap_or(DEFAULT_WPD),
-                "rad/s",
-            )?,
-        },
-        ControllerKind::Toc2 => LawConfig::Toc2 {
-            k_so: finite_pos(
-                "--k (TOC acceleration k_SO)",
-                a.k.unwrap_or(DEFAULT_K_SO),
-                "rad/s^2",
-            )?,
-        },
-    };
+    refuse_foreign_options(a)?;
+    let law = law_config(a)?;
     let observer = parse_dob(&a.dob)?;
     let dist = parse_disturbance(&a.disturbance)?;
     if let Some(spec) = &observer {
         spec.validate(Some(TS as f32))
             .map_err(|e| arg(format!("--dob `{}`: {e}", a.dob)))?;
     }
-    let model_b = finite_pos("--model-b", a.model_b, "rad/(V s^2)")?;
-    if !(a.model_a.is_finite() && a.model_a >= 0.0) {
-        return Err(arg(format!(
-            "--model-a must be finite and >= 0 1/s, got {}",
-            a.model_a
-        )));
-    }
-    let plant_a = a.plant_a.unwrap_or(a.model_a);
-    if !(plant_a.is_finite() && plant_a >= 0.0) {
-        return Err(arg(format!(
-            "--plant-a must be finite and >= 0 1/s, got {plant_a}"
-        )));
-    }
-    let plant_b = finite_pos("--plant-b", a.plant_b.unwrap_or(model_b), "rad/(V s^2)")?;
-    // the bounded JCTOC's A and V: defaults from the model, checked by the law
-    let law = match law {
-        LawConfig::JctocLim {
-            k,
-            lambda,
-            substeps,
-            ..
-        } => {
-            let m = Model::new(a.model_a as f32, model_b as f32, TS as f32)
-                .map_err(|e| arg(e.to_string()))?;
-            let amax = a.amax.unwrap_or(JctocLimParams::default_amax(&m) as f64);
-            let vmax = a.vmax.unwrap_or(JctocLimParams::default_vmax() as f64);
-            let base = JctocParams::with_substeps(k as f32, lambda as f32, substeps)
-                .map_err(|e| arg(e.to_string()))?;
-            JctocLimParams::new(base, amax as f32, vmax as f32, &m).map_err(|e| {
-                let opt = if e.name.starts_with("amax") {
-                    "--amax"
-                } else {
-                    "--vmax"
-                };
-                arg(format!("{opt}: {e}"))
-            })?;
-            LawConfig::JctocLim {
-                k,
-                amax,
-                vmax,
-                lambda,
-                substeps,
-            }
-        }
-        other => other,
-    };
-
+    let (model_b, plant_a, plant_b) = plant_gains(a)?;
+    let law = with_drive_limits(law, a, model_b)?;
     let disturbed = observer.is_some() || dist.d != Disturbance::None || dist.coulomb > 0.0;
     let reference = parse_reference(&a.reference)?;
     if !a.theta0.is_finite() || a.theta0.abs() > 1.0e12 {
@@ -220,26 +109,7 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
             a.theta0
         )));
     }
-    let duration = match a.duration {
-        Some(d) => {
-            if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION) {
-                return Err(arg(format!(
-                    "--duration must be finite and in (0, {MAX_DURATION}] s, got {d}"
-                )));
-            }
-            d
-        }
-        None => {
-            // a repeating reference runs two periods (after its dwell), rounded
-            // up to the ms and at most the limit
-            let up_to_ms = |t: f64| (t * 1000.0).ceil().min(MAX_DURATION * 1000.0) / 1000.0;
-            match reference {
-                RefKind::BackForth { period, dwell } => up_to_ms(dwell + 2.0 * period),
-                RefKind::Sine { period } => up_to_ms(2.0 * period),
-                RefKind::Step => default_duration(&law, a.rf.abs(), disturbed),
-            }
-        }
-    };
+    let duration = run_duration(a, reference, &law, disturbed)?;
     let samples = (duration / TS).round() as usize;
     let record_every = samples.div_ceil(MAX_ROWS).max(1) as u32;
     let plant = PlantConfig {
@@ -274,6 +144,162 @@ pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
     })
 }
 
+/// Options of another law are refused, not ignored.
+fn refuse_foreign_options(a: &LoopArgs) -> Result<(), StepError> {
+    let c = a.controller;
+    if a.k.is_some() && c == ControllerKind::Pd {
+        return Err(arg("--k is not used by --controller pd (use --wpd)"));
+    }
+    if a.wpd.is_some() && c != ControllerKind::Pd {
+        return Err(arg("--wpd is only used by --controller pd"));
+    }
+    let jctoc_like = matches!(c, ControllerKind::Jctoc | ControllerKind::JctocLim);
+    if a.lambda.is_some() && !jctoc_like {
+        return Err(arg(
+            "--lambda is only used by --controller jctoc and jctoc-lim",
+        ));
+    }
+    if a.amax.is_some() && c != ControllerKind::JctocLim {
+        return Err(arg("--amax is only used by --controller jctoc-lim"));
+    }
+    if a.vmax.is_some() && c != ControllerKind::JctocLim {
+        return Err(arg("--vmax is only used by --controller jctoc-lim"));
+    }
+    Ok(())
+}
+
+/// The law of `--controller` with its own options (the bounded JCTOC's A
+/// and V come later, from the model: [`with_drive_limits`]).
+fn law_config(a: &LoopArgs) -> Result<LawConfig, StepError> {
+    let k_jerk = || finite_pos("--k (admissible jerk)", a.k.unwrap_or(DEFAULT_K), "rad/s^3");
+    let lambda = || finite_pos("--lambda (S-plane pole)", a.lambda.unwrap_or(10.0), "1/s");
+    Ok(match a.controller {
+        ControllerKind::Jctoc => {
+            let (k, lambda) = (k_jerk()?, lambda()?);
+            match LawConfig::jctoc(k) {
+                LawConfig::Jctoc { substeps, .. } => LawConfig::Jctoc {
+                    k,
+                    lambda,
+                    substeps,
+                },
+                other => other,
+            }
+        }
+        ControllerKind::JctocLim => {
+            let (k, lambda) = (k_jerk()?, lambda()?);
+            match LawConfig::jctoc_lim(k) {
+                LawConfig::JctocLim {
+                    amax,
+                    vmax,
+                    substeps,
+                    ..
+                } => LawConfig::JctocLim {
+                    k,
+                    amax,
+                    vmax,
+                    lambda,
+                    substeps,
+                },
+                other => other,
+            }
+        }
+        ControllerKind::Pd => LawConfig::Pd {
+            omega: finite_pos(
+                "--wpd (PD bandwidth)",
+                a.wpd.unwrap_or(DEFAULT_WPD),
+                "rad/s",
+            )?,
+        },
+        ControllerKind::Toc2 => LawConfig::Toc2 {
+            k_so: finite_pos(
+                "--k (TOC acceleration k_SO)",
+                a.k.unwrap_or(DEFAULT_K_SO),
+                "rad/s^2",
+            )?,
+        },
+    })
+}
+
+/// The model's gain and the plant's pole and gain (the plant defaults to
+/// the model).
+fn plant_gains(a: &LoopArgs) -> Result<(f64, f64, f64), StepError> {
+    let model_b = finite_pos("--model-b", a.model_b, "rad/(V s^2)")?;
+    if !(a.model_a.is_finite() && a.model_a >= 0.0) {
+        return Err(arg(format!(
+            "--model-a must be finite and >= 0 1/s, got {}",
+            a.model_a
+        )));
+    }
+    let plant_a = a.plant_a.unwrap_or(a.model_a);
+    if !(plant_a.is_finite() && plant_a >= 0.0) {
+        return Err(arg(format!(
+            "--plant-a must be finite and >= 0 1/s, got {plant_a}"
+        )));
+    }
+    let plant_b = finite_pos("--plant-b", a.plant_b.unwrap_or(model_b), "rad/(V s^2)")?;
+    Ok((model_b, plant_a, plant_b))
+}
+
+/// The bounded JCTOC's A and V: defaults from the model, checked by the
+/// law (`--amax`/`--vmax` named in the error); other laws pass unchanged.
+fn with_drive_limits(law: LawConfig, a: &LoopArgs, model_b: f64) -> Result<LawConfig, StepError> {
+    let LawConfig::JctocLim {
+        k,
+        lambda,
+        substeps,
+        ..
+    } = law
+    else {
+        return Ok(law);
+    };
+    let m =
+        Model::new(a.model_a as f32, model_b as f32, TS as f32).map_err(|e| arg(e.to_string()))?;
+    let amax = a.amax.unwrap_or(JctocLimParams::default_amax(&m) as f64);
+    let vmax = a.vmax.unwrap_or(JctocLimParams::default_vmax() as f64);
+    let base = JctocParams::with_substeps(k as f32, lambda as f32, substeps)
+        .map_err(|e| arg(e.to_string()))?;
+    JctocLimParams::new(base, amax as f32, vmax as f32, &m).map_err(|e| {
+        let opt = if e.name.starts_with("amax") {
+            "--amax"
+        } else {
+            "--vmax"
+        };
+        arg(format!("{opt}: {e}"))
+    })?;
+    Ok(LawConfig::JctocLim {
+        k,
+        amax,
+        vmax,
+        lambda,
+        substeps,
+    })
+}
+
+/// `--duration`, or the default: a repeating reference runs two periods
+/// (after its dwell), rounded up to the ms and at most the limit; a step
+/// [`default_duration`].
+fn run_duration(
+    a: &LoopArgs,
+    reference: RefKind,
+    law: &LawConfig,
+    disturbed: bool,
+) -> Result<f64, StepError> {
+    if let Some(d) = a.duration {
+        if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION) {
+            return Err(arg(format!(
+                "--duration must be finite and in (0, {MAX_DURATION}] s, got {d}"
+            )));
+        }
+        return Ok(d);
+    }
+    let up_to_ms = |t: f64| (t * 1000.0).ceil().min(MAX_DURATION * 1000.0) / 1000.0;
+    Ok(match reference {
+        RefKind::BackForth { period, dwell } => up_to_ms(dwell + 2.0 * period),
+        RefKind::Sine { period } => up_to_ms(2.0 * period),
+        RefKind::Step => default_duration(law, a.rf.abs(), disturbed),
+    })
+}
+
 /// 1.5 × the ideal settling time (JCTOC 4·(r/2k)^⅓, PD ≈ 5.8/ω_pd for 2 %
 /// of a critically damped pair, TOC2 2·√(r/k_SO)), at least 0.6 s; at least
 /// 2 s when disturbed so that the t ≥ 1.2 s figures exist.
@@ -304,24 +330,24 @@ pub fn default_duration(law: &LawConfig, r: f64, disturbed: bool) -> f64 {
 pub fn run_step(args: &StepArgs) -> Result<(), StepError> {
     let run = &args.run;
     let cfg = build_config(run)?;
-    // The closed loop checks the rest (DSP parameters, the observer against
-    // the model and Ts) when it starts; only after the run succeeded is
-    // anything written.
+    let io = |e: &dyn std::fmt::Display| StepError::Io {
+        path: args.out.display().to_string(),
+        msg: e.to_string(),
+    };
+    // DIR is checked before the run; the stage becomes DIR only once every
+    // file is written. The closed loop checks the rest (DSP parameters, the
+    // observer against the model and Ts) when it starts.
+    let stage = StagedDir::new(&args.out, "step", args.force.force).map_err(|e| io(&e))?;
     let n = (cfg.duration / cfg.ts).round() as usize;
     let bar = Progress::new("simulating", n);
     let trace = closed_loop::run_with_progress(&cfg, &mut |f| bar.set_fraction(f));
     bar.finish();
     let tr = trace?;
 
-    let io = |e: &dyn std::fmt::Display| StepError::Io {
-        path: args.out.display().to_string(),
-        msg: e.to_string(),
-    };
     let summary = LoopSummary::new(run, &cfg, &tr);
     let json = json::to_pretty(&summary).map_err(|e| io(&e))?;
     let table = Table::from_columns(tr.columns()).map_err(|e| io(&e))?;
 
-    let stage = StagedDir::new(&args.out).map_err(|e| io(&e))?;
     let file = stage.create("trace.csv").map_err(|e| io(&e))?;
     table.write(file).map_err(|e| io(&e))?;
     stage.write("summary.json", json).map_err(|e| io(&e))?;

@@ -83,7 +83,6 @@ pub fn parse_disturbance(text: &str) -> Result<DisturbanceArg, StepError> {
     for term in t.split('+') {
         let term = term.trim();
         let f: Vec<&str> = term.split(':').collect();
-        let kind = f[0].to_ascii_lowercase();
         let arity = |lo: usize, hi: usize, form: &str| {
             if f.len() - 1 < lo || f.len() - 1 > hi {
                 Err(arg(format!("--disturbance term `{term}`: expected {form}")))
@@ -91,47 +90,19 @@ pub fn parse_disturbance(text: &str) -> Result<DisturbanceArg, StepError> {
                 Ok(())
             }
         };
-        match kind.as_str() {
+        match f[0].to_ascii_lowercase().as_str() {
             "none" => arity(0, 0, "none")?,
             "step" => {
                 arity(1, 2, "step:AMP[:T0]")?;
-                let amp = num("step AMP", f[1])?;
-                let t0 = if f.len() > 2 {
-                    non_negative("step T0", f[2], "s")?
-                } else {
-                    0.0
-                };
-                parts.push(Disturbance::Step { t0, amp });
+                parts.push(step_term(&f)?);
             }
             "sine" => {
                 arity(2, 3, "sine:AMP:W[:PHASE]")?;
-                let amp = num("sine AMP", f[1])?;
-                let omega = num("sine W", f[2])?;
-                let phase = if f.len() > 3 {
-                    num("sine PHASE", f[3])?
-                } else {
-                    0.0
-                };
-                if omega <= 0.0 || omega >= std::f64::consts::PI / TS {
-                    return Err(arg(format!(
-                        "--disturbance sine W must be in (0, pi/Ts = {:.0}) rad/s, got {omega}",
-                        std::f64::consts::PI / TS
-                    )));
-                }
-                parts.push(Disturbance::Sine { amp, omega, phase });
+                parts.push(sine_term(&f)?);
             }
             "triangle" => {
                 arity(3, 3, "triangle:FREQ:AMP:OFFSET")?;
-                let freq = num("triangle FREQ", f[1])?;
-                let amp = num("triangle AMP", f[2])?;
-                let offset = num("triangle OFFSET", f[3])?;
-                if freq <= 0.0 || freq >= 0.5 / TS {
-                    return Err(arg(format!(
-                        "--disturbance triangle FREQ must be in (0, {:.0}) Hz, got {freq}",
-                        0.5 / TS
-                    )));
-                }
-                parts.push(Disturbance::Triangle { freq, amp, offset });
+                parts.push(triangle_term(&f)?);
             }
             "coulomb" => {
                 arity(1, 1, "coulomb:FC")?;
@@ -156,6 +127,47 @@ pub fn parse_disturbance(text: &str) -> Result<DisturbanceArg, StepError> {
         _ => Disturbance::Sum(parts),
     };
     Ok(out)
+}
+
+/// `step:AMP[:T0]` (arity checked).
+fn step_term(f: &[&str]) -> Result<Disturbance, StepError> {
+    let amp = num("step AMP", f[1])?;
+    let t0 = match f.get(2) {
+        Some(x) => non_negative("step T0", x, "s")?,
+        None => 0.0,
+    };
+    Ok(Disturbance::Step { t0, amp })
+}
+
+/// `sine:AMP:W[:PHASE]` (arity checked), W below the Nyquist rate.
+fn sine_term(f: &[&str]) -> Result<Disturbance, StepError> {
+    let amp = num("sine AMP", f[1])?;
+    let omega = num("sine W", f[2])?;
+    let phase = match f.get(3) {
+        Some(x) => num("sine PHASE", x)?,
+        None => 0.0,
+    };
+    if omega <= 0.0 || omega >= std::f64::consts::PI / TS {
+        return Err(arg(format!(
+            "--disturbance sine W must be in (0, pi/Ts = {:.0}) rad/s, got {omega}",
+            std::f64::consts::PI / TS
+        )));
+    }
+    Ok(Disturbance::Sine { amp, omega, phase })
+}
+
+/// `triangle:FREQ:AMP:OFFSET` (arity checked), FREQ below the Nyquist rate.
+fn triangle_term(f: &[&str]) -> Result<Disturbance, StepError> {
+    let freq = num("triangle FREQ", f[1])?;
+    let amp = num("triangle AMP", f[2])?;
+    let offset = num("triangle OFFSET", f[3])?;
+    if freq <= 0.0 || freq >= 0.5 / TS {
+        return Err(arg(format!(
+            "--disturbance triangle FREQ must be in (0, {:.0}) Hz, got {freq}",
+            0.5 / TS
+        )));
+    }
+    Ok(Disturbance::Triangle { freq, amp, offset })
 }
 
 /// Parses `--dob`: `none` or a [`DobSpec`].
