@@ -282,7 +282,31 @@ impl<O: Observer> Controller<O> {
                 ..ControlOutput::default()
             };
         }
-        let (u_star, sig) = match &mut self.law {
+        let (u_star, sig) = self.law_step(meas, r);
+        let (g, d_hat) = self.observe(obs_meas, meas);
+        self.drop_non_finite(u_star, d_hat);
+        let (a, d_hat): (Applied, f32) = if self.gain.is_some() {
+            // in the model's frame the plant gets ĝ·u_a = u_a + (ĝ − 1)·u_a:
+            // reported as part of d̂, so that u = u* − d̂ still holds
+            let a = self.out.apply((u_star - d_hat) / g);
+            (a, d_hat + (g - 1.0) * a.volts)
+        } else {
+            (self.out.apply(u_star - d_hat), d_hat)
+        };
+        self.u_prev = a.volts;
+        ControlOutput {
+            u_star,
+            d_hat,
+            u: a.volts,
+            code: a.code,
+            fault: a.fault,
+            law: sig,
+        }
+    }
+
+    /// The law's u* and its signals for the trace.
+    fn law_step(&mut self, meas: &Measurement, r: &Reference) -> (f32, JctocTrace) {
+        match &mut self.law {
             Law::Jctoc(j) => {
                 let u = j.step(meas.theta, meas.omega, r);
                 (u, *j.trace())
@@ -312,7 +336,13 @@ impl<O: Observer> Controller<O> {
                 };
                 (u, sig)
             }
-        };
+        }
+    }
+
+    /// The plant-gain estimate ĝ (1 without one; it reads the law's
+    /// measurement) and the observer's d̂ from its own measurement and the
+    /// last applied u (scaled by ĝ when estimated).
+    fn observe(&mut self, obs_meas: &Measurement, meas: &Measurement) -> (f32, f32) {
         let g = match &mut self.gain {
             Some(e) => e.update(meas.theta, meas.omega, self.u_prev),
             None => 1.0,
@@ -323,7 +353,12 @@ impl<O: Observer> Controller<O> {
         } else {
             self.obs.step(obs_meas.theta, obs_meas.omega, self.u_prev)
         };
-        // a non-finite internal value must not survive a fault clear
+        (g, d_hat)
+    }
+
+    /// A non-finite internal value must not survive a fault clear: the law
+    /// or the observer that produced one starts again.
+    fn drop_non_finite(&mut self, u_star: f32, d_hat: f32) {
         if !u_star.is_finite() {
             match &mut self.law {
                 Law::Jctoc(j) => j.reset(),
@@ -333,23 +368,6 @@ impl<O: Observer> Controller<O> {
         }
         if !d_hat.is_finite() {
             self.obs.reset();
-        }
-        let (a, d_hat): (Applied, f32) = if self.gain.is_some() {
-            // in the model's frame the plant gets ĝ·u_a = u_a + (ĝ − 1)·u_a:
-            // reported as part of d̂, so that u = u* − d̂ still holds
-            let a = self.out.apply((u_star - d_hat) / g);
-            (a, d_hat + (g - 1.0) * a.volts)
-        } else {
-            (self.out.apply(u_star - d_hat), d_hat)
-        };
-        self.u_prev = a.volts;
-        ControlOutput {
-            u_star,
-            d_hat,
-            u: a.volts,
-            code: a.code,
-            fault: a.fault,
-            law: sig,
         }
     }
 }

@@ -309,14 +309,7 @@ impl<O: Observer> Firmware<O> {
         }
         if matches!(self.state, State::Faulted(_)) {
             // drive off: keep tracking the coasting axis with 0 V applied
-            let sensed = self
-                .fe
-                .from_registers(regs_read, self.u_last, self.d_hat_last);
-            self.ctl.shift(sensed.shift);
-            if let Some(m) = self.mon.as_mut() {
-                m.shift(sensed.shift);
-            }
-            s.sensed = sensed;
+            s.sensed = self.sense(regs_read);
             self.u_before = self.u_last;
             self.u_last = 0.0;
             return s;
@@ -324,13 +317,7 @@ impl<O: Observer> Firmware<O> {
         if self.state != State::Running {
             return s;
         }
-        let mut sensed = self
-            .fe
-            .from_registers(regs_read, self.u_last, self.d_hat_last);
-        self.ctl.shift(sensed.shift);
-        if let Some(m) = self.mon.as_mut() {
-            m.shift(sensed.shift);
-        }
+        let mut sensed = self.sense(regs_read);
         if core::mem::take(&mut self.inject_nan) {
             sensed.law.theta = f32::NAN;
         }
@@ -352,19 +339,8 @@ impl<O: Observer> Firmware<O> {
         } else {
             0.0
         };
-        let implausible = match self.mon.as_mut() {
-            Some(m) if !out.fault => {
-                let raw = self.fe.frame().to_rel(sensed.position);
-                m.update(raw, sensed.observer.omega, u_prev)
-            }
-            _ => false,
-        };
-        if out.fault || implausible {
-            self.stop(if out.fault {
-                FaultCause::Law
-            } else {
-                FaultCause::Implausible
-            });
+        if let Some(why) = self.verdict(&out, &sensed, u_prev) {
+            self.stop(why);
             s.cmd = Command {
                 dac_code: Some(MIDSCALE),
                 control: Some(0),
@@ -375,6 +351,36 @@ impl<O: Observer> Firmware<O> {
         self.u_last = code_to_volts(out.code);
         s.cmd.dac_code = Some(out.code);
         s
+    }
+
+    /// The front end's reading of the registers, with the controller's and
+    /// the monitor's frames shifted along when the front end re-bases.
+    fn sense(&mut self, regs_read: &RegSample) -> Sensed {
+        let sensed = self
+            .fe
+            .from_registers(regs_read, self.u_last, self.d_hat_last);
+        self.ctl.shift(sensed.shift);
+        if let Some(m) = self.mon.as_mut() {
+            m.shift(sensed.shift);
+        }
+        sensed
+    }
+
+    /// Why the drive must stop after this sample, if it must: the law
+    /// faulted, or the plausibility monitor found the motion implausible
+    /// for the voltage applied.
+    fn verdict(&mut self, out: &ControlOutput, sensed: &Sensed, u_prev: f32) -> Option<FaultCause> {
+        if out.fault {
+            return Some(FaultCause::Law);
+        }
+        let implausible = match self.mon.as_mut() {
+            Some(m) => {
+                let raw = self.fe.frame().to_rel(sensed.position);
+                m.update(raw, sensed.observer.omega, u_prev)
+            }
+            None => false,
+        };
+        implausible.then_some(FaultCause::Implausible)
     }
 
     fn stop(&mut self, why: FaultCause) {
