@@ -17,6 +17,7 @@ mod out;
 mod rdl;
 mod regdoc;
 mod step;
+mod sweep;
 
 /// The jcservo co-design kit command line.
 #[derive(Parser, Debug)]
@@ -55,6 +56,11 @@ enum Cmd {
     /// traces, figures and waveform. Exits non-zero when a relation
     /// expected to be reproduced fails.
     Experiments(experiments::ExperimentsArgs),
+    /// Run a sweep of co-simulations (or steps) over a grid and Monte Carlo
+    /// draws of their options, judged by pass criteria: results.csv,
+    /// summary.json (yield, worst runs), sweep.html; `--shard I/N` for a
+    /// cluster, `sweep merge` to join the shards. A killed sweep resumes.
+    Sweep(sweep::SweepArgs),
 }
 
 /// HDL languages to emit.
@@ -400,6 +406,7 @@ fn main() -> ExitCode {
         Cmd::Step(a) => step::run_step(a).map_err(|e| e.to_string()),
         Cmd::Cosim(a) => cosim::run_cosim(a),
         Cmd::Experiments(a) => experiments::run_experiments(a),
+        Cmd::Sweep(a) => sweep::run_sweep(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -161,7 +161,7 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
             opts.fpga.name()
         );
     }
-    let done = simulate(&setup, &opts, recorder, &a.out)?;
+    let done = simulate(&setup, &opts, recorder, &a.out, false)?;
     let hdl = done.check.as_ref().map(|c| {
         let out = summary::hdl(c, opts.trace_dir.as_deref());
         println!("{}", summary::hdl_line(&out));
@@ -174,6 +174,24 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
         Some(d) => Err(format!("{d} (the run's files are in {})", a.out.display())),
         None => Ok(()),
     }
+}
+
+/// The summary of the run `a` describes, with no files, no waveform, no
+/// progress bar and nothing printed (`jcservo sweep`'s runs). An HDL that
+/// differs from the model is an error naming the first cycle and port.
+pub fn summarise(a: &CosimArgs) -> Result<CosimSummary, String> {
+    let mut setup = args::build_setup(a)?;
+    setup.vcd = None;
+    if setup.hdl_trace {
+        return Err("--hdl-trace writes files: not in a sweep".into());
+    }
+    let opts = setup.hdl.clone();
+    let done = simulate(&setup, &opts, None, &a.out, true)?;
+    let hdl = done.check.as_ref().map(|c| summary::hdl(c, None));
+    if let Some(d) = done.check.as_ref().and_then(|c| c.difference.clone()) {
+        return Err(d);
+    }
+    Ok(cosim_summary(a, &setup, &done, hdl))
 }
 
 /// The model's internals go into cosim.vcd; Verilator's are in its own trace.
@@ -217,12 +235,13 @@ struct Simulated {
 
 /// Runs the loop with a progress bar, closes the waveform (its errors name
 /// `--out OUT`) and prints the speed line (the replay's time is not the
-/// loop's).
+/// loop's); `quiet`: no bar and nothing printed.
 fn simulate(
     setup: &args::Setup,
     opts: &HdlOptions,
     recorder: Option<vcd::Recorder>,
     out: &std::path::Path,
+    quiet: bool,
 ) -> Result<Simulated, String> {
     let cfg = &setup.cfg;
     let clock = f64::from(cfg.core.clk_hz);
@@ -231,7 +250,11 @@ fn simulate(
         None => (None, None),
     };
     let kcycles = (cfg.lp.duration * clock / 1000.0) as usize;
-    let bar = Progress::new("co-simulating", kcycles);
+    let bar = if quiet {
+        Progress::hidden()
+    } else {
+        Progress::new("co-simulating", kcycles)
+    };
     let start = Instant::now();
     let result = run_hdl(cfg, opts, hook, &mut |f| bar.set_fraction(f));
     let total = start.elapsed().as_secs_f64();
@@ -246,9 +269,11 @@ fn simulate(
         None => None,
     };
     let speed = Speed::of(run.stats.cycles, clock, wall);
-    println!("{}", speed.line(run.stats.cycles));
-    if let Some(b) = vcd_bytes {
-        println!("VCD {}: {}", vcd::VCD_FILE, vcd::megabytes(b));
+    if !quiet {
+        println!("{}", speed.line(run.stats.cycles));
+        if let Some(b) = vcd_bytes {
+            println!("VCD {}: {}", vcd::VCD_FILE, vcd::megabytes(b));
+        }
     }
     Ok(Simulated {
         run,

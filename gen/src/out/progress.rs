@@ -50,6 +50,11 @@ impl Progress {
         }
     }
 
+    /// No bar at all.
+    pub fn hidden() -> Progress {
+        Progress { bar: None }
+    }
+
     /// A bar over `n` items (experiments, runs) labelled `label`, drawn on
     /// stderr when it is a terminal and `n` ≥ 1; [`Progress::inc`] moves it.
     pub fn items(label: &str, n: usize) -> Progress {

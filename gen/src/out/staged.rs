@@ -58,16 +58,30 @@ impl StagedDir {
     /// killed run left beside it, and creates the staging directory with the
     /// marker naming `command`. Refused: nothing is written.
     pub fn new(dest: &Path, command: &str, force: bool) -> io::Result<StagedDir> {
+        Ok(StagedDir::open(dest, command, force, false)?.0)
+    }
+
+    /// As [`StagedDir::new`], but a stage that a killed run of the same
+    /// `command` left for DIR is taken over with its files (the newest, if
+    /// several; the others are removed); the flag says whether one was.
+    pub fn resume(dest: &Path, command: &str, force: bool) -> io::Result<(StagedDir, bool)> {
+        StagedDir::open(dest, command, force, true)
+    }
+
+    fn open(dest: &Path, command: &str, force: bool, adopt: bool) -> io::Result<(StagedDir, bool)> {
         let ok = guard::accept(dest, force)?;
         let dest = ok.dir;
         let (parent, name) = split(&dest)?;
         fs::create_dir_all(&parent)?;
-        remove_stale(&parent, &name)?;
         let tmp = parent.join(format!(".{name}{TMP_TAG}{}", std::process::id()));
         if fs::symlink_metadata(&tmp).is_ok() {
             fs::remove_dir_all(&tmp)?;
         }
-        fs::create_dir(&tmp)?;
+        let adopted = remove_stale(&parent, &name, adopt.then_some(command))?;
+        match &adopted {
+            Some(old) => fs::rename(old, &tmp)?,
+            None => fs::create_dir(&tmp)?,
+        }
         let stage = StagedDir {
             tmp,
             dest,
@@ -75,7 +89,7 @@ impl StagedDir {
             committed: false,
         };
         fs::write(stage.tmp.join(MARKER), guard::marker_text(command))?;
-        Ok(stage)
+        Ok((stage, adopted.is_some()))
     }
 
     /// The directory this stage will replace (absolute, symlinks resolved).
@@ -205,11 +219,14 @@ fn swap_by_renames(a: &Path, b: &Path) -> io::Result<()> {
 }
 
 /// Removes `.<name>.jcservo-tmp-PID` / `-old-PID` directories in `parent`
-/// whose process no longer runs (a killed run's leftovers).
-fn remove_stale(parent: &Path, name: &str) -> io::Result<()> {
+/// whose process no longer runs (a killed run's leftovers); with `adopt`,
+/// the newest such stage whose marker names that command is kept and
+/// returned instead.
+fn remove_stale(parent: &Path, name: &str, adopt: Option<&str>) -> io::Result<Option<PathBuf>> {
     let Ok(rd) = fs::read_dir(parent) else {
-        return Ok(());
+        return Ok(None);
     };
+    let mut dead: Vec<(std::time::SystemTime, PathBuf, bool)> = Vec::new();
     for e in rd.flatten() {
         let file = e.file_name().to_string_lossy().into_owned();
         let Some(pid) = stale_pid(&file, name) else {
@@ -217,10 +234,32 @@ fn remove_stale(parent: &Path, name: &str) -> io::Result<()> {
         };
         let is_dir = e.file_type().map(|t| t.is_dir()).unwrap_or(false);
         if is_dir && pid != std::process::id() && !process_runs(pid) {
-            fs::remove_dir_all(e.path())?;
+            let p = e.path();
+            let when = fs::metadata(&p)
+                .and_then(|m| m.modified())
+                .unwrap_or(std::time::UNIX_EPOCH);
+            let stage = file.contains(TMP_TAG) && adopt.is_some_and(|c| marker_names(&p, c));
+            dead.push((when, p, stage));
         }
     }
-    Ok(())
+    dead.sort();
+    let keep = dead.iter().rposition(|d| d.2);
+    let mut adopted = None;
+    for (k, (_, p, _)) in dead.into_iter().enumerate() {
+        if Some(k) == keep {
+            adopted = Some(p);
+        } else {
+            fs::remove_dir_all(p)?;
+        }
+    }
+    Ok(adopted)
+}
+
+/// The marker in `dir` names `command`.
+fn marker_names(dir: &Path, command: &str) -> bool {
+    guard::has_marker(dir)
+        && fs::read_to_string(dir.join(MARKER))
+            .is_ok_and(|t| t.lines().any(|l| l == format!("command = \"{command}\"")))
 }
 
 /// The PID in a temporary sibling's name `file` of the output `name`.
