@@ -9,9 +9,9 @@
 //! * The worst run of a criterion is its largest value for `<`, `<=`, `==`
 //!   and `!=`, its smallest for `>` and `>=`.
 
-/// 2π / 2¹⁸: one encoder count in rad.
 use super::spec::bad;
 
+/// 2π / 2¹⁸: one encoder count in rad.
 pub const RAD_PER_COUNT: f64 = std::f64::consts::TAU / 262_144.0;
 
 /// A comparison of a criterion.
