@@ -39,7 +39,7 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 use super::criteria::criterion;
-pub use super::criteria::{Criterion, Op, RAD_PER_COUNT};
+pub use super::criteria::Criterion;
 
 /// The command a sweep runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -425,6 +425,7 @@ fn dist(key: &str, v: &toml::Value) -> Result<Dist, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sweep::criteria::{Op, RAD_PER_COUNT};
 
     const SPEC: &str = r#"
         [base]
