@@ -5,12 +5,23 @@
 //!   `match`, loops, conditions);
 //! * the [`fit`] module fits values to types (literals, unification,
 //!   resizing, narrowing, selects, shifts);
-//! * the [`expr`] module lowers expressions.
+//! * the [`expr`] module lowers expressions, the [`binary`] module binary
+//!   operators.
 
+mod binary;
 mod expr;
 mod fit;
 
-use super::*;
+use std::collections::BTreeMap;
+
+use rust_hdl::core::ast::{
+    VerilogBlock, VerilogBlockOrConditional, VerilogConditional, VerilogExpression as VE,
+    VerilogLoop, VerilogMatch, VerilogOp, VerilogOpUnary, VerilogStatement as VS,
+};
+
+use super::{mask, parse_vlit, BinOp, CmpOp, Ex, RedOp, ShiftDir, Stmt, Sym, SymKind, TEx, Ty};
+use crate::emit::names::Namer;
+use crate::emit::EmitError;
 
 // ───────────────────────────── lowering ─────────────────────────────
 
@@ -20,6 +31,41 @@ use super::*;
 enum Val {
     S(TEx),
     Int(i128),
+}
+
+/// A shift amount: a constant or an unsigned value.
+enum Amount {
+    Const(usize),
+    Value(TEx),
+}
+
+/// `x << at`, of `x`'s type.
+fn shl(x: TEx, at: &Amount) -> TEx {
+    let ty = x.ty;
+    match at {
+        Amount::Const(k) => TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(x), *k), ty),
+        Amount::Value(a) => TEx::new(
+            Ex::Shift(ShiftDir::Left, Box::new(x), Box::new(a.clone())),
+            ty,
+        ),
+    }
+}
+
+/// `(base & !(mask << at)) | (value << at)`: the bits of `base` under
+/// `mask`, moved to `at`, replaced by `value` (all three of `base`'s type).
+fn overwrite(base: TEx, mask: TEx, value: TEx, at: &Amount) -> TEx {
+    let ty = base.ty;
+    let m = shl(mask, at);
+    let v = shl(value, at);
+    let keep = TEx::new(
+        Ex::Bin(
+            BinOp::And,
+            Box::new(base),
+            Box::new(TEx::new(Ex::Not(Box::new(m)), ty)),
+        ),
+        ty,
+    );
+    TEx::new(Ex::Bin(BinOp::Or, Box::new(keep), Box::new(v)), ty)
 }
 
 pub(super) struct Lower<'a> {
@@ -154,136 +200,16 @@ impl<'a> Lower<'a> {
 
     fn stmt_inner(&mut self, s: &VS, top: bool) -> Result<Vec<Stmt>, EmitError> {
         match s {
-            VS::Assignment(lhs, rhs) => {
-                let VE::Signal(name) = lhs else {
-                    return Err(self.err(lhs, "assignment target is not a signal"));
-                };
-                let t = self.target(name, lhs)?;
-                if self.syms[t].is_clock {
-                    let src = match rhs {
-                        VE::Signal(r) => self.by_rust.get(r.as_str()).copied(),
-                        _ => None,
-                    };
-                    match src {
-                        Some(src)
-                            if top
-                                && self.syms[src].kind == SymKind::In
-                                && self.syms[src].is_clock
-                                && self.syms[t].kind == SymKind::ClockStub =>
-                        {
-                            self.clock_src.insert(t, src);
-                            return Ok(vec![]);
-                        }
-                        _ => {
-                            return Err(self.err(
-                                rhs,
-                                format!(
-                                    "clock `{}` must be assigned unconditionally from a clock input (gated or derived clocks are not supported)",
-                                    name.replace('$', ".")
-                                ),
-                            ))
-                        }
-                    }
-                }
-                let ty = self.syms[t].ty;
-                let v = self.expr(rhs)?;
-                let e = self.fit_assign(v, ty, rhs)?;
-                Ok(vec![Stmt::Assign(t, e)])
-            }
+            VS::Assignment(lhs, rhs) => self.assignment(lhs, rhs, top),
             VS::SliceAssignment {
                 base,
                 width,
                 offset,
                 replacement,
-            } => {
-                let VE::Signal(name) = base else {
-                    return Err(self.err(base, "slice assignment target is not a signal"));
-                };
-                let t = self.target(name, base)?;
-                let ty = self.syms[t].ty;
-                let cur = TEx::new(Ex::Sig(t), ty);
-                let repl = self.expr(replacement)?;
-                let repl = match repl {
-                    Val::Int(v) => self.fit_int(v, Ty::u(*width), replacement)?,
-                    Val::S(x) => x,
-                };
-                if repl.ty.width != *width {
-                    return Err(self.err(
-                        replacement,
-                        format!("replacement is {} bits, slice is {width}", repl.ty.width),
-                    ));
-                }
-                let repl = self.resize_to(repl, ty.width, ty.signed);
-                let m = self.resize_to(TEx::lit(mask(*width), Ty::u(*width)), ty.width, ty.signed);
-                let off = self.expr(offset)?;
-                let (m, r) = match off {
-                    Val::Int(o) => {
-                        let o =
-                            usize::try_from(o).map_err(|_| self.err(offset, "negative offset"))?;
-                        (
-                            TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(m), o), ty),
-                            TEx::new(Ex::ShiftConst(ShiftDir::Left, Box::new(repl), o), ty),
-                        )
-                    }
-                    Val::S(o) => (
-                        TEx::new(
-                            Ex::Shift(ShiftDir::Left, Box::new(m), Box::new(o.clone())),
-                            ty,
-                        ),
-                        TEx::new(Ex::Shift(ShiftDir::Left, Box::new(repl), Box::new(o)), ty),
-                    ),
-                };
-                let keep = TEx::new(
-                    Ex::Bin(
-                        BinOp::And,
-                        Box::new(cur),
-                        Box::new(TEx::new(Ex::Not(Box::new(m)), ty)),
-                    ),
-                    ty,
-                );
-                Ok(vec![Stmt::Assign(
-                    t,
-                    TEx::new(Ex::Bin(BinOp::Or, Box::new(keep), Box::new(r)), ty),
-                )])
-            }
-            VS::If(c) => {
-                let cond = self.cond(&c.test)?;
-                let then = self.block(&c.then, false)?;
-                let els = match &c.otherwise {
-                    VerilogBlockOrConditional::Block(b) => self.block(b, false)?,
-                    VerilogBlockOrConditional::Conditional(s) => self.stmt(s, false)?,
-                    VerilogBlockOrConditional::None => vec![],
-                };
-                Ok(vec![Stmt::If(cond, then, els)])
-            }
-            VS::Match(m) => {
-                let v = self.expr(&m.test)?;
-                let Val::S(mut test) = v else {
-                    return Err(self.err(&m.test, "match on an untyped literal"));
-                };
-                if !matches!(test.ex, Ex::Sig(_)) {
-                    test = self.temp(test);
-                }
-                let mut arms = vec![];
-                for c in &m.cases {
-                    let label = self.case_label(&c.condition, test.ty, &m.test)?;
-                    let b = self.block(&c.block, false)?;
-                    arms.push((label, b));
-                }
-                Ok(vec![Stmt::Case(test, arms)])
-            }
-            VS::Loop(l) => {
-                let from = l.from.as_usize() as i128;
-                let to = l.to.as_usize() as i128;
-                let mut out = vec![];
-                for i in from..to {
-                    self.loops.push((l.index.clone(), i));
-                    let r = self.block(&l.block, top);
-                    self.loops.pop();
-                    out.extend(r?);
-                }
-                Ok(out)
-            }
+            } => self.slice_assignment(base, *width, offset, replacement),
+            VS::If(c) => self.if_stmt(c),
+            VS::Match(m) => self.match_stmt(m),
+            VS::Loop(l) => self.loop_stmt(l, top),
             VS::Comment(c) => Ok(vec![Stmt::Comment(c.clone())]),
             VS::Macro(b) => self.block(b, top),
             VS::Link(_) => Err(EmitError::Unsupported {
@@ -291,6 +217,133 @@ impl<'a> Lower<'a> {
                 what: "`join`/`link` connections (assign sub-block ports in update instead)".into(),
             }),
         }
+    }
+
+    /// `lhs.next = rhs`.
+    fn assignment(&mut self, lhs: &VE, rhs: &VE, top: bool) -> Result<Vec<Stmt>, EmitError> {
+        let VE::Signal(name) = lhs else {
+            return Err(self.err(lhs, "assignment target is not a signal"));
+        };
+        let t = self.target(name, lhs)?;
+        if self.syms[t].is_clock {
+            return self.clock_assignment(t, name, rhs, top);
+        }
+        let ty = self.syms[t].ty;
+        let v = self.expr(rhs)?;
+        let e = self.fit_assign(v, ty, rhs)?;
+        Ok(vec![Stmt::Assign(t, e)])
+    }
+
+    /// `<clock stub>.next = <clock input>.val()`, unconditional: recorded as
+    /// the stub's clock, no statement.
+    fn clock_assignment(
+        &mut self,
+        t: usize,
+        name: &str,
+        rhs: &VE,
+        top: bool,
+    ) -> Result<Vec<Stmt>, EmitError> {
+        let src = match rhs {
+            VE::Signal(r) => self.by_rust.get(r.as_str()).copied(),
+            _ => None,
+        };
+        match src {
+            Some(src)
+                if top
+                    && self.syms[src].kind == SymKind::In
+                    && self.syms[src].is_clock
+                    && self.syms[t].kind == SymKind::ClockStub =>
+            {
+                self.clock_src.insert(t, src);
+                Ok(vec![])
+            }
+            _ => Err(self.err(
+                rhs,
+                format!(
+                    "clock `{}` must be assigned unconditionally from a clock input (gated or derived clocks are not supported)",
+                    name.replace('$', ".")
+                ),
+            )),
+        }
+    }
+
+    /// `base.next = base.val().replace_bits::<width>(offset, replacement)`
+    /// (rust-hdl's slice assignment).
+    fn slice_assignment(
+        &mut self,
+        base: &VE,
+        width: usize,
+        offset: &VE,
+        replacement: &VE,
+    ) -> Result<Vec<Stmt>, EmitError> {
+        let VE::Signal(name) = base else {
+            return Err(self.err(base, "slice assignment target is not a signal"));
+        };
+        let t = self.target(name, base)?;
+        let ty = self.syms[t].ty;
+        let cur = TEx::new(Ex::Sig(t), ty);
+        let repl = match self.expr(replacement)? {
+            Val::Int(v) => self.fit_int(v, Ty::u(width), replacement)?,
+            Val::S(x) => x,
+        };
+        if repl.ty.width != width {
+            return Err(self.err(
+                replacement,
+                format!("replacement is {} bits, slice is {width}", repl.ty.width),
+            ));
+        }
+        let repl = self.resize_to(repl, ty.width, ty.signed);
+        let m = self.resize_to(TEx::lit(mask(width), Ty::u(width)), ty.width, ty.signed);
+        let at = match self.expr(offset)? {
+            Val::Int(o) => {
+                Amount::Const(usize::try_from(o).map_err(|_| self.err(offset, "negative offset"))?)
+            }
+            Val::S(o) => Amount::Value(o),
+        };
+        Ok(vec![Stmt::Assign(t, overwrite(cur, m, repl, &at))])
+    }
+
+    fn if_stmt(&mut self, c: &VerilogConditional) -> Result<Vec<Stmt>, EmitError> {
+        let cond = self.cond(&c.test)?;
+        let then = self.block(&c.then, false)?;
+        let els = match &c.otherwise {
+            VerilogBlockOrConditional::Block(b) => self.block(b, false)?,
+            VerilogBlockOrConditional::Conditional(s) => self.stmt(s, false)?,
+            VerilogBlockOrConditional::None => vec![],
+        };
+        Ok(vec![Stmt::If(cond, then, els)])
+    }
+
+    /// `match` on a symbol (an expression is stored in a temporary first).
+    fn match_stmt(&mut self, m: &VerilogMatch) -> Result<Vec<Stmt>, EmitError> {
+        let v = self.expr(&m.test)?;
+        let Val::S(mut test) = v else {
+            return Err(self.err(&m.test, "match on an untyped literal"));
+        };
+        if !matches!(test.ex, Ex::Sig(_)) {
+            test = self.temp(test);
+        }
+        let mut arms = vec![];
+        for c in &m.cases {
+            let label = self.case_label(&c.condition, test.ty, &m.test)?;
+            let b = self.block(&c.block, false)?;
+            arms.push((label, b));
+        }
+        Ok(vec![Stmt::Case(test, arms)])
+    }
+
+    /// A `for` loop over a constant range, unrolled.
+    fn loop_stmt(&mut self, l: &VerilogLoop, top: bool) -> Result<Vec<Stmt>, EmitError> {
+        let from = l.from.as_usize() as i128;
+        let to = l.to.as_usize() as i128;
+        let mut out = vec![];
+        for i in from..to {
+            self.loops.push((l.index.clone(), i));
+            let r = self.block(&l.block, top);
+            self.loops.pop();
+            out.extend(r?);
+        }
+        Ok(out)
     }
 
     fn case_label(&self, cond: &str, ty: Ty, test: &VE) -> Result<Option<u128>, EmitError> {
