@@ -1,0 +1,184 @@
+//! Verilog expressions and statements (the printing rules are in the parent
+//! module's documentation).
+
+use super::{lit, P};
+use crate::emit::ir::{BinOp, CmpOp, Ex, RedOp, ShiftDir, Stmt, SymKind, TEx, Ty};
+
+fn bin_op(op: BinOp) -> &'static str {
+    match op {
+        BinOp::Add => "+",
+        BinOp::Sub => "-",
+        BinOp::Mul => "*",
+        BinOp::And => "&",
+        BinOp::Or => "|",
+        BinOp::Xor => "^",
+        BinOp::LAnd => "&&",
+        BinOp::LOr => "||",
+    }
+}
+
+fn cmp_op(op: CmpOp) -> &'static str {
+    match op {
+        CmpOp::Eq => "==",
+        CmpOp::Ne => "!=",
+        CmpOp::Lt => "<",
+        CmpOp::Le => "<=",
+        CmpOp::Gt => ">",
+        CmpOp::Ge => ">=",
+    }
+}
+
+fn red_op(op: RedOp) -> &'static str {
+    match op {
+        RedOp::And => "&",
+        RedOp::Or => "|",
+        RedOp::Xor => "^",
+    }
+}
+
+fn shift_op(d: ShiftDir) -> &'static str {
+    if d == ShiftDir::Left {
+        "<<"
+    } else {
+        ">>"
+    }
+}
+
+impl P<'_> {
+    pub(super) fn name(&self, s: usize) -> String {
+        let sym = &self.m.syms[s];
+        if matches!(sym.kind, SymKind::Const(_)) {
+            sym.name.clone()
+        } else {
+            format!("{}{}", self.prefix, sym.name)
+        }
+    }
+
+    pub(super) fn select(&self, s: usize, lo: usize, w: usize) -> String {
+        let sw = self.m.syms[s].ty.width;
+        if sw == 1 {
+            self.name(s)
+        } else if w == 1 {
+            format!("{}[{lo}]", self.name(s))
+        } else {
+            format!("{}[{}:{lo}]", self.name(s), lo + w - 1)
+        }
+    }
+
+    fn ex(&self, e: &TEx) -> String {
+        match &e.ex {
+            Ex::Sig(s) => self.name(*s),
+            Ex::Select(s, lo) => {
+                let t = self.select(*s, *lo, e.ty.width);
+                if e.ty.signed {
+                    format!("$signed({t})")
+                } else {
+                    t
+                }
+            }
+            Ex::Lit(v) => lit(*v, e.ty),
+            Ex::Bin(op, a, b) => format!("({} {} {})", self.ex(a), bin_op(*op), self.ex(b)),
+            Ex::Cmp(op, a, b) => format!("({} {} {})", self.ex(a), cmp_op(*op), self.ex(b)),
+            Ex::Not(a) => format!("(~{})", self.ex(a)),
+            Ex::Neg(a) => format!("(-{})", self.ex(a)),
+            Ex::Reduce(op, a) => format!("({}{})", red_op(*op), self.ex(a)),
+            Ex::Resize(a) => self.resize(e.ty, a),
+            Ex::Reinterpret(a) => {
+                if e.ty.signed {
+                    format!("$signed({})", self.ex(a))
+                } else {
+                    format!("$unsigned({})", self.ex(a))
+                }
+            }
+            Ex::ShiftConst(d, a, k) => format!("({} {} {k})", self.ex(a), shift_op(*d)),
+            Ex::Shift(d, a, k) => format!("({} {} {})", self.ex(a), shift_op(*d), self.ex(k)),
+            Ex::Mux(c, a, b) => format!("({} ? {} : {})", self.ex(c), self.ex(a), self.ex(b)),
+        }
+    }
+
+    /// `a` extended to `ty` by a concatenation: copies of its sign bit (`a`
+    /// is then a name) or zeros.
+    fn resize(&self, ty: Ty, a: &TEx) -> String {
+        let k = ty.width - a.ty.width;
+        let cat = if a.ty.signed {
+            let msb = match &a.ex {
+                Ex::Sig(s) => self.select(*s, a.ty.width - 1, 1),
+                Ex::Select(s, lo) => self.select(*s, lo + a.ty.width - 1, 1),
+                _ => unreachable!("IR: sign extension of a non-name"),
+            };
+            format!("{{{{{k}{{{msb}}}}}, {}}}", self.ex(a))
+        } else {
+            format!("{{{}, {}}}", lit(0, Ty::u(k)), self.ex(a))
+        };
+        if ty.signed {
+            format!("$signed({cat})")
+        } else {
+            cat
+        }
+    }
+
+    pub(super) fn stmts(&mut self, ind: usize, ss: &[Stmt]) {
+        for s in ss {
+            self.stmt(ind, s, false);
+        }
+    }
+
+    fn stmt(&mut self, ind: usize, s: &Stmt, else_if: bool) {
+        match s {
+            Stmt::Assign(t, e) => {
+                let l = format!("{} = {};", self.name(*t), self.ex(e));
+                self.line(ind, &l);
+            }
+            Stmt::Comment(c) => self.line(ind, &format!("// {}", c.replace('\n', " "))),
+            Stmt::If(c, a, b) => self.if_stmt(ind, c, a, b, else_if),
+            Stmt::Case(t, arms) => self.case(ind, t, arms),
+        }
+    }
+
+    fn if_stmt(&mut self, ind: usize, c: &TEx, a: &[Stmt], b: &[Stmt], else_if: bool) {
+        // binary/comparison nodes already print their own parentheses
+        let cs = match c.ex {
+            Ex::Bin(..) | Ex::Cmp(..) => self.ex(c),
+            _ => format!("({})", self.ex(c)),
+        };
+        let head = format!("{}if {cs} begin", if else_if { "end else " } else { "" });
+        self.line(ind, &head);
+        self.stmts(ind + 1, a);
+        if b.len() == 1 && matches!(b[0], Stmt::If(..)) {
+            self.stmt(ind, &b[0], true);
+            return;
+        }
+        if !b.is_empty() {
+            self.line(ind, "end else begin");
+            self.stmts(ind + 1, b);
+        }
+        self.line(ind, "end");
+    }
+
+    /// A `case`, with an empty `default` unless one is given or the labels
+    /// cover every value.
+    fn case(&mut self, ind: usize, t: &TEx, arms: &[(Option<u128>, Vec<Stmt>)]) {
+        let head = format!("case ({})", self.ex(t));
+        self.line(ind, &head);
+        let mut has_default = false;
+        let labels = arms.iter().filter(|a| a.0.is_some()).count() as u128;
+        for (l, b) in arms {
+            let lab = match l {
+                Some(v) => lit(*v, t.ty),
+                None => {
+                    has_default = true;
+                    "default".into()
+                }
+            };
+            self.line(ind + 1, &format!("{lab}: begin"));
+            self.stmts(ind + 2, b);
+            self.line(ind + 1, "end");
+        }
+        let full = t.ty.width < 64 && labels >= (1u128 << t.ty.width);
+        if !has_default && !full {
+            self.line(ind + 1, "default: begin");
+            self.line(ind + 1, "end");
+        }
+        self.line(ind, "endcase");
+    }
+}
