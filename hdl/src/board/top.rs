@@ -101,7 +101,11 @@ fn conn(port: &str, sym: usize) -> Conn {
 
 /// Builds the top module for `board` with clock settings `gen` around a
 /// core whose ports are `core_ports` (the emitted `jcservo_core`).
-pub fn build(board: &Board, gen: ClockGen, core_ports: &[PortInfo]) -> Result<Module, EmitError> {
+pub(crate) fn build(
+    board: &Board,
+    gen: ClockGen,
+    core_ports: &[PortInfo],
+) -> Result<Module, EmitError> {
     use SymKind::{In, InOut, Out, StubIn, StubOut};
     let mut b = B {
         syms: vec![],

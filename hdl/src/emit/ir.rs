@@ -40,7 +40,7 @@ mod lower;
 mod types;
 pub(crate) use build::{build_design, Design};
 pub(crate) use collect::collect;
-pub use types::*;
+pub(crate) use types::*;
 
 /// Parses a rust-hdl `VerilogLiteral` display (`8'h1f`, `3'b101`, `8'h-5`)
 /// into (bits, two's complement value).

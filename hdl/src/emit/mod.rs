@@ -21,13 +21,13 @@
 //! - rust-hdl `DFF<T>` children are inlined as registers: `<field>_d` /
 //!   `<field>_q`, a clocked process per clock, power-up value = `T::default()`
 //!   (the reset is ordinary logic written in `update`).
-//! - Every expression is typed ([`ir`] documents the rules), every binary
+//! - Every expression is typed (`ir` documents the rules), every binary
 //!   expression parenthesised, every literal sized; widths are adjusted
 //!   explicitly so the HDL computes exactly what rust-hdl simulates.
 //! - The combinational body is, in Verilog, one function per driven signal
 //!   (its backward slice of the update, blocking assignments) feeding one
 //!   continuous assignment, so every output is defined at time 0 in every
-//!   simulator ([`verilog`]); in VHDL one `process (all)`, which runs at
+//!   simulator (`verilog`); in VHDL one `process (all)`, which runs at
 //!   time 0 by the language rules. In VHDL a local that the body
 //!   reads after writing is a process variable of the same name; an output
 //!   port, register input or sub-block input read after being written is
@@ -57,12 +57,12 @@
 //! - Output is deterministic (no hash maps, no time stamps).
 
 pub mod check;
-pub mod ir;
+pub(crate) mod ir;
 pub mod names;
 mod slice;
 pub mod tb;
-pub mod verilog;
-pub mod vhdl;
+mod verilog;
+mod vhdl;
 
 use rust_hdl::core::block::Block;
 

@@ -8,11 +8,11 @@ use std::collections::{BTreeMap, BTreeSet};
 
 /// Width and signedness of a value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct Ty {
+pub(crate) struct Ty {
     /// Bits, ≥ 1.
-    pub width: usize,
+    pub(crate) width: usize,
     /// Two's complement (`Signed<N>`) or unsigned (`Bits<N>`, `Bit`).
-    pub signed: bool,
+    pub(crate) signed: bool,
 }
 
 impl Ty {
@@ -26,7 +26,7 @@ impl Ty {
 
 /// What a symbol is.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum SymKind {
+pub(crate) enum SymKind {
     /// Module input port.
     In,
     /// Module output port.
@@ -54,26 +54,26 @@ pub enum SymKind {
 
 /// One named object of a module.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Sym {
+pub(crate) struct Sym {
     /// Legal, unique HDL name (identical in both languages).
-    pub name: String,
+    pub(crate) name: String,
     /// The rust-hdl name (`encoder$position`).
-    pub rust: String,
+    pub(crate) rust: String,
     /// Type.
-    pub ty: Ty,
+    pub(crate) ty: Ty,
     /// Kind.
-    pub kind: SymKind,
+    pub(crate) kind: SymKind,
     /// Is of rust-hdl type `Clock`.
-    pub is_clock: bool,
+    pub(crate) is_clock: bool,
     /// Name of the VHDL process variable used when the body reads this
     /// symbol after writing it (`None` otherwise): the symbol's own name for
     /// locals and temporaries (no signal exists), `<name>_v` otherwise.
-    pub var: Option<String>,
+    pub(crate) var: Option<String>,
 }
 
 /// Binary operators (both operands have the result type).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BinOp {
+pub(crate) enum BinOp {
     /// `+` modulo 2^W.
     Add,
     /// `-` modulo 2^W.
@@ -94,7 +94,7 @@ pub enum BinOp {
 
 /// Comparisons (operands of equal type, result 1 bit).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CmpOp {
+pub(crate) enum CmpOp {
     /// `==`
     Eq,
     /// `!=`
@@ -111,7 +111,7 @@ pub enum CmpOp {
 
 /// Reductions to one bit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RedOp {
+pub(crate) enum RedOp {
     /// All bits set.
     And,
     /// Any bit set.
@@ -122,7 +122,7 @@ pub enum RedOp {
 
 /// Shift direction (logical; result keeps the left operand's width).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ShiftDir {
+pub(crate) enum ShiftDir {
     /// `<<`
     Left,
     /// `>>` (logical, unsigned only)
@@ -131,17 +131,17 @@ pub enum ShiftDir {
 
 /// A typed expression.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct TEx {
+pub(crate) struct TEx {
     /// The node.
-    pub ex: Ex,
+    pub(crate) ex: Ex,
     /// Its type.
-    pub ty: Ty,
+    pub(crate) ty: Ty,
 }
 
 /// Expression nodes. Invariants: operands of `Bin`/`Cmp`/`Mux` arms have the
 /// node's type; `Resize` only extends; `Select` stays inside its symbol.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Ex {
+pub(crate) enum Ex {
     /// A symbol (index into `Module::syms`).
     Sig(usize),
     /// `ty.width` bits of a symbol starting at bit `lo`.
@@ -178,7 +178,7 @@ impl TEx {
         TEx::new(Ex::Lit(v & mask(ty.width)), ty)
     }
     /// Is this a (part of a) symbol, printable with a part-select?
-    pub fn is_name(&self) -> bool {
+    pub(crate) fn is_name(&self) -> bool {
         matches!(self.ex, Ex::Sig(_) | Ex::Select(..))
     }
 }
@@ -187,7 +187,7 @@ impl TEx {
 /// the latest write, exactly like rust-hdl's `.next`/`.val()` on locals and
 /// outputs).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Stmt {
+pub(crate) enum Stmt {
     /// `sym = expr` (types equal).
     Assign(usize, TEx),
     /// if / else.
@@ -200,52 +200,52 @@ pub enum Stmt {
 
 /// A register (an inlined rust-hdl `DFF`).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Reg {
+pub(crate) struct Reg {
     /// The `d` symbol.
-    pub d: usize,
+    pub(crate) d: usize,
     /// The `q` symbol.
-    pub q: usize,
+    pub(crate) q: usize,
     /// The clock port symbol.
-    pub clock: usize,
+    pub(crate) clock: usize,
     /// A synchroniser stage for an asynchronous input (rust-hdl field named
     /// `sync<k>`): printed with `(* async_reg = "true" *)` in Verilog and
     /// the `ASYNC_REG` attribute in VHDL, so synthesis keeps the stages
     /// together and timing tools treat them as metastability flops.
-    pub sync: bool,
+    pub(crate) sync: bool,
 }
 
 /// A sub-block instance.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Instance {
+pub(crate) struct Instance {
     /// Instance label.
-    pub label: String,
+    pub(crate) label: String,
     /// Module (entity) name.
-    pub module: String,
+    pub(crate) module: String,
     /// Port connections, in the child's port order.
-    pub conns: Vec<Conn>,
+    pub(crate) conns: Vec<Conn>,
     /// Parameters (Verilog `#(...)`, VHDL `generic map`); empty for the
     /// modules this emitter generates (they have none).
-    pub params: Vec<(String, Param)>,
+    pub(crate) params: Vec<(String, Param)>,
     /// `Some(ports)` for a vendor primitive that is not generated here (a
     /// black box): VHDL instantiates it through a component declaration
     /// built from these ports and the parameters' types.
-    pub black_box: Option<Vec<BlackBoxPort>>,
+    pub(crate) black_box: Option<Vec<BlackBoxPort>>,
 }
 
 /// One port connection of an [`Instance`].
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Conn {
+pub(crate) struct Conn {
     /// The child's port name.
-    pub port: String,
+    pub(crate) port: String,
     /// The parent symbol.
-    pub sym: usize,
+    pub(crate) sym: usize,
     /// `Some(i)`: only bit `i` of the symbol (a 1-bit child port).
-    pub bit: Option<usize>,
+    pub(crate) bit: Option<usize>,
 }
 
 impl Conn {
     /// A connection of a whole symbol.
-    pub fn whole(port: &str, sym: usize) -> Conn {
+    pub(crate) fn whole(port: &str, sym: usize) -> Conn {
         Conn {
             port: port.to_string(),
             sym,
@@ -256,7 +256,7 @@ impl Conn {
 
 /// An instance parameter value.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Param {
+pub(crate) enum Param {
     /// A bit vector (`6'b101001` / `"101001"`; width 1: `1'b0` / `'0'`).
     Bits(usize, u128),
     /// An integer.
@@ -269,39 +269,39 @@ pub enum Param {
 
 /// A port of a black-box primitive (for the VHDL component declaration).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct BlackBoxPort {
+pub(crate) struct BlackBoxPort {
     /// Port name, as the vendor spells it.
-    pub name: String,
+    pub(crate) name: String,
     /// Direction: `SymKind::In`, `SymKind::Out` or `SymKind::InOut`.
-    pub dir: SymKind,
+    pub(crate) dir: SymKind,
     /// Width in bits.
-    pub width: usize,
+    pub(crate) width: usize,
 }
 
 /// One generated module/entity.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Module {
+pub(crate) struct Module {
     /// Module/entity name.
-    pub name: String,
+    pub(crate) name: String,
     /// rust-hdl path of the first instance (`jcservo_core.encoder`).
-    pub path: String,
+    pub(crate) path: String,
     /// Paths of further instances that share this module.
-    pub also: Vec<String>,
+    pub(crate) also: Vec<String>,
     /// Every symbol; ports first, in Probe order.
-    pub syms: Vec<Sym>,
+    pub(crate) syms: Vec<Sym>,
     /// Registers.
-    pub regs: Vec<Reg>,
+    pub(crate) regs: Vec<Reg>,
     /// Sub-block instances.
-    pub instances: Vec<Instance>,
+    pub(crate) instances: Vec<Instance>,
     /// Temporaries (reset to 0 at the top of the body).
-    pub temps: Vec<usize>,
+    pub(crate) temps: Vec<usize>,
     /// The combinational body.
-    pub body: Vec<Stmt>,
+    pub(crate) body: Vec<Stmt>,
 }
 
 impl Module {
     /// Indices of the ports, in order.
-    pub fn ports(&self) -> impl Iterator<Item = usize> + '_ {
+    pub(crate) fn ports(&self) -> impl Iterator<Item = usize> + '_ {
         (0..self.syms.len()).filter(|&i| {
             matches!(
                 self.syms[i].kind,
@@ -323,16 +323,16 @@ pub(crate) fn mask(w: usize) -> u128 {
 
 /// Which symbols / bits the body reads and which it writes.
 #[derive(Debug, Default)]
-pub struct Usage {
+pub(crate) struct Usage {
     /// Symbols written by the body.
-    pub written: BTreeSet<usize>,
+    pub(crate) written: BTreeSet<usize>,
     /// Per symbol, read bit mask (bit i set = bit i read).
-    pub read: BTreeMap<usize, u128>,
+    pub(crate) read: BTreeMap<usize, u128>,
 }
 
 impl Usage {
     /// Analyse a module body.
-    pub fn of(m: &Module) -> Usage {
+    pub(crate) fn of(m: &Module) -> Usage {
         let mut u = Usage::default();
         for s in &m.body {
             u.stmt(m, s);
@@ -381,7 +381,7 @@ impl Usage {
         }
     }
     /// Is `s` read anywhere in the body?
-    pub fn is_read(&self, s: usize) -> bool {
+    pub(crate) fn is_read(&self, s: usize) -> bool {
         self.read.get(&s).copied().unwrap_or(0) != 0
     }
 }

@@ -2,7 +2,7 @@
 //! and shift helpers), compiled before every generated entity.
 
 /// The support package `jcservo_pkg` (compiled first).
-pub const PKG: &str = r#"library ieee;
+pub(crate) const PKG: &str = r#"library ieee;
 use ieee.std_logic_1164.all;
 use ieee.numeric_std.all;
 
