@@ -17,7 +17,9 @@
 //! 6'b101001` (tristate output driven by `OUTPUT_ENABLE`, unregistered
 //! input), IOBUF `T = !emif_ed_oe`. Vendor primitives are black boxes.
 
-use super::{Board, BusClocking, ClockGen, Family};
+use std::collections::BTreeMap;
+
+use super::{Board, BusClocking, ClockGen, Family, Ice40Pll, Mmcm};
 use crate::emit::ir::{
     BinOp, BlackBoxPort, CmpOp, Conn, Ex, Instance, Module, Param, Reg, Stmt, Sym, SymKind, TEx, Ty,
 };
@@ -99,6 +101,24 @@ fn conn(port: &str, sym: usize) -> Conn {
     Conn::whole(port, sym)
 }
 
+fn one(w: usize) -> TEx {
+    TEx::lit(1, Ty::u(w))
+}
+
+fn zero(w: usize) -> TEx {
+    TEx::lit(0, Ty::u(w))
+}
+
+/// The top's pad-side signals of the core's data bus.
+struct Pads {
+    /// What the pads read (32 bits).
+    pad_in: usize,
+    /// The core's `emif_ed_out`.
+    ed_out: usize,
+    /// The core's `emif_ed_oe`.
+    ed_oe: usize,
+}
+
 /// Builds the top module for `board` with clock settings `gen` around a
 /// core whose ports are `core_ports` (the emitted `jcservo_core`).
 pub(crate) fn build(
@@ -106,127 +126,163 @@ pub(crate) fn build(
     gen: ClockGen,
     core_ports: &[PortInfo],
 ) -> Result<Module, EmitError> {
-    use SymKind::{In, InOut, Out, StubIn, StubOut};
     let mut b = B {
         syms: vec![],
         regs: vec![],
         instances: vec![],
         body: vec![],
     };
-    // Ports, in board_ports order.
-    let mut port = std::collections::BTreeMap::new();
+    let port = ports(&mut b, board);
+    let clk_in = port[super::clock_port(board.bus)];
+    let (clk, lock) = match gen {
+        ClockGen::Direct => (clk_in, None),
+        ClockGen::Ice40(p) => ice40_pll(&mut b, clk_in, p),
+        ClockGen::Mmcm(m) => mmcm(&mut b, board, clk_in, m),
+    };
+    let core_rst = power_on_reset(&mut b, clk, lock);
+    let pads = data_pads(&mut b, board, port["emif_ed"]);
+    let to_core = bus_inputs(&mut b, board, &port, pads.pad_in, clk);
+    core_instance(&mut b, core_ports, |n| match n {
+        "clk" => Some(clk),
+        "rst" => Some(core_rst),
+        "emif_ed_out" => Some(pads.ed_out),
+        "emif_ed_oe" => Some(pads.ed_oe),
+        n => to_core.get(n).or_else(|| port.get(n)).copied(),
+    })?;
+    b.syms[clk].is_clock = true;
+    Ok(Module {
+        name: TOP_NAME.into(),
+        path: format!(
+            "board: {} top (hand-built IR, jcservo_hdl::board::top)",
+            board.name
+        ),
+        also: vec![],
+        syms: b.syms,
+        regs: b.regs,
+        instances: b.instances,
+        temps: vec![],
+        body: b.body,
+    })
+}
+
+/// The board's ports, in `board_ports` order: name → symbol.
+fn ports(b: &mut B, board: &Board) -> BTreeMap<String, usize> {
+    let mut port = BTreeMap::new();
     for p in board.ports() {
         let kind = match p.dir {
-            PortDir::In => In,
-            PortDir::Out => Out,
-            PortDir::InOut => InOut,
+            PortDir::In => SymKind::In,
+            PortDir::Out => SymKind::Out,
+            PortDir::InOut => SymKind::InOut,
         };
         port.insert(p.name.clone(), b.sym(&p.name, p.width, kind));
     }
-    let clk_in = port[super::clock_port(board.bus)];
-    let one = |w| TEx::lit(1, Ty::u(w));
-    let zero = |w| TEx::lit(0, Ty::u(w));
+    port
+}
 
-    // Clock and LOCK.
-    let (clk, lock) = match gen {
-        ClockGen::Direct => (clk_in, None),
-        ClockGen::Ice40(p) => {
-            let clk = b.sym("clk", 1, StubOut);
-            let lock = b.sym("pll_lock", 1, StubOut);
-            let resetb = b.sym("pll_resetb", 1, StubIn);
-            let bypass = b.sym("pll_bypass", 1, StubIn);
-            b.assign(resetb, one(1));
-            b.assign(bypass, zero(1));
-            b.instances.push(Instance {
-                label: "u_pll".into(),
-                module: "SB_PLL40_CORE".into(),
-                conns: vec![
-                    conn("REFERENCECLK", clk_in),
-                    conn("PLLOUTGLOBAL", clk),
-                    conn("LOCK", lock),
-                    conn("BYPASS", bypass),
-                    conn("RESETB", resetb),
-                ],
-                params: vec![
-                    ("FEEDBACK_PATH".into(), Param::Str("SIMPLE".into())),
-                    ("DIVR".into(), Param::Bits(4, p.divr.into())),
-                    ("DIVF".into(), Param::Bits(7, p.divf.into())),
-                    ("DIVQ".into(), Param::Bits(3, p.divq.into())),
-                    ("FILTER_RANGE".into(), Param::Bits(3, p.filter_range.into())),
-                ],
-                black_box: bb(&[
-                    ("REFERENCECLK", In, 1),
-                    ("PLLOUTGLOBAL", Out, 1),
-                    ("LOCK", Out, 1),
-                    ("BYPASS", In, 1),
-                    ("RESETB", In, 1),
-                ]),
-            });
-            (clk, Some(lock))
-        }
-        ClockGen::Mmcm(m) => {
-            let clk = b.sym("clk", 1, StubOut);
-            let unbuf = b.sym("mmcm_clkout0", 1, StubOut);
-            let fb = b.sym("mmcm_clkfb", 1, StubOut);
-            let lock = b.sym("mmcm_locked", 1, StubOut);
-            let rst = b.sym("mmcm_rst", 1, StubIn);
-            let pwrdwn = b.sym("mmcm_pwrdwn", 1, StubIn);
-            b.assign(rst, zero(1));
-            b.assign(pwrdwn, zero(1));
-            let period_ns = 1e9 / board.clock_in_hz;
-            b.instances.push(Instance {
-                label: "u_mmcm".into(),
-                module: "MMCME2_BASE".into(),
-                conns: vec![
-                    conn("CLKIN1", clk_in),
-                    conn("CLKFBIN", fb),
-                    conn("CLKFBOUT", fb),
-                    conn("CLKOUT0", unbuf),
-                    conn("LOCKED", lock),
-                    conn("PWRDWN", pwrdwn),
-                    conn("RST", rst),
-                ],
-                params: vec![
-                    (
-                        "CLKIN1_PERIOD".into(),
-                        Param::Real(format!("{period_ns:.3}")),
-                    ),
-                    ("DIVCLK_DIVIDE".into(), Param::Int(m.divclk.into())),
-                    (
-                        "CLKFBOUT_MULT_F".into(),
-                        Param::Real(format!("{}.000", m.mult)),
-                    ),
-                    (
-                        "CLKOUT0_DIVIDE_F".into(),
-                        Param::Real(format!("{}.000", m.div)),
-                    ),
-                ],
-                black_box: bb(&[
-                    ("CLKIN1", In, 1),
-                    ("CLKFBIN", In, 1),
-                    ("CLKFBOUT", Out, 1),
-                    ("CLKOUT0", Out, 1),
-                    ("LOCKED", Out, 1),
-                    ("PWRDWN", In, 1),
-                    ("RST", In, 1),
-                ]),
-            });
-            b.instances.push(Instance {
-                label: "u_bufg".into(),
-                module: "BUFG".into(),
-                conns: vec![conn("I", unbuf), conn("O", clk)],
-                params: vec![],
-                black_box: bb(&[("I", In, 1), ("O", Out, 1)]),
-            });
-            (clk, Some(lock))
-        }
-    };
+/// The iCE40 PLL from `clk_in`; returns (clock, LOCK).
+fn ice40_pll(b: &mut B, clk_in: usize, p: Ice40Pll) -> (usize, Option<usize>) {
+    use SymKind::{In, Out, StubIn, StubOut};
+    let clk = b.sym("clk", 1, StubOut);
+    let lock = b.sym("pll_lock", 1, StubOut);
+    let resetb = b.sym("pll_resetb", 1, StubIn);
+    let bypass = b.sym("pll_bypass", 1, StubIn);
+    b.assign(resetb, one(1));
+    b.assign(bypass, zero(1));
+    b.instances.push(Instance {
+        label: "u_pll".into(),
+        module: "SB_PLL40_CORE".into(),
+        conns: vec![
+            conn("REFERENCECLK", clk_in),
+            conn("PLLOUTGLOBAL", clk),
+            conn("LOCK", lock),
+            conn("BYPASS", bypass),
+            conn("RESETB", resetb),
+        ],
+        params: vec![
+            ("FEEDBACK_PATH".into(), Param::Str("SIMPLE".into())),
+            ("DIVR".into(), Param::Bits(4, p.divr.into())),
+            ("DIVF".into(), Param::Bits(7, p.divf.into())),
+            ("DIVQ".into(), Param::Bits(3, p.divq.into())),
+            ("FILTER_RANGE".into(), Param::Bits(3, p.filter_range.into())),
+        ],
+        black_box: bb(&[
+            ("REFERENCECLK", In, 1),
+            ("PLLOUTGLOBAL", Out, 1),
+            ("LOCK", Out, 1),
+            ("BYPASS", In, 1),
+            ("RESETB", In, 1),
+        ]),
+    });
+    (clk, Some(lock))
+}
 
-    // Power-on reset: LOCK through a synchroniser, then POR_CYCLES cycles.
+/// The 7-series MMCM from `clk_in` and its output BUFG; returns (clock,
+/// LOCKED).
+fn mmcm(b: &mut B, board: &Board, clk_in: usize, m: Mmcm) -> (usize, Option<usize>) {
+    use SymKind::{In, Out, StubIn, StubOut};
+    let clk = b.sym("clk", 1, StubOut);
+    let unbuf = b.sym("mmcm_clkout0", 1, StubOut);
+    let fb = b.sym("mmcm_clkfb", 1, StubOut);
+    let lock = b.sym("mmcm_locked", 1, StubOut);
+    let rst = b.sym("mmcm_rst", 1, StubIn);
+    let pwrdwn = b.sym("mmcm_pwrdwn", 1, StubIn);
+    b.assign(rst, zero(1));
+    b.assign(pwrdwn, zero(1));
+    let period_ns = 1e9 / board.clock_in_hz;
+    b.instances.push(Instance {
+        label: "u_mmcm".into(),
+        module: "MMCME2_BASE".into(),
+        conns: vec![
+            conn("CLKIN1", clk_in),
+            conn("CLKFBIN", fb),
+            conn("CLKFBOUT", fb),
+            conn("CLKOUT0", unbuf),
+            conn("LOCKED", lock),
+            conn("PWRDWN", pwrdwn),
+            conn("RST", rst),
+        ],
+        params: vec![
+            (
+                "CLKIN1_PERIOD".into(),
+                Param::Real(format!("{period_ns:.3}")),
+            ),
+            ("DIVCLK_DIVIDE".into(), Param::Int(m.divclk.into())),
+            (
+                "CLKFBOUT_MULT_F".into(),
+                Param::Real(format!("{}.000", m.mult)),
+            ),
+            (
+                "CLKOUT0_DIVIDE_F".into(),
+                Param::Real(format!("{}.000", m.div)),
+            ),
+        ],
+        black_box: bb(&[
+            ("CLKIN1", In, 1),
+            ("CLKFBIN", In, 1),
+            ("CLKFBOUT", Out, 1),
+            ("CLKOUT0", Out, 1),
+            ("LOCKED", Out, 1),
+            ("PWRDWN", In, 1),
+            ("RST", In, 1),
+        ]),
+    });
+    b.instances.push(Instance {
+        label: "u_bufg".into(),
+        module: "BUFG".into(),
+        conns: vec![conn("I", unbuf), conn("O", clk)],
+        params: vec![],
+        black_box: bb(&[("I", In, 1), ("O", Out, 1)]),
+    });
+    (clk, Some(lock))
+}
+
+/// Power-on reset: LOCK through a synchroniser (or, without a PLL, "locked"
+/// from configuration on through two plain stages), then `POR_CYCLES`
+/// cycles; returns the core's `rst` input.
+fn power_on_reset(b: &mut B, clk: usize, lock: Option<usize>) -> usize {
     let locked = match lock {
         Some(l) => b.stages("lock", l, 0, clk, true),
         None => {
-            // No PLL: "locked" from configuration on (two plain stages).
             let q1 = b.reg("lock_d1", 1, 0, clk, false);
             let q2 = b.reg("lock_d2", 1, 0, clk, false);
             b.assign(q1 - 1, one(1));
@@ -263,12 +319,16 @@ pub(crate) fn build(
         Ty::u(1),
     );
     b.assign(rst_q - 1, TEx::new(Ex::Not(Box::new(done)), Ty::u(1)));
-    let core_rst = b.sym("core_rst", 1, StubIn);
+    let core_rst = b.sym("core_rst", 1, SymKind::StubIn);
     let e = b.sig(rst_q);
     b.assign(core_rst, e);
+    core_rst
+}
 
-    // Data pads.
-    let ed = port["emif_ed"];
+/// One bidirectional pad buffer per bit of the data bus `ed` (SB_IO, or
+/// IOBUF with `T = !emif_ed_oe` on 7-series).
+fn data_pads(b: &mut B, board: &Board, ed: usize) -> Pads {
+    use SymKind::{In, InOut, Out, StubIn, StubOut};
     let pad_in = b.sym("pad_in", 32, StubOut);
     let ed_out = b.sym("core_ed_out", 32, StubOut);
     let ed_oe = b.sym("core_ed_oe", 1, StubOut);
@@ -321,9 +381,24 @@ pub(crate) fn build(
             },
         });
     }
+    Pads {
+        pad_in,
+        ed_out,
+        ed_oe,
+    }
+}
 
-    // Bus inputs to the core.
-    let mut to_core = std::collections::BTreeMap::new();
+/// The bus inputs of the core (core port → symbol): the pins themselves on
+/// a synchronous bus, else each through two stages (synchronisers for the
+/// strobes).
+fn bus_inputs(
+    b: &mut B,
+    board: &Board,
+    port: &BTreeMap<String, usize>,
+    pad_in: usize,
+    clk: usize,
+) -> BTreeMap<String, usize> {
+    let mut to_core = BTreeMap::new();
     let strobes = [
         ("emif_ce_n", "ce_n"),
         ("emif_aoe_n", "aoe_n"),
@@ -341,36 +416,35 @@ pub(crate) fn build(
         BusClocking::Asynchronous => {
             let mut via = |b: &mut B, core: &str, src: usize, base: &str, init, sync| {
                 let q = b.stages(base, src, init, clk, sync);
-                let s = b.sym(&format!("core_{base}"), b.width(src), StubIn);
+                let s = b.sym(&format!("core_{base}"), b.width(src), SymKind::StubIn);
                 let e = b.sig(q);
                 b.assign(s, e);
                 to_core.insert(core.to_string(), s);
             };
             for (p, base) in strobes {
-                via(&mut b, p, port[p], base, 1, true);
+                via(b, p, port[p], base, 1, true);
             }
-            via(&mut b, "emif_ea", port["emif_ea"], "ea", 0, false);
-            via(&mut b, "emif_ed_in", pad_in, "ed_in", 0, false);
+            via(b, "emif_ea", port["emif_ea"], "ea", 0, false);
+            via(b, "emif_ed_in", pad_in, "ed_in", 0, false);
         }
     }
+    to_core
+}
 
-    // The core instance, in the core's port order.
+/// The core instance, in the core's port order, each port connected to
+/// `signal(name)` (an error if there is none or its width differs).
+fn core_instance(
+    b: &mut B,
+    core_ports: &[PortInfo],
+    signal: impl Fn(&str) -> Option<usize>,
+) -> Result<(), EmitError> {
     let mut conns = vec![];
     for p in core_ports {
-        let s = match p.name.as_str() {
-            "clk" => clk,
-            "rst" => core_rst,
-            "emif_ed_out" => ed_out,
-            "emif_ed_oe" => ed_oe,
-            n => match to_core.get(n).or_else(|| port.get(n)) {
-                Some(&s) => s,
-                None => {
-                    return Err(EmitError::Unsupported {
-                        block: TOP_NAME.into(),
-                        what: format!("core port `{n}` has no board connection"),
-                    })
-                }
-            },
+        let Some(s) = signal(&p.name) else {
+            return Err(EmitError::Unsupported {
+                block: TOP_NAME.into(),
+                what: format!("core port `{}` has no board connection", p.name),
+            });
         };
         if b.width(s) != p.width {
             return Err(EmitError::Unsupported {
@@ -392,18 +466,5 @@ pub(crate) fn build(
         params: vec![],
         black_box: None,
     });
-    b.syms[clk].is_clock = true;
-    Ok(Module {
-        name: TOP_NAME.into(),
-        path: format!(
-            "board: {} top (hand-built IR, jcservo_hdl::board::top)",
-            board.name
-        ),
-        also: vec![],
-        syms: b.syms,
-        regs: b.regs,
-        instances: b.instances,
-        temps: vec![],
-        body: b.body,
-    })
+    Ok(())
 }
