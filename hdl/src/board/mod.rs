@@ -266,6 +266,22 @@ impl Board {
     /// Checks the description and computes the clock generator settings
     /// for a core clock of `core_hz`.
     pub fn validate(&self, core_hz: f64) -> Result<ClockGen, BoardError> {
+        self.check_pins()?;
+        if !(self.clock_in_hz.is_finite() && self.clock_in_hz > 0.0) {
+            return Err(BoardError::BadParam {
+                param: "clock_in_hz".into(),
+                rule: format!(
+                    "must be a positive frequency in Hz, got {}",
+                    self.clock_in_hz
+                ),
+            });
+        }
+        self.clock_gen(core_hz)
+    }
+
+    /// Every pin assignment names a port bit and a header pin, no pin or
+    /// bit is assigned twice, and every port bit has a pin.
+    fn check_pins(&self) -> Result<(), BoardError> {
         let bits = bits_of(&self.ports());
         let choices = bits.join(", ");
         let header: Vec<&str> = self.header.iter().map(|h| h.pin.as_str()).collect();
@@ -285,21 +301,11 @@ impl Board {
                 });
             }
             if let Some(first) = by_pin.get(a.pin.as_str()) {
-                let used: Vec<&str> = self.pins.iter().map(|p| p.pin.as_str()).collect();
-                let free: Vec<&str> = header
-                    .iter()
-                    .copied()
-                    .filter(|h| !used.contains(h))
-                    .collect();
                 return Err(BoardError::PinUsedTwice {
                     pin: a.pin.clone(),
                     first: first.clone(),
                     second: sig,
-                    free: if free.is_empty() {
-                        "none".into()
-                    } else {
-                        free.join(", ")
-                    },
+                    free: self.free_pins(&header),
                 });
             }
             if by_bit.insert(sig.clone(), a.pin.as_str()).is_some() {
@@ -316,15 +322,26 @@ impl Board {
                 choices,
             });
         }
-        if !(self.clock_in_hz.is_finite() && self.clock_in_hz > 0.0) {
-            return Err(BoardError::BadParam {
-                param: "clock_in_hz".into(),
-                rule: format!(
-                    "must be a positive frequency in Hz, got {}",
-                    self.clock_in_hz
-                ),
-            });
+        Ok(())
+    }
+
+    /// The header pins no assignment uses (`none` if every one is used).
+    fn free_pins(&self, header: &[&str]) -> String {
+        let used: Vec<&str> = self.pins.iter().map(|p| p.pin.as_str()).collect();
+        let free: Vec<&str> = header
+            .iter()
+            .copied()
+            .filter(|h| !used.contains(h))
+            .collect();
+        if free.is_empty() {
+            "none".into()
+        } else {
+            free.join(", ")
         }
+    }
+
+    /// The clock generator settings for a core clock of `core_hz`.
+    fn clock_gen(&self, core_hz: f64) -> Result<ClockGen, BoardError> {
         match (self.bus, self.family) {
             (BusClocking::Synchronous, _) => {
                 if (self.clock_in_hz - core_hz).abs() <= CLOCK_TOLERANCE * core_hz {

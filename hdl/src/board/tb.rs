@@ -26,11 +26,17 @@ pub const TB_EMIF_HZ: f64 = 100e6;
 
 /// The test bench for `board` (core clock `core_hz`) using EMIF phases `t`.
 pub fn contract_tb(board: &Board, core_hz: f64, t: EmifTiming) -> String {
+    let mut s = dut(board);
+    s.push_str(&bus_tasks(board.bus, t));
+    s.push_str(MODELS);
+    s.push_str(&checks(core_hz));
+    s
+}
+
+/// The bench's pins, the board's oscillator (or ECLKOUT), the top under
+/// test and the `fail` task.
+fn dut(board: &Board) -> String {
     let half_ps = (0.5e12 / board.clock_in_hz).round() as u64;
-    let cyc = match board.bus {
-        BusClocking::Asynchronous => format!("#({})", (1e12 / TB_EMIF_HZ).round() as u64),
-        BusClocking::Synchronous => "@(negedge clk_in)".to_string(),
-    };
     format!(
         r#"`timescale 1ps / 1ps
 `default_nettype none
@@ -59,7 +65,20 @@ module tb;
             fails = fails + 1;
         end
     endtask
-    task cyc(input integer n);
+"#,
+        clk = clock_port(board.bus),
+    )
+}
+
+/// The DSP's bus cycles: `cyc` (one EMIF clock), `wr` and `rd` with the
+/// phases of `t`.
+fn bus_tasks(bus: BusClocking, t: EmifTiming) -> String {
+    let cyc = match bus {
+        BusClocking::Asynchronous => format!("#({})", (1e12 / TB_EMIF_HZ).round() as u64),
+        BusClocking::Synchronous => "@(negedge clk_in)".to_string(),
+    };
+    format!(
+        r#"    task cyc(input integer n);
         integer k;
         begin
             for (k = 0; k < n; k = k + 1) {cyc};
@@ -90,11 +109,22 @@ module tb;
             cyc(2);
         end
     endtask
-    // Quadrature: (A,B) 00 -> 10 -> 11 -> 01 -> 00 counts +1 per step.
+"#,
+        ws = t.write_setup,
+        wt = t.write_strobe,
+        wh = t.write_hold,
+        rs = t.read_setup,
+        rt = t.read_strobe,
+        rh = t.read_hold,
+    )
+}
+
+/// The encoder stepping task and the DAC frame capture.
+const MODELS: &str = r#"    // Quadrature: (A,B) 00 -> 10 -> 11 -> 01 -> 00 counts +1 per step.
     reg [1:0] q = 2'b00;
     task step(input fwd);
         begin
-            case ({{q, fwd}})
+            case ({q, fwd})
                 3'b001: q = 2'b10; 3'b101: q = 2'b11; 3'b111: q = 2'b01; 3'b011: q = 2'b00;
                 3'b000: q = 2'b01; 3'b010: q = 2'b11; 3'b110: q = 2'b10; 3'b100: q = 2'b00;
             endcase
@@ -107,7 +137,7 @@ module tb;
     integer nb = 0, frames = 0;
     reg in_frame = 1'b0;
     always @(negedge dac_sync_n) begin nb = 0; in_frame = 1'b1; end
-    always @(negedge dac_sclk) if (!dac_sync_n) begin sh = {{sh[22:0], dac_sdin}}; nb = nb + 1; end
+    always @(negedge dac_sclk) if (!dac_sync_n) begin sh = {sh[22:0], dac_sdin}; nb = nb + 1; end
     always @(posedge dac_sync_n) if (in_frame) begin
         if (nb != 24) fail("frame length", nb, 24);
         last_frame = sh; frames = frames + 1; in_frame = 1'b0;
@@ -115,7 +145,13 @@ module tb;
     reg [31:0] v;
     integer i, f0;
     realtime tc0, tc1;
-    initial begin
+"#;
+
+/// The checks, in order, then `CONTRACT PASS` (the core clock period is
+/// checked against `core_hz`).
+fn checks(core_hz: f64) -> String {
+    format!(
+        r#"    initial begin
         #15000000;
         @(posedge dut.u_core.clk) tc0 = $realtime;
         repeat (900) @(posedge dut.u_core.clk);
@@ -161,13 +197,6 @@ module tb;
 endmodule
 `default_nettype wire
 "#,
-        clk = clock_port(board.bus),
-        ws = t.write_setup,
-        wt = t.write_strobe,
-        wh = t.write_hold,
-        rs = t.read_setup,
-        rt = t.read_strobe,
-        rh = t.read_hold,
         tnom = (1e12 / core_hz).round() as u64,
         tmin = (1e12 / core_hz / 1.005).floor() as u64,
         tmax = (1e12 / core_hz * 1.005).ceil() as u64,
