@@ -1,19 +1,14 @@
-//! Every real jcservo block emitted in both languages: Verilator `-Wall`,
-//! Yosys `proc; check -assert` (no latches), GHDL analysis + elaboration and
-//! `ghdl --synth` all clean. A failure names the block and the tool output.
+//! Every real jcservo block emitted in both languages: the flow lints
+//! (Verilator `-Wall`; Yosys `proc; check -assert`, no latches, no
+//! asynchronous flip-flops, no warning; GHDL analysis, elaboration and
+//! `ghdl --synth`) all clean. A failure names the block and the tool output.
 
-use std::path::PathBuf;
+#[allow(dead_code)] // the rig's simulations are not used here
+#[path = "common/emitted.rs"]
+mod rig;
 
-use jcservo_hdl::emit::{self, check, Header, Lang};
+use jcservo_hdl::emit::{self, Header, Lang};
 use rust_hdl::prelude::Block;
-
-fn dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("emit_blocks")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
 
 fn lint<B: Block>(b: &B, name: &str) -> Result<(), String> {
     let h = Header {
@@ -22,10 +17,7 @@ fn lint<B: Block>(b: &B, name: &str) -> Result<(), String> {
     };
     let v = emit::emit(b, name, Lang::Verilog, &h).map_err(|e| e.to_string())?;
     let x = emit::emit(b, name, Lang::Vhdl, &h).map_err(|e| e.to_string())?;
-    check::verilator_lint(&dir(&format!("{name}_verilator")), &v).map_err(|e| e.to_string())?;
-    check::yosys_check(&dir(&format!("{name}_yosys")), &v).map_err(|e| e.to_string())?;
-    check::ghdl_synth(&dir(&format!("{name}_ghdl")), &x).map_err(|e| e.to_string())?;
-    Ok(())
+    rig::lint(&v, &x).map_err(|e| e.to_string())
 }
 
 #[test]

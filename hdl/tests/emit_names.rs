@@ -1,9 +1,11 @@
 //! Names legal and identical in both languages; un-typable constructs are a
 //! clear error naming the block and the expression.
 
-use std::path::PathBuf;
+#[allow(dead_code)] // the rig's simulations are not used here
+#[path = "common/emitted.rs"]
+mod rig;
 
-use jcservo_hdl::emit::{self, check, names, EmitError, Header, Lang};
+use jcservo_hdl::emit::{self, names, EmitError, Header, Lang};
 use rust_hdl::prelude::*;
 
 /// One-bit inverter used as a sub-block.
@@ -97,11 +99,7 @@ fn awkward_names_are_legal_unique_and_identical() {
         "{top}"
     );
     assert!(top.contains("process_q"), "{top}");
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("emit_names");
-    let _ = std::fs::remove_dir_all(&d);
-    check::verilator_lint(&d.join("verilator"), &v).unwrap_or_else(|e| panic!("{e}"));
-    check::yosys_check(&d.join("yosys"), &v).unwrap_or_else(|e| panic!("{e}"));
-    check::ghdl_check(&d.join("ghdl"), &h).unwrap_or_else(|e| panic!("{e}"));
+    rig::lint(&v, &h).unwrap_or_else(|e| panic!("{e}"));
 }
 
 /// A literal that does not fit its context: rust-hdl would panic at run

@@ -2,38 +2,20 @@
 //! rust-hdl cycle by cycle on every output under pseudo-random stimulus.
 //! Expected values are rust-hdl's own outputs (the reference semantics).
 
-use std::path::PathBuf;
+#[allow(dead_code)] // the rig's lints are not used here
+#[path = "common/emitted.rs"]
+mod rig;
 
-use jcservo_hdl::emit::{self, check, tb::Vectors, Header, Lang};
+use jcservo_hdl::emit::{self, Header, Lang};
 use jcservo_hdl::harness::Harness;
+use rig::Recording;
 use rust_hdl::prelude::*;
 
-fn dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("emit_sim")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn simulate<B: Block>(b: &B, name: &str, vec: &Vectors) {
+fn simulate<B: Block>(b: &B, name: &str, rec: &Recording) {
     let h = Header::default();
     let v = emit::emit(b, name, Lang::Verilog, &h).unwrap_or_else(|e| panic!("{e}"));
     let x = emit::emit(b, name, Lang::Vhdl, &h).unwrap_or_else(|e| panic!("{e}"));
-    let dv = dir(&format!("{name}_iverilog"));
-    check::write(&dv, &v).unwrap();
-    std::fs::write(dv.join("vectors.hex"), vec.hex()).unwrap();
-    std::fs::write(dv.join("tb.v"), emit::tb::verilog(&v, vec).unwrap()).unwrap();
-    check::iverilog_run(&dv, &v, "tb.v").unwrap_or_else(|e| panic!("{name}: {e}"));
-    let dh = dir(&format!("{name}_ghdl"));
-    check::write(&dh, &x).unwrap();
-    std::fs::write(dh.join("vectors.hex"), vec.hex()).unwrap();
-    std::fs::write(dh.join("tb.vhd"), emit::tb::vhdl(&x, vec).unwrap()).unwrap();
-    check::ghdl_run(&dh, &x, "tb.vhd").unwrap_or_else(|e| panic!("{name}: {e}"));
-}
-
-fn names(v: &[&str]) -> Vec<String> {
-    v.iter().map(|s| s.to_string()).collect()
+    rig::simulate_both(&v, &x, rec).unwrap_or_else(|e| panic!("{name}: {e}"));
 }
 
 #[test]
@@ -43,18 +25,17 @@ fn encoder_matches_rust_hdl() {
     let mut rng = fastrand::Rng::with_seed(0xDEAD_BEEF_1234);
     let gray = [(0u64, 0u64), (1, 0), (1, 1), (0, 1)];
     let (mut phase, mut period, mut dirn) = (0usize, 8u64, 1isize);
-    let mut vec = Vectors {
-        inputs: names(&["rst", "enc_a", "enc_b"]),
-        outputs: names(&[
+    let mut vec = Recording::new(
+        &["rst", "enc_a", "enc_b"],
+        &[
             "position",
             "now",
             "edge_pulse",
             "edge_time",
             "qerr",
             "overspeed",
-        ]),
-        rows: vec![],
-    };
+        ],
+    );
     for cyc in 0..4000u64 {
         let r = rng.u64(..);
         if r.is_multiple_of(300) {
@@ -121,11 +102,7 @@ fn fault_unit_matches_rust_hdl() {
         "drv_enable",
         "armed",
     ];
-    let mut vec = Vectors {
-        inputs: names(&ins),
-        outputs: names(&outs),
-        rows: vec![],
-    };
+    let mut vec = Recording::new(&ins, &outs);
     for cyc in 0..3000u64 {
         let r = rng.u64(..);
         let bit = |k: u32, m: u64| (r >> k).is_multiple_of(m);
@@ -194,8 +171,8 @@ fn core_matches_rust_hdl() {
     let (mut phase, mut period) = (0usize, 9u64);
     // bus state: (cycles left, is_write, addr, data)
     let mut bus: (u32, bool, u64, u64) = (0, false, 0, 0);
-    let mut vec = Vectors {
-        inputs: names(&[
+    let mut vec = Recording::new(
+        &[
             "rst",
             "enc_a",
             "enc_b",
@@ -205,8 +182,8 @@ fn core_matches_rust_hdl() {
             "emif_awe_n",
             "emif_ea",
             "emif_ed_in",
-        ]),
-        outputs: names(&[
+        ],
+        &[
             "emif_ed_out",
             "emif_ed_oe",
             "dac_sclk",
@@ -214,9 +191,8 @@ fn core_matches_rust_hdl() {
             "dac_sdin",
             "dsp_irq",
             "drv_enable",
-        ]),
-        rows: vec![],
-    };
+        ],
+    );
     for cyc in 0..6000u64 {
         let r = rng.u64(..);
         if r.is_multiple_of(400) {

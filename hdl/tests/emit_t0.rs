@@ -18,7 +18,10 @@
 
 use std::path::{Path, PathBuf};
 
-use jcservo_hdl::emit::{self, check, Emitted, Header, Lang, PortDir};
+use jcservo_hdl::emit::{self, Emitted, Header, Lang, PortDir};
+use jcservo_hdl::flow::sim::parse_outcome;
+use jcservo_hdl::flow::tb::{MISMATCH, PASS};
+use jcservo_hdl::flow::{self, Mismatch, SimOutcome, Simulator, ToolRun};
 use jcservo_hdl::harness::{Clocked, Harness};
 use rust_hdl::core::atom::{Atom, AtomKind};
 use rust_hdl::core::probe::Probe;
@@ -182,7 +185,7 @@ fn tb_v(duts: &[Dut]) -> String {
             let n = format!("o_{}_{p}", d.name);
             s.push_str(&format!("    wire {}{n};\n", range(*w)));
             checks.push_str(&format!(
-                "        if ({n} !== {w}'h{e:x}) begin $display(\"MISMATCH {n} expected {e:x} got %h\", {n}); tb_err = tb_err + 1; end\n"
+                "        if ({n} !== {w}'h{e:x}) begin $display(\"{MISMATCH}0 port={n} expected={e:x} got=%h\", {n}); tb_err = tb_err + 1; end\n"
             ));
         }
     }
@@ -197,7 +200,7 @@ fn tb_v(duts: &[Dut]) -> String {
         .collect();
     s.push_str(&format!("    t0_all u ({});\n", conns.join(", ")));
     s.push_str(&format!(
-        "    initial begin\n        #1;\n{checks}        if (tb_err == 0) $display(\"PASS t0\");\n        $finish;\n    end\nendmodule\n"
+        "    initial begin\n        #1;\n{checks}        if (tb_err == 0) $display(\"{PASS}0\");\n        $finish;\n    end\nendmodule\n"
     ));
     s
 }
@@ -213,11 +216,11 @@ fn main_cpp(duts: &[Dut]) -> String {
         for (p, _, e) in &d.outs {
             let n = format!("o_{}_{p}", d.name);
             s.push_str(&format!(
-                "    if ((uint64_t)t->{n} != 0x{e:x}ULL) {{ std::printf(\"MISMATCH {n} expected {e:x} got %llx\\n\", (unsigned long long)t->{n}); err++; }}\n"
+                "    if ((uint64_t)t->{n} != 0x{e:x}ULL) {{ std::printf(\"{MISMATCH}0 port={n} expected={e:x} got=%llx\\n\", (unsigned long long)t->{n}); err++; }}\n"
             ));
         }
     }
-    s.push_str("    if (err == 0) std::printf(\"PASS t0\\n\");\n    t->final();\n    delete t;\n    delete ctx;\n    return err ? 1 : 0;\n}\n");
+    s.push_str(&format!("    if (err == 0) std::printf(\"{PASS}0\\n\");\n    t->final();\n    delete t;\n    delete ctx;\n    return err ? 1 : 0;\n}}\n"));
     s
 }
 
@@ -276,10 +279,10 @@ fn tb_vhd(duts: &[Dut]) -> String {
             let got = if *w == 1 {
                 format!("std_logic'image({n})")
             } else {
-                format!("to_string({n})")
+                format!("to_hstring({n})")
             };
             checks.push_str(&format!(
-                "        if {n} /= {} then report \"MISMATCH {n} expected {e:x} got \" & {got}; tb_err := tb_err + 1; end if;\n",
+                "        if {n} /= {} then report \"{MISMATCH}0 port={n} expected={e:x} got=\" & {got}; tb_err := tb_err + 1; end if;\n",
                 vbits(*w, *e)
             ));
         }
@@ -287,7 +290,7 @@ fn tb_vhd(duts: &[Dut]) -> String {
     format!(
         "library ieee;\nuse ieee.std_logic_1164.all;\n\nentity tb is\nend entity tb;\n\narchitecture sim of tb is\n{sigs}begin\n{insts}\n    \
          check : process\n        variable tb_err : natural := 0;\n    begin\n        wait for 1 ns;\n{checks}        \
-         if tb_err = 0 then report \"PASS t0\"; end if;\n        std.env.finish;\n        wait;\n    end process check;\nend architecture sim;\n"
+         if tb_err = 0 then report \"{PASS}0\"; end if;\n        std.env.finish;\n        wait;\n    end process check;\nend architecture sim;\n"
     )
 }
 
@@ -316,10 +319,27 @@ fn write_all(d: &Path, duts: &[Dut], lang: Lang) -> Vec<String> {
     names
 }
 
-fn assert_pass(sim: &str, out: &str) {
-    assert!(
-        out.contains("PASS t0") && !out.contains("MISMATCH"),
-        "{sim}: outputs not at their power-up values at t = 0+:\n{out}"
+/// Runs `tool` in `d` (its output in `d/<log>`); a failing exit panics
+/// unless `may_fail` (a bench that found mismatches exits non-zero).
+fn run(d: &Path, log: &str, tool: &str, args: &[String], may_fail: bool) -> ToolRun {
+    let r = flow::run_tool(d, log, tool, args).unwrap_or_else(|e| panic!("{e}"));
+    if !may_fail && !r.success {
+        panic!("{}", r.failed());
+    }
+    r
+}
+
+/// The bench's outcome at t = 0+ (no clock edge: zero cycles checked).
+fn outcome(sim: Simulator, r: &ToolRun) -> SimOutcome {
+    parse_outcome(sim, r, 0).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn assert_pass(sim: Simulator, r: &ToolRun) {
+    assert_eq!(
+        outcome(sim, r),
+        SimOutcome::Pass { cycles: 0 },
+        "{sim}: outputs not at their power-up values at t = 0+:\n{}",
+        r.output
     );
 }
 
@@ -336,10 +356,9 @@ fn every_output_defined_at_time_zero_icarus() {
         .map(|s| s.to_string())
         .collect();
     args.extend(files);
-    check::run("iverilog", &d, &args).unwrap_or_else(|e| panic!("{e}"));
-    let out =
-        check::run("vvp", &d, &["-n".into(), "tb.vvp".into()]).unwrap_or_else(|e| panic!("{e}"));
-    assert_pass("icarus", &out);
+    run(&d, "build.log", "iverilog", &args, false);
+    let r = run(&d, "run.log", "vvp", &["-n".into(), "tb.vvp".into()], false);
+    assert_pass(Simulator::Icarus, &r);
 }
 
 #[test]
@@ -372,14 +391,15 @@ fn every_output_defined_at_time_zero_verilator() {
     .map(|s| s.to_string())
     .collect();
     args.extend(files);
-    check::run("verilator", &d, &args).unwrap_or_else(|e| panic!("{e}"));
-    let out = check::run(
-        &d.join("obj_dir/t0_sim").to_string_lossy(),
+    run(&d, "build.log", "verilator", &args, false);
+    let r = run(
         &d,
+        "run.log",
+        &d.join("obj_dir/t0_sim").to_string_lossy(),
         &["+verilator+seed+7".into(), "+verilator+rand+reset+2".into()],
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert_pass("verilator", &out);
+        true,
+    );
+    assert_pass(Simulator::Verilator, &r);
 }
 
 #[test]
@@ -391,26 +411,14 @@ fn every_output_defined_at_time_zero_ghdl() {
     files.push("tb.vhd".into());
     let w = |s: &str| s.to_string();
     for f in &files {
-        check::run(
-            "ghdl",
-            &d,
-            &[w("-a"), w("--std=08"), w("--workdir=."), f.clone()],
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+        let a = [w("-a"), w("--std=08"), w("--workdir=."), f.clone()];
+        run(&d, &format!("analyse-{f}.log"), "ghdl", &a, false);
     }
-    check::run(
-        "ghdl",
-        &d,
-        &[w("-e"), w("--std=08"), w("--workdir=."), w("tb")],
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let out = check::run(
-        "ghdl",
-        &d,
-        &[w("-r"), w("--std=08"), w("--workdir=."), w("tb")],
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert_pass("ghdl", &out);
+    let e = [w("-e"), w("--std=08"), w("--workdir=."), w("tb")];
+    run(&d, "elab.log", "ghdl", &e, false);
+    let r = [w("-r"), w("--std=08"), w("--workdir=."), w("tb")];
+    let r = run(&d, "run.log", "ghdl", &r, false);
+    assert_pass(Simulator::Ghdl, &r);
 }
 
 /// The bench can fail: a wrong expected value is reported as a mismatch.
@@ -438,12 +446,18 @@ fn a_wrong_expectation_is_a_mismatch() {
         .map(|s| s.to_string())
         .collect();
     args.extend(files);
-    check::run("iverilog", &d, &args).unwrap_or_else(|e| panic!("{e}"));
-    let out =
-        check::run("vvp", &d, &["-n".into(), "tb.vvp".into()]).unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        out.contains("MISMATCH o_t0_dac_master_dac_sync_n expected 0 got 1"),
-        "{out}"
+    run(&d, "build.log", "iverilog", &args, false);
+    let r = run(&d, "run.log", "vvp", &["-n".into(), "tb.vvp".into()], false);
+    assert_eq!(
+        outcome(Simulator::Icarus, &r),
+        SimOutcome::Mismatch(Mismatch {
+            cycle: 0,
+            port: "o_t0_dac_master_dac_sync_n".into(),
+            expected: "0".into(),
+            got: "1".into(),
+        }),
+        "{}",
+        r.output
     );
 }
 

@@ -3,10 +3,13 @@
 //! under pseudo-random stimulus. Expected values come from rust-hdl itself
 //! (the reference semantics), never from the emitter.
 
-use std::path::PathBuf;
+#[path = "common/emitted.rs"]
+mod rig;
 
-use jcservo_hdl::emit::{self, check, tb::Vectors, Emitted, Header, Lang};
+use jcservo_hdl::emit::{self, Emitted, Header, Lang};
+use jcservo_hdl::flow::{Mismatch, SimOutcome};
 use jcservo_hdl::harness::{Clocked, Harness};
+use rig::Recording;
 use rust_hdl::prelude::*;
 
 // ───────────────────────────── toy blocks ─────────────────────────────
@@ -182,14 +185,6 @@ impl Clocked for Pair {
 
 // ───────────────────────────── helpers ─────────────────────────────
 
-fn dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("emit")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
 fn header() -> Header {
     Header {
         generator: "jcservo-hdl emit tests".into(),
@@ -197,24 +192,20 @@ fn header() -> Header {
     }
 }
 
-fn lint_both(name: &str, v: &Emitted, h: &Emitted) {
-    check::verilator_lint(&dir(&format!("{name}_verilator")), v).unwrap_or_else(|e| panic!("{e}"));
-    check::yosys_check(&dir(&format!("{name}_yosys")), v).unwrap_or_else(|e| panic!("{e}"));
-    check::ghdl_check(&dir(&format!("{name}_ghdl")), h).unwrap_or_else(|e| panic!("{e}"));
-    check::ghdl_synth(&dir(&format!("{name}_ghdl_synth")), h).unwrap_or_else(|e| panic!("{e}"));
+fn lint_both(v: &Emitted, h: &Emitted) {
+    rig::lint(v, h).unwrap_or_else(|e| panic!("{e}"));
 }
 
-fn simulate_both(name: &str, v: &Emitted, h: &Emitted, vec: &Vectors) {
-    let dv = dir(&format!("{name}_iverilog"));
-    check::write(&dv, v).unwrap();
-    std::fs::write(dv.join("vectors.hex"), vec.hex()).unwrap();
-    std::fs::write(dv.join("tb.v"), emit::tb::verilog(v, vec).unwrap()).unwrap();
-    check::iverilog_run(&dv, v, "tb.v").unwrap_or_else(|e| panic!("{e}"));
-    let dh = dir(&format!("{name}_ghdl_sim"));
-    check::write(&dh, h).unwrap();
-    std::fs::write(dh.join("vectors.hex"), vec.hex()).unwrap();
-    std::fs::write(dh.join("tb.vhd"), emit::tb::vhdl(h, vec).unwrap()).unwrap();
-    check::ghdl_run(&dh, h, "tb.vhd").unwrap_or_else(|e| panic!("{e}"));
+fn simulate_both(v: &Emitted, h: &Emitted, rec: &Recording) {
+    rig::simulate_both(v, h, rec).unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// The first mismatch of `rec` on the Verilog `v` (which must not pass).
+fn first_mismatch(v: &Emitted, rec: &Recording) -> Mismatch {
+    match rig::simulate(v, rec).unwrap_or_else(|e| panic!("{e}")) {
+        SimOutcome::Mismatch(m) => m,
+        SimOutcome::Pass { cycles } => panic!("the mutant passed {cycles} cycles"),
+    }
 }
 
 fn emit2<B: Block>(b: &B, name: &str) -> (Emitted, Emitted) {
@@ -228,14 +219,10 @@ fn emit2<B: Block>(b: &B, name: &str) -> (Emitted, Emitted) {
 #[test]
 fn counter_lints_and_matches_rust_hdl() {
     let (v, h) = emit2(&Counter::default(), "toy_counter");
-    lint_both("counter", &v, &h);
+    lint_both(&v, &h);
     let mut hs = Harness::new(Counter::default());
     let mut rng = fastrand::Rng::with_seed(0x1234_5678);
-    let mut vec = Vectors {
-        inputs: vec!["rst".into(), "en".into()],
-        outputs: vec!["count".into()],
-        rows: vec![],
-    };
+    let mut vec = Recording::new(&["rst", "en"], &["count"]);
     for cyc in 0..400 {
         let r = rng.u64(..);
         let rst = cyc == 0 || cyc == 350;
@@ -251,7 +238,7 @@ fn counter_lints_and_matches_rust_hdl() {
     }
     // The stimulus must exercise wrap-around: the counter passes 255.
     assert!(vec.rows.iter().any(|r| r.1[0] == 255));
-    simulate_both("counter", &v, &h, &vec);
+    simulate_both(&v, &h, &vec);
     // An off-by-one width (7-bit next-state register) must be caught.
     let mut m = v.clone();
     let top = m.files.last_mut().unwrap();
@@ -263,15 +250,8 @@ fn counter_lints_and_matches_rust_hdl() {
     top.contents = top
         .contents
         .replace("wire [7:0] cnt_d;", "wire [6:0] cnt_d;");
-    let d = dir("counter_mutant");
-    check::write(&d, &m).unwrap();
-    std::fs::write(d.join("vectors.hex"), vec.hex()).unwrap();
-    std::fs::write(d.join("tb.v"), emit::tb::verilog(&m, &vec).unwrap()).unwrap();
-    let err = check::iverilog_run(&d, &m, "tb.v").expect_err("the mutant must fail");
-    assert!(
-        err.msg.contains("MISMATCH cycle") && err.msg.contains("port count"),
-        "{err}"
-    );
+    let m = first_mismatch(&m, &vec);
+    assert_eq!(m.port, "count", "{m:?}");
 }
 
 #[test]
@@ -280,16 +260,12 @@ fn stress_lints_and_matches_rust_hdl() {
     // every binary expression is parenthesised: the precedence trap prints safely
     let top = &v.files.last().unwrap().contents;
     assert!(top.contains("v_y1 = ((v_a & v_b) == v_c);"), "{top}");
-    lint_both("stress", &v, &h);
+    lint_both(&v, &h);
     let mut hs = Harness::new(Stress::default());
     let mut rng = fastrand::Rng::with_seed(0x9E37_79B9_7F4A_7C15);
     let ins = ["rst", "a", "b", "c", "d", "sel"];
     let outs = ["y1", "y2", "y3", "y4", "y5", "y6", "y7", "y8", "y9", "y10"];
-    let mut vec = Vectors {
-        inputs: ins.iter().map(|s| s.to_string()).collect(),
-        outputs: outs.iter().map(|s| s.to_string()).collect(),
-        rows: vec![],
-    };
+    let mut vec = Recording::new(&ins, &outs);
     for cyc in 0..600 {
         let r = rng.u64(..);
         let mut i = vec![
@@ -335,7 +311,7 @@ fn stress_lints_and_matches_rust_hdl() {
     }
     // y1 must be 1 at least once (the trap is only visible then).
     assert!(vec.rows.iter().any(|r| r.1[0] == 1));
-    simulate_both("stress", &v, &h, &vec);
+    simulate_both(&v, &h, &vec);
 }
 
 #[test]
@@ -348,14 +324,10 @@ fn pair_shares_module_and_matches_rust_hdl() {
         "identical counters share one module, top last"
     );
     assert_eq!(h.files[0].module, "jcservo_pkg");
-    lint_both("pair", &v, &h);
+    lint_both(&v, &h);
     let mut hs = Harness::new(Pair::default());
     let mut rng = fastrand::Rng::with_seed(77);
-    let mut vec = Vectors {
-        inputs: vec!["rst".into(), "en".into()],
-        outputs: vec!["sum".into(), "both".into()],
-        rows: vec![],
-    };
+    let mut vec = Recording::new(&["rst", "en"], &["sum", "both"]);
     for cyc in 0..300 {
         let r = rng.u64(..);
         let rst = cyc == 0 || r.is_multiple_of(101);
@@ -369,7 +341,7 @@ fn pair_shares_module_and_matches_rust_hdl() {
         );
         vec.rows.push((vec![rst as u64, en as u64], out));
     }
-    simulate_both("pair", &v, &h, &vec);
+    simulate_both(&v, &h, &vec);
 }
 
 #[test]
@@ -383,18 +355,7 @@ fn mutated_design_is_caught_by_the_vectors() {
         .contents
         .replace("v_y1 = ((v_a & v_b) == v_c);", "v_y1 = v_a & v_b == v_c;");
     let mut hs = Harness::new(Stress::default());
-    let mut vec = Vectors {
-        inputs: vec![
-            "rst".into(),
-            "a".into(),
-            "b".into(),
-            "c".into(),
-            "d".into(),
-            "sel".into(),
-        ],
-        outputs: vec!["y1".into()],
-        rows: vec![],
-    };
+    let mut vec = Recording::new(&["rst", "a", "b", "c", "d", "sel"], &["y1"]);
     for (a, b, c) in [(0xF0u64, 0x3C, 0x30), (1, 2, 3), (0xFF, 0xFF, 0xFF)] {
         let out = hs.step(
             |u| {
@@ -407,12 +368,8 @@ fn mutated_design_is_caught_by_the_vectors() {
         );
         vec.rows.push((vec![1, a, b, c, 0, 0], out));
     }
-    let d = dir("mutant_iverilog");
-    check::write(&d, &v).unwrap();
-    std::fs::write(d.join("vectors.hex"), vec.hex()).unwrap();
-    std::fs::write(d.join("tb.v"), emit::tb::verilog(&v, &vec).unwrap()).unwrap();
-    let err = check::iverilog_run(&d, &v, "tb.v").expect_err("the mutant must fail");
-    assert!(err.msg.contains("MISMATCH cycle 0 port y1"), "{err}");
+    let m = first_mismatch(&v, &vec);
+    assert_eq!((m.cycle, m.port.as_str()), (0, "y1"), "{m:?}");
 }
 
 #[test]
@@ -463,17 +420,10 @@ impl Clocked for Sgn {
 #[test]
 fn signed_lints_and_matches_rust_hdl() {
     let (v, h) = emit2(&Sgn::default(), "toy_signed");
-    lint_both("signed", &v, &h);
+    lint_both(&v, &h);
     let mut hs = Harness::new(Sgn::default());
     let mut rng = fastrand::Rng::with_seed(0xABCD_EF01);
-    let mut vec = Vectors {
-        inputs: vec!["a".into(), "b".into(), "ub".into()],
-        outputs: ["s", "lt", "n", "u", "c", "m"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-        rows: vec![],
-    };
+    let mut vec = Recording::new(&["a", "b", "ub"], &["s", "lt", "n", "u", "c", "m"]);
     let sv = |x: Signed<8>| x.inner().to_u64();
     for _ in 0..300 {
         let r = rng.u64(..);
@@ -499,5 +449,5 @@ fn signed_lints_and_matches_rust_hdl() {
     }
     // signed comparison differs from unsigned on mixed signs: both outcomes occur
     assert!(vec.rows.iter().any(|r| r.1[1] == 1) && vec.rows.iter().any(|r| r.1[1] == 0));
-    simulate_both("signed", &v, &h, &vec);
+    simulate_both(&v, &h, &vec);
 }

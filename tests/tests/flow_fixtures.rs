@@ -216,6 +216,32 @@ fn lint_catches_undriven_output() {
     assert!(lint_verilator(&[f], "counter").is_err());
 }
 
+/// The Yosys lint rejects what the project never writes: an asynchronous
+/// reset (the resets are synchronous) and any Yosys warning (here a literal
+/// that does not fit its width), not only `check -assert` findings.
+#[test]
+fn lint_catches_async_reset_and_yosys_warning() {
+    let wd = WorkDir::new("fixture-yosys-strict").unwrap();
+    let af = wd
+        .write(
+            "af.v",
+            "module af(input wire clk, input wire rst, input wire d, output reg q);\n\
+             always @(posedge clk or posedge rst) if (rst) q <= 1'b0; else q <= d;\nendmodule\n",
+        )
+        .unwrap();
+    let e = lint_yosys(&[af], "af").unwrap_err().to_string();
+    assert!(e.contains("$adff"), "{e}");
+    let wl = wd
+        .write(
+            "wl.v",
+            "module wl(input wire [3:0] d, output wire [3:0] q);\n\
+             assign q = d + 4'd20;\nendmodule\n",
+        )
+        .unwrap();
+    let e = lint_yosys(&[wl], "wl").unwrap_err().to_string();
+    assert!(e.contains("Literal has a width of 4 bit"), "{e}");
+}
+
 // ───────────────────────────── formal ─────────────────────────────
 
 #[test]

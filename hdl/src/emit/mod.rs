@@ -56,11 +56,9 @@
 //!   single-bit connections of bus bits.
 //! - Output is deterministic (no hash maps, no time stamps).
 
-pub mod check;
 pub mod ir;
 pub mod names;
 mod slice;
-pub mod tb;
 pub mod verilog;
 pub mod vhdl;
 

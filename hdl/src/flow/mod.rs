@@ -52,7 +52,7 @@ pub mod tb;
 pub mod vectors;
 
 pub use formal::{prove_equivalent, EquivReport};
-pub use lint::{lint_ghdl, lint_verilator, lint_yosys};
+pub use lint::{lint_ghdl, lint_ghdl_synth, lint_verilator, lint_yosys};
 pub use sim::{
     ghdl_bench_tool, run_ghdl, run_icarus, run_verilator, Bench, Mismatch, SimOutcome, SimReport,
     Simulator,

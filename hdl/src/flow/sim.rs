@@ -25,7 +25,10 @@
 //! work directory is deleted after a pass and kept (path in the report or
 //! error) otherwise.
 
-use super::tb::{check_path, verilator_main, verilog_tb, vhdl_tb, DesignPorts, VhdlPortStyle};
+use super::tb::{
+    check_path, verilator_main, verilog_tb, vhdl_tb, DesignPorts, VhdlPortStyle, ERROR, MISMATCH,
+    PASS,
+};
 use super::vectors::VectorFile;
 use super::{abs_paths, require_tool, run_tool, tail_lines, FlowError, ToolRun, WorkDir};
 use std::fmt;
@@ -116,7 +119,7 @@ impl SimReport {
             SimOutcome::Mismatch(m) => Err(FlowError::SimFailed {
                 simulator: self.simulator.to_string(),
                 msg: format!(
-                    "MISMATCH cycle={} port={} expected={} got={}",
+                    "{MISMATCH}{} port={} expected={} got={}",
                     m.cycle, m.port, m.expected, m.got
                 ),
                 log: self.kept_dir.clone().unwrap_or_default(),
@@ -132,8 +135,10 @@ fn field<'a>(line: &'a str, key: &str) -> Option<&'a str> {
     line.split_whitespace().find_map(|t| t.strip_prefix(key))
 }
 
-/// Parses a bench's output into an outcome; `expected_cycles` must match a pass.
-fn parse_outcome(
+/// Parses a bench's output (the [`super::tb`] markers) into an outcome:
+/// the first mismatch line, else an error line is an error, else the pass
+/// line must count `expected_cycles` and the run must have succeeded.
+pub fn parse_outcome(
     sim: Simulator,
     run: &ToolRun,
     expected_cycles: u64,
@@ -145,11 +150,15 @@ fn parse_outcome(
         tail: tail_lines(&run.output, 30),
     };
     for line in run.output.lines() {
-        if let Some(pos) = line.find("MISMATCH cycle=") {
+        if let Some(pos) = line.find(MISMATCH) {
             let l = &line[pos..];
             let m = (|| {
                 Some(Mismatch {
-                    cycle: field(l, "cycle=")?.parse().ok()?,
+                    cycle: l[MISMATCH.len()..]
+                        .split_whitespace()
+                        .next()?
+                        .parse()
+                        .ok()?,
                     port: field(l, "port=")?.to_string(),
                     expected: field(l, "expected=")?.to_ascii_lowercase(),
                     got: field(l, "got=")?.to_ascii_lowercase(),
@@ -159,18 +168,15 @@ fn parse_outcome(
                 .map(SimOutcome::Mismatch)
                 .ok_or_else(|| fail(format!("unparsable mismatch line `{line}`")));
         }
-        if line.contains("JCSERVO_TB_ERROR") {
+        if line.contains(ERROR) {
             return Err(fail(format!("bench error: {line}")));
         }
     }
-    let pass = run
-        .output
-        .lines()
-        .find_map(|l| l.find("JCSERVO_TB_PASS cycles=").map(|p| &l[p..]));
-    match pass
-        .and_then(|l| field(l, "cycles="))
-        .map(|c| c.parse::<u64>())
-    {
+    let pass = run.output.lines().find_map(|l| {
+        let p = l.find(PASS)?;
+        l[p + PASS.len()..].split_whitespace().next()
+    });
+    match pass.map(|c| c.parse::<u64>()) {
         Some(Ok(c)) if c == expected_cycles && run.success => Ok(SimOutcome::Pass { cycles: c }),
         Some(Ok(c)) if c != expected_cycles => Err(fail(format!(
             "bench checked {c} cycles but the vector file has {expected_cycles}"

@@ -99,6 +99,19 @@ pub(crate) fn check_path(param: &str, p: &Path) -> Result<String, FlowError> {
     Ok(s)
 }
 
+// ───────────────────────────── markers ─────────────────────────────
+
+/// A bench's pass line starts with this, followed by the cycle count:
+/// `JCSERVO_TB_PASS cycles=<n>`.
+pub const PASS: &str = "JCSERVO_TB_PASS cycles=";
+
+/// A bench's mismatch line starts with this, followed by
+/// `<n> port=<name> expected=<hex> got=<hex>`.
+pub const MISMATCH: &str = "MISMATCH cycle=";
+
+/// A bench that cannot run its vectors prints a line starting with this.
+pub const ERROR: &str = "JCSERVO_TB_ERROR";
+
 // ───────────────────────────── Verilog ─────────────────────────────
 
 fn vrange(w: u32) -> String {
@@ -158,14 +171,14 @@ pub fn verilog_tb(d: &DesignPorts) -> String {
     .unwrap();
     writeln!(
         s,
-        "      $display(\"JCSERVO_TB_ERROR missing +vectors=<file>\");\n      $finish;\n    end"
+        "      $display(\"{ERROR} missing +vectors=<file>\");\n      $finish;\n    end"
     )
     .unwrap();
     writeln!(s, "    tb_fd = $fopen(tb_path, \"r\");").unwrap();
     writeln!(s, "    if (tb_fd == 0) begin").unwrap();
     writeln!(
         s,
-        "      $display(\"JCSERVO_TB_ERROR cannot open %0s\", tb_path);\n      $finish;\n    end"
+        "      $display(\"{ERROR} cannot open %0s\", tb_path);\n      $finish;\n    end"
     )
     .unwrap();
     writeln!(s, "    tb_clk = 1'b0;\n    tb_cycle = 0;\n    tb_done = 0;").unwrap();
@@ -190,7 +203,7 @@ pub fn verilog_tb(d: &DesignPorts) -> String {
     .unwrap();
     writeln!(
         s,
-        "        $display(\"JCSERVO_TB_ERROR bad vector line %0d (%0d of {n} fields)\", tb_cycle + 1, tb_n);\n        $finish;"
+        "        $display(\"{ERROR} bad vector line %0d (%0d of {n} fields)\", tb_cycle + 1, tb_n);\n        $finish;"
     )
     .unwrap();
     writeln!(
@@ -202,7 +215,7 @@ pub fn verilog_tb(d: &DesignPorts) -> String {
         writeln!(s, "        if (q_{0} !== e_{0}) begin", p.name).unwrap();
         writeln!(
             s,
-            "          $display(\"MISMATCH cycle=%0d port={0} expected=%h got=%h\", tb_cycle, e_{0}, q_{0});",
+            "          $display(\"{MISMATCH}%0d port={0} expected=%h got=%h\", tb_cycle, e_{0}, q_{0});",
             p.name
         )
         .unwrap();
@@ -215,7 +228,7 @@ pub fn verilog_tb(d: &DesignPorts) -> String {
     .unwrap();
     writeln!(
         s,
-        "    $display(\"JCSERVO_TB_PASS cycles=%0d\", tb_cycle);\n    $finish;\n  end\nendmodule"
+        "    $display(\"{PASS}%0d\", tb_cycle);\n    $finish;\n  end\nendmodule"
     )
     .unwrap();
     s
@@ -345,11 +358,11 @@ pub fn vhdl_tb(d: &DesignPorts, style: VhdlPortStyle) -> String {
         writeln!(s, "      if not tb_ok then").unwrap();
         writeln!(
             s,
-            "        write(tb_msg, string'(\"JCSERVO_TB_ERROR bad vector line \") & integer'image(tb_cycle + 1) & string'(\" field {}\"));",
+            "        write(tb_msg, string'(\"{ERROR} bad vector line \") & integer'image(tb_cycle + 1) & string'(\" field {}\"));",
             p.name
         )
         .unwrap();
-        writeln!(s, "        writeline(output, tb_msg);\n        report \"JCSERVO_TB_ERROR\" severity failure;\n      end if;")
+        writeln!(s, "        writeline(output, tb_msg);\n        report \"{ERROR}\" severity failure;\n      end if;")
             .unwrap();
     }
     for p in &d.inputs {
@@ -368,7 +381,7 @@ pub fn vhdl_tb(d: &DesignPorts, style: VhdlPortStyle) -> String {
         writeln!(s, "      if {got} /= {exp} then").unwrap();
         writeln!(
             s,
-            "        write(tb_msg, string'(\"MISMATCH cycle=\") & integer'image(tb_cycle) & string'(\" port={} expected=\") & to_hstring({exp}) & string'(\" got=\") & to_hstring({got}));",
+            "        write(tb_msg, string'(\"{MISMATCH}\") & integer'image(tb_cycle) & string'(\" port={} expected=\") & to_hstring({exp}) & string'(\" got=\") & to_hstring({got}));",
             p.name
         )
         .unwrap();
@@ -378,7 +391,7 @@ pub fn vhdl_tb(d: &DesignPorts, style: VhdlPortStyle) -> String {
     writeln!(s, "      tb_clk <= '1';\n      wait for 1 ns;\n      tb_cycle := tb_cycle + 1;\n    end loop;").unwrap();
     writeln!(
         s,
-        "    write(tb_msg, string'(\"JCSERVO_TB_PASS cycles=\") & integer'image(tb_cycle));\n    writeline(output, tb_msg);\n    wait;\n  end process stim;\nend architecture sim;"
+        "    write(tb_msg, string'(\"{PASS}\") & integer'image(tb_cycle));\n    writeline(output, tb_msg);\n    wait;\n  end process stim;\nend architecture sim;"
     )
     .unwrap();
     s
@@ -422,6 +435,11 @@ pub fn verilator_main(d: &DesignPorts) -> String {
     );
     writeln!(
         s,
+        "#define JC_TB_PASS \"{PASS}\"\n#define JC_TB_MISMATCH \"{MISMATCH}\"\n#define JC_TB_ERROR \"{ERROR}\""
+    )
+    .unwrap();
+    writeln!(
+        s,
         "static const unsigned N_COLS = {n};\nstatic const unsigned WORDS = {words};"
     )
     .unwrap();
@@ -453,9 +471,9 @@ static inline int hexval(char c) {
 }
 
 int main(int argc, char** argv) {
-    if (argc < 2) { std::printf("JCSERVO_TB_ERROR usage: %s VECTORS\n", argv[0]); return 2; }
+    if (argc < 2) { std::printf(JC_TB_ERROR " usage: %s VECTORS\n", argv[0]); return 2; }
     FILE* f = std::fopen(argv[1], "rb");
-    if (!f) { std::printf("JCSERVO_TB_ERROR cannot open %s\n", argv[1]); return 2; }
+    if (!f) { std::printf(JC_TB_ERROR " cannot open %s\n", argv[1]); return 2; }
     std::vector<uint32_t> rows;
     std::vector<char> line(1 << 16);
     uint64_t ncycles = 0;
@@ -470,7 +488,7 @@ int main(int argc, char** argv) {
             uint64_t v = 0; int d; unsigned nd = 0;
             while ((d = hexval(*p)) >= 0) { v = (v << 4) | (unsigned)d; ++p; ++nd; }
             if (nd == 0 || k >= N_COLS || v > ((WIDTH[k] == 32) ? 0xffffffffull : ((1ull << WIDTH[k]) - 1))) {
-                std::printf("JCSERVO_TB_ERROR bad vector line %llu\n", (unsigned long long)ncycles + 1);
+                std::printf(JC_TB_ERROR " bad vector line %llu\n", (unsigned long long)ncycles + 1);
                 return 2;
             }
             unsigned off = OFFSET[k];
@@ -480,7 +498,7 @@ int main(int argc, char** argv) {
             ++k;
         }
         if (k != N_COLS) {
-            std::printf("JCSERVO_TB_ERROR bad vector line %llu (%u of %u fields)\n", (unsigned long long)ncycles + 1, k, N_COLS);
+            std::printf(JC_TB_ERROR " bad vector line %llu (%u of %u fields)\n", (unsigned long long)ncycles + 1, k, N_COLS);
             return 2;
         }
         ++ncycles;
@@ -510,7 +528,7 @@ int main(int argc, char** argv) {
         .unwrap();
         writeln!(
             s,
-            "            if (e != g) {{\n                std::printf(\"MISMATCH cycle=%llu port={} expected=%0{dg}x got=%0{dg}x\\n\", (unsigned long long)c, e, g);\n                top->final();\n                return 1;\n            }}\n        }}",
+            "            if (e != g) {{\n                std::printf(JC_TB_MISMATCH \"%llu port={} expected=%0{dg}x got=%0{dg}x\\n\", (unsigned long long)c, e, g);\n                top->final();\n                return 1;\n            }}\n        }}",
             p.name
         )
         .unwrap();
@@ -525,7 +543,7 @@ int main(int argc, char** argv) {
         r#"    double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     top->final();
     std::printf("JCSERVO_VERILATOR_TIME seconds=%.6f\n", secs);
-    std::printf("JCSERVO_TB_PASS cycles=%llu\n", (unsigned long long)ncycles);
+    std::printf(JC_TB_PASS "%llu\n", (unsigned long long)ncycles);
     return 0;
 }
 "#,
