@@ -448,7 +448,8 @@ fn missing_tool_is_an_error_not_a_skip() {
 /// first), the smallest clock wins, stat counts come from the last module.
 #[test]
 fn synthesis_log_parsers() {
-    use jcservo_hdl::flow::synth::{parse_critical_path, parse_fmax, parse_stat};
+    use jcservo_hdl::flow::pnr::{parse_critical_path, parse_fmax};
+    use jcservo_hdl::flow::synth::parse_stat;
     let log = "Info: Max frequency for clock 'clk$glb': 150.00 MHz (PASS at 90.00 MHz)\n\
                Info: Routing..\n\
                Info: Critical path report for clock 'clk$glb' (posedge -> posedge):\n\

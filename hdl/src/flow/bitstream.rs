@@ -17,6 +17,7 @@
 //! `jcservo.bin` is left that misses its clock. Tools missing are a
 //! [`FlowError::ToolMissing`] naming the Debian package (`fpga-icestorm`).
 
+use super::pnr::{parse_fmax, parse_icetime, parse_utilisation};
 use super::{io_err, run_tool, FlowError, ToolRun};
 use std::path::{Path, PathBuf};
 
@@ -46,70 +47,6 @@ impl BitstreamReport {
     pub fn meets_timing(&self) -> bool {
         self.icetime_mhz >= self.target_mhz
     }
-}
-
-/// Parses icetime's "Total path delay: 9.87 ns (101.32 MHz)" (report) or
-/// "Timing estimate: 9.87 ns (101.32 MHz)" (console): (ns, MHz).
-pub fn parse_icetime(out: &str) -> Option<(f64, f64)> {
-    let key = ["Total path delay:", "Timing estimate:"]
-        .into_iter()
-        .find(|k| out.contains(k))?;
-    let l = out.lines().rev().find(|l| l.contains(key))?;
-    let rest = l.split(key).nth(1)?.trim();
-    let ns: f64 = rest.split_whitespace().next()?.parse().ok()?;
-    let mhz: f64 = rest
-        .split('(')
-        .nth(1)?
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()?;
-    Some((ns, mhz))
-}
-
-fn nextpnr_fmax(out: &str) -> Option<f64> {
-    // "Info: Max frequency for clock 'clk': 96.12 MHz (PASS at 90.00 MHz)",
-    // printed after placement and again after routing: the last figure of
-    // each clock counts, the smallest over clocks is the Fmax.
-    let mut last: Vec<(String, f64)> = vec![];
-    for l in out.lines() {
-        let Some(r) = l.split("Max frequency for clock").nth(1) else {
-            continue;
-        };
-        let mut parts = r.rsplitn(2, "':");
-        let (Some(fig), Some(name)) = (parts.next(), parts.next()) else {
-            continue;
-        };
-        let Some(f) = fig.split_whitespace().next().and_then(|x| x.parse().ok()) else {
-            continue;
-        };
-        let name = name.trim().trim_start_matches('\'').to_string();
-        last.retain(|(n, _)| *n != name);
-        last.push((name, f));
-    }
-    last.into_iter().map(|(_, f)| f).reduce(f64::min)
-}
-
-fn utilisation(out: &str) -> String {
-    let mut s = String::new();
-    let mut on = false;
-    for l in out.lines() {
-        if l.contains("Device utilisation:") {
-            s.clear();
-            on = true;
-            continue;
-        }
-        if on {
-            let t = l.trim_start_matches("Info:").trim();
-            if t.is_empty() || !t.contains(':') {
-                on = false;
-                continue;
-            }
-            s.push_str(t);
-            s.push('\n');
-        }
-    }
-    s
 }
 
 /// What [`build_ice40`] builds.
@@ -233,7 +170,7 @@ pub fn build_ice40(
         what: "icetime's `Total path delay`".into(),
         log: it.log.clone(),
     })?;
-    let nextpnr_mhz = nextpnr_fmax(&pnr.output).ok_or(FlowError::Parse {
+    let nextpnr_mhz = parse_fmax(&pnr.output).ok_or(FlowError::Parse {
         what: "nextpnr's `Max frequency for clock`".into(),
         log: pnr.log.clone(),
     })?;
@@ -243,7 +180,7 @@ pub fn build_ice40(
         icetime_mhz,
         icetime_ns,
         nextpnr_mhz,
-        utilisation: utilisation(&pnr.output),
+        utilisation: parse_utilisation(&pnr.output),
         target_mhz,
         seconds,
     })
@@ -307,29 +244,4 @@ pub fn ice40_sb_io_model() -> Result<String, FlowError> {
         &text[..pre_end],
         &text[start..end]
     ))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn icetime_line_parses() {
-        let out = "// Timing estimate: 10.41 ns (96.07 MHz)\nTotal number of logic levels: 9\nTotal path delay: 10.41 ns (96.07 MHz)\n";
-        assert_eq!(parse_icetime(out), Some((10.41, 96.07)));
-        assert_eq!(parse_icetime("nothing"), None);
-        assert_eq!(
-            parse_icetime("// Timing estimate: 10.05 ns (99.48 MHz)\n"),
-            Some((10.05, 99.48))
-        );
-    }
-
-    #[test]
-    fn nextpnr_takes_the_smallest_clock() {
-        let out = "Info: Max frequency for clock 'clk': 87.33 MHz (FAIL at 90.00 MHz)\n\
-                   Info: Max frequency for clock 'clk': 96.12 MHz (PASS at 90.00 MHz)\n\
-                   Info: Max frequency for clock 'clk_osc': 400.00 MHz (PASS at 12.00 MHz)\n";
-        // The post-route figure of `clk` (the later one), smallest over clocks.
-        assert_eq!(nextpnr_fmax(out), Some(96.12));
-    }
 }

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //!   Verilog ─ yosys synth_ice40 -top TOP -json ice40.json ─ stat ─► SB_LUT4, SB_DFF*, SB_CARRY, SB_RAM40_4K
-//!                 └─ nextpnr-ice40 --hx8k --package ct256 --freq 90 ─► Fmax (last "Max frequency" report = post-route)
+//!                 └─ nextpnr-ice40 --hx8k --package ct256 --freq 90 ─► Fmax (each clock's last "Max frequency" = post-route)
 //!   Verilog ─ yosys synth_xilinx -top TOP (family xc7) ─ stat ──────► LUT1..6, FD*, CARRY4, RAMB*, DSP48E1
 //! ```
 //!
@@ -11,8 +11,8 @@
 //!   `SB_LUT4`; carry = `SB_CARRY`; RAM = `SB_RAM40_4K*`.
 //! - Xilinx LUTs = `LUT1`..`LUT6` (+ `LUT6_2`); flip-flops = `FDRE FDSE FDCE
 //!   FDPE`; carry = `CARRY4`; block RAM = `RAMB18E1 RAMB36E1`; DSP = `DSP48E1`.
-//! - Fmax = the smallest clock frequency in nextpnr's last timing report
-//!   (after routing). The I/O pins are left unconstrained (nextpnr places them).
+//! - Fmax = the smallest over clocks of each clock's last (post-route)
+//!   nextpnr figure ([`pnr::parse_fmax`]). The I/O pins are left unconstrained (nextpnr places them).
 //! - With several seeds ([`synth_report_seeds`], [`super::pnr`]) the
 //!   design's Fmax and critical path are those of the worst seed; every
 //!   seed's figure is kept in [`SynthReport::seeds`].
@@ -154,62 +154,6 @@ pub fn parse_stat(text: &str) -> BTreeMap<String, u64> {
 
 fn sum(cells: &BTreeMap<String, u64>, pred: impl Fn(&str) -> bool) -> u64 {
     cells.iter().filter(|(k, _)| pred(k)).map(|(_, v)| v).sum()
-}
-
-/// Smallest "Max frequency for clock" in the last timing report of a nextpnr log.
-pub fn parse_fmax(log: &str) -> Option<f64> {
-    // Reports are runs of consecutive "Max frequency" lines; keep the last run.
-    let mut last: Vec<f64> = Vec::new();
-    let mut prev_line = usize::MAX - 1;
-    for (i, line) in log.lines().enumerate() {
-        let Some(p) = line.find("Max frequency for clock") else {
-            continue;
-        };
-        if i != prev_line + 1 {
-            last.clear();
-        }
-        prev_line = i;
-        let mhz: Option<f64> = line[p..]
-            .split("': ")
-            .nth(1)
-            .and_then(|r| r.split_whitespace().next())
-            .and_then(|v| v.parse().ok());
-        last.extend(mhz);
-    }
-    last.into_iter().reduce(f64::min)
-}
-
-/// The last "Critical path report for clock" of a nextpnr log: first
-/// source cell, setup cell, delay summary. Cell names are cut at the first
-/// `_SB_` (the part Yosys appends to the HDL net name).
-pub fn parse_critical_path(log: &str) -> Option<(String, String, String)> {
-    let start = log.rfind("Critical path report for clock")?;
-    let block = &log[start..];
-    let block = &block[..block
-        .find("Critical path report for cross-domain")
-        .unwrap_or(block.len())];
-    let cut = |n: &str| n.split("_SB_").next().unwrap_or(n).to_string();
-    let name_after = |key: &str| -> Option<String> {
-        block.lines().find_map(|l| {
-            l.split(key)
-                .nth(1)
-                .map(|r| cut(r.split_whitespace().next().unwrap_or("")))
-        })
-    };
-    let from = name_after(" Source ")?;
-    let to = block
-        .lines()
-        .rev()
-        .find_map(|l| l.split(" Setup ").nth(1))
-        .map(|r| cut(r.split_whitespace().next().unwrap_or("")))?;
-    let delay = block
-        .lines()
-        .rev()
-        .find(|l| l.contains("ns logic,"))?
-        .trim_start_matches("Info: ")
-        .trim()
-        .to_string();
-    Some((from, to, delay))
 }
 
 /// Runs the iCE40 and Xilinx flows on the Verilog `files` with top `top`
