@@ -8,7 +8,7 @@
 //!   Icarus TB (.v)   Verilator C++ main   GHDL TB (.vhd)      ── sim
 //!        └──► JCSERVO_TB_PASS cycles=N  |  MISMATCH cycle=… port=… expected=… got=…
 //!
-//!   verilator --lint-only -Wall · yosys proc; check -assert · ghdl -a/-e   ── lint
+//!   verilator --lint-only -Wall · yosys proc; check -assert · ghdl -a/-e(/--synth) ── lint
 //!   ghdl --synth --out=verilog ─► yosys equiv_make/equiv_induct vs Verilog ── formal
 //!   yosys synth_ice40 + nextpnr-ice40 (HX8K ct256 @ 90 MHz), synth_xilinx ── synth
 //! ```
@@ -33,11 +33,13 @@
 //! - [`core_io`]: `jcservo_core` emission and the model's I/O as vector columns;
 //! - [`emitted`]: writing an emitted design and deriving its bench interface;
 //! - [`vectors`]: per-cycle input/output records and their hex file format;
-//! - [`tb`]: self-checking test bench generators (Verilog, VHDL-2008, C++ for Verilator);
-//! - [`sim`]: simulator runners;
-//! - [`lint`]: lint flows;
+//! - [`tb`]: self-checking test bench generators (Verilog, VHDL-2008, C++ for Verilator)
+//!   and their pass/mismatch/error markers;
+//! - [`sim`]: simulator runners and the one reader of bench output ([`sim::parse_outcome`]);
+//! - [`lint`]: lint flows (the only ones: the hdl tests lint through them too);
 //! - [`formal`]: VHDL-vs-Verilog equivalence proofs;
-//! - [`synth`]: iCE40 and Xilinx synthesis figures; [`pnr`]: nextpnr over several seeds;
+//! - [`synth`]: iCE40 and Xilinx synthesis figures; [`pnr`]: nextpnr over several seeds
+//!   and the one reader of nextpnr and icetime logs;
 //! - [`bitstream`]: an iCE40 bitstream of a board top, timing by icetime.
 
 pub mod bitstream;
