@@ -50,12 +50,7 @@ fn script(fast: bool) -> (Seen, JcservoCore, u64) {
     let (read, write) = (cfg.timing.read, cfg.timing.write);
     let mut reads = Vec::new();
     let bus = |w: &mut World<JcservoCore>, f: &mut dyn FnMut(&mut dyn Bus)| {
-        let mut b = EmifMaster {
-            world: w,
-            read,
-            write,
-            log: Vec::new(),
-        };
+        let mut b = EmifMaster::new(w, read, write);
         f(&mut b);
     };
     bus(&mut w, &mut |b| {
@@ -67,7 +62,7 @@ fn script(fast: bool) -> (Seen, JcservoCore, u64) {
         let irq = w.wait_irq(20_000).expect("an interrupt");
         assert!(irq > 0);
         w.idle(u64::from(x % 60));
-        let c = w.cycle;
+        let c = w.cycle();
         let mut vals = Vec::new();
         bus(&mut w, &mut |b| {
             vals.push(b.read(regs::ADDR_VELOCITY));
@@ -92,16 +87,16 @@ fn script(fast: bool) -> (Seen, JcservoCore, u64) {
     let seen = Seen {
         reads,
         frames: w
-            .dac
-            .frames
+            .frames()
             .iter()
             .map(|f| (f.cycle, f.cmd, f.data))
             .collect(),
-        errors: w.dac.errors.clone(),
-        irqs: w.irqs,
-        cycles: w.cycle,
+        errors: w.dac_errors().to_vec(),
+        irqs: w.irqs(),
+        cycles: w.cycle(),
     };
-    (seen, w.core, w.core_calls)
+    let calls = w.core_calls();
+    (seen, w.into_core(), calls)
 }
 
 #[test]

@@ -69,28 +69,28 @@ const U_STAR: f64 = 1.25;
 
 fn run(name: &str, probe: bool) -> Run {
     let mut w = world(model(), &PlantConfig::default());
-    let c0 = w.cycle;
+    let c0 = w.cycle();
     let waves = Waves::new(&path(name), (c0, c0 + IDLE + MOVING), F, probe).unwrap();
     assert!(w.set_hook(Some(Box::new(waves.clone()))).is_none());
     w.idle(IDLE);
-    let move_at = w.cycle;
-    w.motion.set_input(move_at, V_MOVE);
+    let move_at = w.cycle();
+    w.motion_mut().set_input(move_at, V_MOVE);
     w.idle(1_001);
     // the law's values as a firmware loop would publish them
-    let r_at = w.cycle; // 31 005: (31 005 − c0) mod 90 = 41, off the θ grid
+    let r_at = w.cycle(); // 31 005: (31 005 − c0) mod 90 = 41, off the θ grid
     w.analog_mut().r = R_STEP;
     w.analog_mut().u_star = U_STAR;
     w.analog_mut().isr = true;
     w.idle(500);
     w.analog_mut().isr = false;
-    let isr = (r_at, w.cycle);
+    let isr = (r_at, w.cycle());
     w.idle(MOVING - 1_501 + 100); // past the window's end
     assert!(w.set_hook(None).is_some());
     let info = waves.finish().unwrap();
     Run {
         info,
-        frames: w.dac.frames.len(),
-        irqs: w.irqs,
+        frames: w.frames().len(),
+        irqs: w.irqs(),
         move_at,
         r_at,
         isr,
@@ -401,17 +401,12 @@ fn busy(periods: u32) -> (WavesInfo, WavesInfo) {
         ..PlantConfig::default()
     };
     let mut w = world(model(), &plant);
-    let c0 = w.cycle;
+    let c0 = w.cycle();
     let a = Waves::new(&path("cosim_waves_busy"), (c0, u64::MAX), F, true).unwrap();
     let b = Waves::new(&path("cosim_waves_busy_ports"), (c0, u64::MAX), F, false).unwrap();
     w.set_hook(Some(Box::new(Both(a.clone(), b.clone()))));
     let t = DspTiming::default();
-    let mut bus = EmifMaster {
-        world: &mut w,
-        read: t.read,
-        write: t.write,
-        log: Vec::new(),
-    };
+    let mut bus = EmifMaster::new(&mut w, t.read, t.write);
     use jcservo_dsp::bus::Bus;
     use jcservo_regs as regs;
     bus.write(regs::ADDR_DAC_LIMIT, 0xFFFF);
@@ -421,9 +416,11 @@ fn busy(periods: u32) -> (WavesInfo, WavesInfo) {
         regs::CONTROL_OUT_EN | regs::CONTROL_VEL_MODE,
     );
     for k in 0..periods {
-        bus.world.wait_irq(10_000).expect("an interrupt per period");
-        bus.world.idle(u64::from(t.irq_latency));
-        bus.world.analog_mut().isr = true;
+        bus.rig_mut()
+            .wait_irq(10_000)
+            .expect("an interrupt per period");
+        bus.rig_mut().idle(u64::from(t.irq_latency));
+        bus.rig_mut().analog_mut().isr = true;
         for addr in [
             regs::ADDR_POSITION,
             regs::ADDR_VELOCITY,
@@ -433,10 +430,10 @@ fn busy(periods: u32) -> (WavesInfo, WavesInfo) {
         ] {
             bus.read(addr);
         }
-        bus.world.idle(u64::from(t.compute));
+        bus.rig_mut().idle(u64::from(t.compute));
         let code = 0x8000 + ((f64::from(k) * 0.7).sin() * 3000.0) as i32;
         bus.write(regs::ADDR_DAC_CODE, code as u32);
-        let an = bus.world.analog_mut();
+        let an = bus.rig_mut().analog_mut();
         an.isr = false;
         an.u_star = f64::from(code - 0x8000) * regs::DAC_LSB_V;
         an.rho = f64::from(k).cos();

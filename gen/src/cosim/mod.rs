@@ -85,34 +85,22 @@ use summary::{CosimSummary, Speed};
 /// The directory of the simulator's own waveform (`--hdl-trace`) in DIR.
 pub const HDL_DIR: &str = "hdl";
 
-/// The raw columns after the step columns, in order.
-pub const RAW_COLUMNS: [&str; 9] = [
-    "position",
-    "velocity",
-    "status",
-    "edge_time",
-    "tick_time",
-    "dac_code",
-    "drv_enable",
-    "v_dac",
-    "irq_cycle",
-];
-
-/// `trace.csv`: the step columns, then [`RAW_COLUMNS`].
+/// `trace.csv`: the step columns, then the raw ones
+/// ([`RegTrace::CSV_NAMES`], declared with the register trace).
 pub fn trace_table<'a>(
     tr: &'a Trace,
     regs: &'a RegTrace,
 ) -> Result<Table<'a>, crate::out::csv::CsvError> {
+    use jcservo_testbench::cosim::regs::RegColumn;
     let mut t = Table::from_columns(tr.columns())?;
-    t.push(RAW_COLUMNS[0], &regs.position)?;
-    t.push(RAW_COLUMNS[1], &regs.velocity)?;
-    t.push(RAW_COLUMNS[2], &regs.status)?;
-    t.push(RAW_COLUMNS[3], &regs.edge_time)?;
-    t.push(RAW_COLUMNS[4], &regs.tick_time)?;
-    t.push(RAW_COLUMNS[5], &regs.dac_code)?;
-    t.push(RAW_COLUMNS[6], &regs.drv_enable)?;
-    t.push(RAW_COLUMNS[7], &regs.v_dac)?;
-    t.push(RAW_COLUMNS[8], &regs.irq_cycle)?;
+    for (name, col) in regs.csv_columns() {
+        match col {
+            RegColumn::I32(v) => t.push(name, v)?,
+            RegColumn::U32(v) => t.push(name, v)?,
+            RegColumn::U64(v) => t.push(name, v)?,
+            RegColumn::F64(v) => t.push(name, v)?,
+        }
+    }
     Ok(t)
 }
 

@@ -1,5 +1,8 @@
 //! The bus-functional C6713 EMIF master ([`EmifMaster`]): the firmware's
 //! [`Bus`] on the core's pins, one access as three phases of held inputs.
+//! It drives any rig that runs the core with held inputs ([`EmifRig`]):
+//! the co-simulation's [`World`] and the stepped test rig
+//! [`crate::fpga::Dsp`].
 //!
 //! ```text
 //!  read   CE,AOE low, EA ─ setup ─┬─ ARE low ─ strobe ─┬─ hold ─┐   data latched in the
@@ -7,7 +10,7 @@
 //!  write  CE low, EA, ED ─ setup ─┴─ AWE low ─ strobe ─┴─ hold ─┘
 //! ```
 //!
-//! Each phase is run with [`World::advance`]: per cycle without
+//! In the [`World`] each phase is run with [`World::advance`]: per cycle without
 //! fast-forward, else in runs of cycles with unchanged outputs (the
 //! register bank steps the cycles in which it samples a strobe edge and
 //! rests while the strobe is held). The outputs of a run are those of its
@@ -21,32 +24,96 @@ use jcservo_model::cycle::CoreCycle;
 use super::config::EmifTiming;
 use super::world::{BusOp, World};
 
-/// The bus-functional EMIF master: the firmware's [`Bus`] on the core's pins.
-pub struct EmifMaster<'a, C: CoreCycle> {
-    /// The rig.
-    pub world: &'a mut World<C>,
-    /// Read shape.
-    pub read: EmifTiming,
-    /// Write shape.
-    pub write: EmifTiming,
-    /// Accesses done through this master.
-    pub log: Vec<BusOp>,
+/// A rig the master drives: the core's bus inputs held for a number of
+/// cycles.
+pub trait EmifRig {
+    /// The next cycle to run.
+    fn cycle(&self) -> u64;
+    /// Up to `max` (≥ 1) cycles with the bus inputs `i` held: the cycles
+    /// run and the outputs of the last.
+    fn advance(&mut self, i: CoreIn, max: u64) -> (u64, CoreOut);
+    /// A read latched data the core did not drive (`emif_ed_oe` low).
+    fn bus_error(&mut self, e: String);
 }
 
-impl<C: CoreCycle> Bus for EmifMaster<'_, C> {
+impl<C: CoreCycle> EmifRig for World<C> {
+    fn cycle(&self) -> u64 {
+        World::cycle(self)
+    }
+
+    fn advance(&mut self, i: CoreIn, max: u64) -> (u64, CoreOut) {
+        World::advance(self, i, max)
+    }
+
+    fn bus_error(&mut self, e: String) {
+        World::bus_error(self, e);
+    }
+}
+
+/// The bus-functional EMIF master: the firmware's [`Bus`] on the core's pins.
+pub struct EmifMaster<'a, P: EmifRig> {
+    rig: &'a mut P,
+    read: EmifTiming,
+    write: EmifTiming,
+    log: Option<Vec<BusOp>>,
+}
+
+impl<'a, P: EmifRig> EmifMaster<'a, P> {
+    /// A master on `rig` with the read and write shapes; it keeps no log.
+    pub fn new(rig: &'a mut P, read: EmifTiming, write: EmifTiming) -> Self {
+        Self {
+            rig,
+            read,
+            write,
+            log: None,
+        }
+    }
+
+    /// The same master, recording every access from now on
+    /// ([`take_log`](Self::take_log)).
+    pub fn logged(self) -> Self {
+        Self {
+            log: Some(Vec::new()),
+            ..self
+        }
+    }
+
+    /// The rig.
+    pub fn rig(&self) -> &P {
+        self.rig
+    }
+
+    /// The rig, to run it between accesses.
+    pub fn rig_mut(&mut self) -> &mut P {
+        self.rig
+    }
+
+    /// The accesses recorded, in bus order (empty unless [`logged`](Self::logged)).
+    pub fn take_log(&mut self) -> Vec<BusOp> {
+        self.log.take().unwrap_or_default()
+    }
+
+    fn record(&mut self, op: BusOp) {
+        if let Some(l) = self.log.as_mut() {
+            l.push(op);
+        }
+    }
+}
+
+impl<P: EmifRig> Bus for EmifMaster<'_, P> {
     fn read(&mut self, addr: u8) -> u32 {
         let t = self.read;
-        let start = self.world.cycle;
+        let start = self.rig.cycle();
         let base = CoreIn {
             emif_ce_n: false,
             emif_aoe_n: false,
             emif_ea: addr,
             ..CoreIn::default()
         };
-        hold(self.world, base, t.setup);
+        hold(self.rig, base, t.setup);
         let mut val = 0;
         if let Some(o) = hold(
-            self.world,
+            self.rig,
             CoreIn {
                 emif_are_n: false,
                 ..base
@@ -54,15 +121,15 @@ impl<C: CoreCycle> Bus for EmifMaster<'_, C> {
             t.strobe,
         ) {
             if !o.emif_ed_oe {
-                self.world.bus_errors.push(format!(
-                    "cycle {}: read of {addr:#04x}: emif_ed_oe low when the DSP latched the data",
-                    self.world.cycle - 1
+                let c = self.rig.cycle() - 1;
+                self.rig.bus_error(format!(
+                    "cycle {c}: read of {addr:#04x}: emif_ed_oe low when the DSP latched the data"
                 ));
             }
             val = o.emif_ed_out;
         }
-        hold(self.world, base, t.hold);
-        self.log.push(BusOp {
+        hold(self.rig, base, t.hold);
+        self.record(BusOp {
             cycle: start,
             write: false,
             addr,
@@ -73,24 +140,24 @@ impl<C: CoreCycle> Bus for EmifMaster<'_, C> {
 
     fn write(&mut self, addr: u8, value: u32) {
         let t = self.write;
-        let start = self.world.cycle;
+        let start = self.rig.cycle();
         let base = CoreIn {
             emif_ce_n: false,
             emif_ea: addr,
             emif_ed_in: value,
             ..CoreIn::default()
         };
-        hold(self.world, base, t.setup);
+        hold(self.rig, base, t.setup);
         hold(
-            self.world,
+            self.rig,
             CoreIn {
                 emif_awe_n: false,
                 ..base
             },
             t.strobe,
         );
-        hold(self.world, base, t.hold);
-        self.log.push(BusOp {
+        hold(self.rig, base, t.hold);
+        self.record(BusOp {
             cycle: start,
             write: true,
             addr,
@@ -101,11 +168,11 @@ impl<C: CoreCycle> Bus for EmifMaster<'_, C> {
 
 /// `cycles` cycles with the bus inputs `i` held; the outputs of the last
 /// one (`None` for 0 cycles).
-fn hold<C: CoreCycle>(world: &mut World<C>, i: CoreIn, cycles: u32) -> Option<CoreOut> {
-    let end = world.cycle + u64::from(cycles);
+fn hold<P: EmifRig>(rig: &mut P, i: CoreIn, cycles: u32) -> Option<CoreOut> {
+    let end = rig.cycle() + u64::from(cycles);
     let mut o = None;
-    while world.cycle < end {
-        o = Some(world.advance(i, end - world.cycle).1);
+    while rig.cycle() < end {
+        o = Some(rig.advance(i, end - rig.cycle()).1);
     }
     o
 }

@@ -28,14 +28,21 @@
 
 pub mod bus;
 pub mod config;
+mod dac_out;
+mod dist_clock;
 pub mod encoder;
 pub mod frames;
 pub mod hdl;
 pub mod hooks;
+mod meter;
 pub mod motion;
 pub mod plant;
+pub mod regs;
 pub mod replay;
 mod round;
+mod rows;
 pub mod run;
+mod schedule;
+mod stats;
 pub mod waves;
 pub mod world;

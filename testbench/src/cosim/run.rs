@@ -19,6 +19,18 @@
 //! over [t_k, t_k+1) (from θ̇ at both ends) and the mean disturbance over it.
 //! [`RegTrace`] has the raw registers read and the DAC state.
 //!
+//! # Stages
+//! [`run`] calls them in this order, each a type of its own:
+//!
+//! ```text
+//!  World (the rig: DAC output, disturbance clock, receiver, driver) ── wait_irq
+//!  UpdateMeter ◄── the DAC updates of the last period (latency, code offset and step)
+//!  Rows.close ◄── t_k, θ̇, the mean disturbance: row k−1 finished
+//!  FaultSchedule.due(t_k) ── hung: no handler │ else interrupt(): Isr ── CosimStats.isr
+//!  Rows.open ◄── the step row and the RegRow of interrupt k
+//!  after the last row: CosimStats.tally, then the end-of-run reads on the same EmifMaster
+//! ```
+//!
 //! Idle waits fast-forward the core with [`CosimConfig::fast_forward`]
 //! (default on; [`super::world`] has the rules): same results, far fewer
 //! core calls ([`CosimRun::core_calls`]).
@@ -53,125 +65,29 @@
 //!           …
 //! ```
 
+use jcservo_dsp::bus::Bus;
+use jcservo_dsp::controller::ControlOutput;
 use jcservo_dsp::dob::Dob;
-use jcservo_dsp::firmware::{FaultCause, Firmware, FirmwareConfig, State};
-use jcservo_dsp::frontend::Frontend;
+use jcservo_dsp::firmware::{Firmware, FirmwareConfig, State};
+use jcservo_dsp::frontend::{Frontend, RegSample};
 use jcservo_dsp::monitor::Monitor;
 use jcservo_dsp::output::code_to_volts;
 use jcservo_model::core::CoreIn;
 use jcservo_model::cycle::CoreCycle;
-use serde::Serialize;
 
-use super::config::{CosimConfig, LoopFault};
+use super::bus::EmifMaster;
+use super::config::CosimConfig;
+pub use super::meter::Latency;
+use super::meter::UpdateMeter;
 use super::motion::Motion;
-use super::world::{BusOp, CycleHook, EmifMaster, World};
-use crate::closed_loop::{counts_of, row, Trace};
+use super::regs::RegRow;
+pub use super::regs::RegTrace;
+use super::rows::Rows;
+use super::schedule::{Due, FaultSchedule};
+pub use super::stats::CosimStats;
+use super::world::{BusOp, CycleHook, World};
+use crate::closed_loop::{counts_of, encoder_count, row, Row, Trace};
 use crate::fpga::DacFrame;
-
-/// The raw side of each row.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct RegTrace {
-    /// POSITION read.
-    pub position: Vec<i32>,
-    /// VELOCITY read.
-    pub velocity: Vec<i32>,
-    /// STATUS read.
-    pub status: Vec<u32>,
-    /// EDGE_TIME read.
-    pub edge_time: Vec<u32>,
-    /// TICK_TIME read.
-    pub tick_time: Vec<u32>,
-    /// DAC_CODE written (0x8000 also when none was written).
-    pub dac_code: Vec<u32>,
-    /// DAC output at t_k, V.
-    pub v_dac: Vec<f64>,
-    /// `drv_enable` at t_k.
-    pub drv_enable: Vec<u32>,
-    /// The `dsp_irq` edge cycle of the row.
-    pub irq_cycle: Vec<u64>,
-    /// Cycle in which the core took the row's DAC_CODE write (the first
-    /// cycle `emif_awe_n` is high again); 0 when the row wrote none.
-    pub dac_write_cycle: Vec<u64>,
-}
-
-/// Interrupt-to-DAC-update latency, µs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
-pub struct Latency {
-    /// Shortest.
-    pub min_us: Option<f64>,
-    /// Mean.
-    pub mean_us: Option<f64>,
-    /// Longest.
-    pub max_us: Option<f64>,
-    /// Samples measured.
-    pub count: u64,
-}
-
-/// Counts and events of a run.
-///
-/// Serialized (`jcservo cosim`'s `summary.json` flattens it): the counts,
-/// protocol errors and latency; the fault and end-of-run details are not,
-/// the summary reports them grouped (its `faults`).
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
-pub struct CosimStats {
-    /// Core backend.
-    pub backend: String,
-    /// Clock cycles run.
-    pub cycles: u64,
-    /// `dsp_irq` rising edges.
-    pub irqs: u64,
-    /// Interrupt handlers run.
-    pub isr_runs: u64,
-    /// DAC frames received (all commands).
-    pub frames: u64,
-    /// Control-register frames among them.
-    pub control_frames: u64,
-    /// Write-and-update frames among them.
-    pub data_frames: u64,
-    /// DAC protocol violations seen by the receiver.
-    pub dac_errors: Vec<String>,
-    /// EMIF read-data errors.
-    pub bus_errors: Vec<String>,
-    /// Interrupt → DAC update (SYNC↑ of the frame with that sample's code).
-    pub latency: Latency,
-    /// Largest |code − 0x8000| sent in a data frame.
-    pub max_code_offset: u32,
-    /// Largest change between consecutive data frames' codes.
-    pub max_code_step: u32,
-    /// First time the core's STATUS.FAULT was read, s.
-    #[serde(skip_serializing)]
-    pub core_fault_at: Option<f64>,
-    /// STATUS at that read.
-    #[serde(skip_serializing)]
-    pub core_fault_status: Option<u32>,
-    /// First firmware fault, s.
-    #[serde(skip_serializing)]
-    pub firmware_fault_at: Option<f64>,
-    /// Its cause.
-    #[serde(skip_serializing)]
-    pub firmware_fault: Option<String>,
-    /// Times `drv_enable` fell, s.
-    #[serde(skip_serializing)]
-    pub drive_off_at: Vec<f64>,
-    /// Cycles in which `drv_enable` was first seen low after being high.
-    #[serde(skip_serializing)]
-    pub drive_off_cycles: Vec<u64>,
-    /// Firmware state at the end.
-    #[serde(skip_serializing)]
-    pub final_state: String,
-    /// STATUS read by the last interrupt.
-    #[serde(skip_serializing)]
-    pub final_status: u32,
-    /// STATUS read over the EMIF after the last row.
-    #[serde(skip_serializing)]
-    pub end_status: u32,
-    /// QUAD_ERRORS read over the EMIF after the last row.
-    #[serde(skip_serializing)]
-    pub end_quad_errors: u32,
-    /// CONTROL read over the EMIF after the last row.
-    #[serde(skip_serializing)]
-    pub end_control: u32,
-}
 
 /// Everything a run produced.
 #[derive(Debug, Clone)]
@@ -193,23 +109,13 @@ pub struct CosimRun {
     pub core_calls: u64,
 }
 
-fn describe(c: FaultCause) -> String {
-    match c {
-        FaultCause::Core { status } => format!("core fault, STATUS = {status:#06x}"),
-        FaultCause::Law => "non-finite value from the law or the observer".into(),
-        FaultCause::Implausible => {
-            "measured motion implausible for the applied voltage (encoder lost?)".into()
-        }
-    }
-}
-
 /// Builds the firmware a run uses.
 pub fn firmware(cfg: &CosimConfig) -> Result<Firmware<Option<Dob>>, String> {
     let m = cfg.lp.model().map_err(|e| e.to_string())?;
     let ctl = cfg.lp.controller(None).map_err(|e| e.to_string())?;
     let delay = (cfg.expected_delay_cycles() as f64 / f64::from(cfg.core.clk_hz)) as f32;
     let mut fc = cfg.lp.frontend_config();
-    fc.home = super::super::closed_loop::encoder_count(cfg.lp.plant.theta0);
+    fc.home = encoder_count(cfg.lp.plant.theta0);
     fc.chain.dac_delay = delay;
     let fe = Frontend::new(fc, m).map_err(|e| e.to_string())?;
     let mon = match &cfg.monitor {
@@ -236,8 +142,78 @@ pub fn run<C: CoreCycle>(
 ) -> Result<(CosimRun, Option<Box<dyn CycleHook>>), String> {
     cfg.validate()?;
     let clock = f64::from(cfg.core.clk_hz);
+    let mut stats = CosimStats::new(core.backend().to_string());
+    let mut world = rig(cfg, core, hook)?;
+    let mut fw = firmware(cfg)?;
+    let end = (cfg.lp.duration * clock).round() as u64;
+    let period = u64::from(cfg.core.sample_div);
+    let n_est = (end / period) as usize + 1;
+    let step_every = (n_est / 100).max(1);
+    let mut rows = Rows::new(trace(cfg), cfg.lp.record_every, n_est);
+    let mut meter = UpdateMeter::default();
+    let mut faults = FaultSchedule::new(&cfg.faults);
+
+    reset(&mut world, cfg.reset_cycles);
+    let mut bus = EmifMaster::new(&mut world, cfg.timing.read, cfg.timing.write);
+    if cfg.record_bus {
+        bus = bus.logged();
+    }
+    fw.start(&mut bus).map_err(|e| e.to_string())?;
+    loop {
+        let irq = wait_irq(bus.rig_mut(), 2 * period)?;
+        for (c, f) in bus.rig_mut().take_updates() {
+            meter.update(c, &f, clock);
+        }
+        let w = bus.rig_mut();
+        let t_k = w.time(irq);
+        let (theta, omega) = w.motion_mut().state(irq);
+        rows.close(t_k, omega, w.take_mean_d());
+        if irq >= end {
+            break;
+        }
+        let r_abs = cfg.lp.target_at(t_k);
+        let isr = faults
+            .due(t_k)
+            .map(|due| interrupt(&mut bus, &mut fw, cfg, due, (t_k, r_abs)));
+        if let Some(i) = &isr {
+            stats.isr(i.read.status, fw.state(), t_k);
+            if i.code.is_some() {
+                meter.wrote(irq, i.write_start);
+            }
+        }
+        let step = step_row(isr.as_ref(), fw.state(), (t_k, r_abs, theta, omega));
+        let regs = reg_row(isr.as_ref(), bus.rig(), irq, cfg);
+        rows.open(step, omega, regs);
+        if rows.done().is_multiple_of(step_every) {
+            progress((irq as f64 / end as f64).min(1.0));
+        }
+    }
+    progress(1.0);
+    stats.tally(bus.rig(), fw.state(), &meter);
+    end_reads(&mut bus, &mut stats);
+    let bus_log = bus.take_log();
+    // every cycle run, the end-of-run reads included
+    stats.cycles = world.cycle();
+    let (trace, regs) = rows.finish();
+    let run = CosimRun {
+        trace,
+        regs,
+        stats,
+        frames: world.take_frames(),
+        bus: bus_log,
+        core_calls: world.core_calls(),
+    };
+    Ok((run, world.set_hook(None)))
+}
+
+/// The rig around `core` for `cfg`, with `hook` installed.
+fn rig<C: CoreCycle>(
+    cfg: &CosimConfig,
+    core: C,
+    hook: Option<Box<dyn CycleHook>>,
+) -> Result<World<C>, String> {
+    let clock = f64::from(cfg.core.clk_hz);
     let motion = Motion::new(&cfg.lp.plant, &cfg.encoder, clock)?;
-    let backend = core.backend().to_string();
     let mut world = World::new(
         core,
         motion,
@@ -249,287 +225,136 @@ pub fn run<C: CoreCycle>(
     world.set_settling((cfg.dac_settling * clock).round() as u64);
     world.set_hook(hook);
     world.set_fast_forward(cfg.fast_forward);
-    let mut fw = firmware(cfg)?;
-    let t = cfg.timing;
-    let end = (cfg.lp.duration * clock).round() as u64;
-    let period = u64::from(cfg.core.sample_div);
+    Ok(world)
+}
 
-    let mut bus_log = cfg.record_bus.then(Vec::new);
-    // --- reset and start-up ---
-    for _ in 0..cfg.reset_cycles {
+/// The (empty) step trace of a run.
+fn trace(cfg: &CosimConfig) -> Trace {
+    Trace::new(
+        cfg.lp.ts,
+        cfg.lp.record_every,
+        cfg.lp.plant.theta0,
+        cfg.lp.reference.first_move_end(),
+    )
+}
+
+/// `cycles` cycles with `rst` high.
+fn reset<C: CoreCycle>(world: &mut World<C>, cycles: u32) {
+    for _ in 0..cycles {
         world.step(CoreIn {
             rst: true,
             ..CoreIn::default()
         });
     }
-    {
-        let mut bus = EmifMaster {
-            world: &mut world,
-            read: t.read,
-            write: t.write,
-            log: Vec::new(),
-        };
-        let started = fw.start(&mut bus).map_err(|e| e.to_string());
-        keep(&mut bus_log, &mut bus.log);
-        started?;
-    }
+}
 
-    let n_est = (end / period) as usize + 1;
-    let every = cfg.lp.record_every.max(1) as usize;
-    let mut tr = Trace::new(
-        cfg.lp.ts,
-        cfg.lp.record_every,
-        cfg.lp.plant.theta0,
-        cfg.lp.reference.first_move_end(),
-    );
-    tr.reserve((n_est / every).min(1 << 21));
-    let mut regs = RegTrace::default();
-    let mut stats = CosimStats {
-        backend,
-        ..CosimStats::default()
+/// Idles until `dsp_irq` rises: its cycle, or an error after `limit`
+/// cycles without.
+fn wait_irq<C: CoreCycle>(world: &mut World<C>, limit: u64) -> Result<u64, String> {
+    world.wait_irq(limit).ok_or_else(|| {
+        format!(
+            "the core raised no dsp_irq within {limit} cycles of cycle {}",
+            world.cycle()
+        )
+    })
+}
+
+/// What one interrupt handler run did.
+struct Isr {
+    /// The registers read.
+    read: RegSample,
+    /// The law's output.
+    out: ControlOutput,
+    /// The DAC_CODE written, if any.
+    code: Option<u16>,
+    /// Cycle the DAC_CODE write (or the fault writes) started.
+    write_start: u64,
+}
+
+/// One interrupt handler run at (t_k, r(t_k)) with the faults `due`:
+/// latency, the snapshot reads, the computation, the writes; the loop's
+/// values published for waveforms.
+fn interrupt<C: CoreCycle>(
+    bus: &mut EmifMaster<World<C>>,
+    fw: &mut Firmware<Option<Dob>>,
+    cfg: &CosimConfig,
+    due: Due,
+    (t_k, r_abs): (f64, f64),
+) -> Isr {
+    let t = cfg.timing;
+    bus.rig_mut().analog_mut().isr = true;
+    bus.rig_mut().idle(u64::from(t.irq_latency));
+    if due.rearm && matches!(fw.state(), State::Faulted(_)) {
+        fw.rearm(bus);
+    }
+    let read = fw.sample(bus);
+    if due.nan {
+        fw.inject_nan();
+    }
+    let target = counts_of(r_abs).unwrap_or_default();
+    let (rd, rdd) = cfg.lp.target_rates_at(t_k);
+    let s = fw.compute(&read, target, rd, rdd);
+    bus.rig_mut().idle(u64::from(t.compute));
+    let write_start = bus.rig().cycle();
+    fw.actuate(bus, &s.cmd);
+    let a = bus.rig_mut().analog_mut();
+    a.isr = false;
+    a.r = r_abs;
+    a.u_star = f64::from(s.out.u_star);
+    a.d_hat = f64::from(s.out.d_hat);
+    a.rho = f64::from(s.out.law.rho);
+    Isr {
+        read,
+        out: s.out,
+        code: s.cmd.dac_code,
+        write_start,
+    }
+}
+
+/// The step side of the row of an interrupt at t_k (r, θ, θ̇ there): the
+/// handler's output and the voltage of the code it wrote; a fault when it
+/// did not run, or the firmware is faulted and wrote no code.
+fn step_row(isr: Option<&Isr>, state: State, (t, r, theta, omega): (f64, f64, f64, f64)) -> Row {
+    let out = isr.map(|i| i.out).unwrap_or_default();
+    let code = isr.and_then(|i| i.code);
+    let mut row = row(t, r, theta, omega, &out);
+    row.u = code.map_or(0.0, |c| f64::from(code_to_volts(c)));
+    if isr.is_none() || matches!(state, State::Faulted(_)) && code.is_none() {
+        row.fault = 1.0;
+    }
+    row
+}
+
+/// The raw side of the row of the interrupt at `irq`: the registers the
+/// handler read (0 when it did not run), the code it wrote (0x8000 when
+/// none) and the cycle the core took it, the DAC state after it.
+fn reg_row<C: CoreCycle>(isr: Option<&Isr>, w: &World<C>, irq: u64, cfg: &CosimConfig) -> RegRow {
+    let analog = w.analog();
+    let mut r = RegRow {
+        dac_code: 0x8000,
+        v_dac: analog.v_dac,
+        drv_enable: u32::from(analog.drv),
+        irq_cycle: irq,
+        ..RegRow::default()
     };
-    let mut faults: Vec<(LoopFault, bool)> = cfg.faults.iter().map(|f| (*f, false)).collect();
-    let mut hung = false;
-    let mut pending_latency: Option<(u64, u64)> = None; // (irq cycle, write cycle)
-    let mut lat_sum = 0.0;
-    let mut last_code: Option<u32> = None;
-    let mut prev: Option<(crate::closed_loop::Row, f64)> = None; // row, ω at its start
-    let mut k = 0usize;
-    let step_every = (n_est / 100).max(1);
-    let mut last_status = 0u32;
-
-    loop {
-        let Some(irq) = world.wait_irq(2 * period) else {
-            return Err(format!(
-                "the core raised no dsp_irq within {} cycles of cycle {}",
-                2 * period,
-                world.cycle
-            ));
-        };
-        // account DAC updates of the last period
-        for (c, f) in world.updates.drain(..) {
-            let code = u32::from(f.data);
-            let off = code.abs_diff(0x8000);
-            stats.max_code_offset = stats.max_code_offset.max(off);
-            if let Some(l) = last_code {
-                stats.max_code_step = stats.max_code_step.max(code.abs_diff(l));
-            }
-            last_code = Some(code);
-            if let Some((irq_c, wr_c)) = pending_latency {
-                if c > wr_c {
-                    let us = (c - irq_c) as f64 / clock * 1e6;
-                    let l = &mut stats.latency;
-                    l.min_us = Some(l.min_us.map_or(us, |m| m.min(us)));
-                    l.max_us = Some(l.max_us.map_or(us, |m| m.max(us)));
-                    lat_sum += us;
-                    l.count += 1;
-                    pending_latency = None;
-                }
-            }
-        }
-        let t_k = world.time(irq);
-        let (theta, omega) = world.motion.state(irq);
-        let d_mean = world.take_mean_d();
-        if let Some((mut r, w0)) = prev.take() {
-            r.acc = (omega - w0) / (t_k - r.t);
-            r.d = d_mean;
-            if k.is_multiple_of(every) {
-                tr.push(&r);
-            }
-            k += 1;
-        }
-        if irq >= end {
-            break;
-        }
-        // loop faults due now
-        let mut nan = false;
-        let mut rearm = false;
-        for (f, done) in faults.iter_mut() {
-            let at = match *f {
-                LoopFault::DspHang { at } | LoopFault::LawNan { at } | LoopFault::Rearm { at } => {
-                    at
-                }
-            };
-            if !*done && t_k >= at {
-                *done = true;
-                match f {
-                    LoopFault::DspHang { .. } => hung = true,
-                    LoopFault::LawNan { .. } => nan = true,
-                    LoopFault::Rearm { .. } => rearm = true,
-                }
-            }
-        }
-        let r_abs = cfg.lp.target_at(t_k);
-        let mut wrote_code = None;
-        let mut write_cycle = 0;
-        let mut row_out = None;
-        if !hung {
-            world.analog_mut().isr = true;
-            world.idle(u64::from(t.irq_latency));
-            let mut bus = EmifMaster {
-                world: &mut world,
-                read: t.read,
-                write: t.write,
-                log: Vec::new(),
-            };
-            if rearm && matches!(fw.state(), State::Faulted(_)) {
-                fw.rearm(&mut bus);
-            }
-            let rs = fw.sample(&mut bus);
-            if nan {
-                fw.inject_nan();
-            }
-            let target = counts_of(r_abs).unwrap_or_default();
-            let (rd, rdd) = cfg.lp.target_rates_at(t_k);
-            let s = fw.compute(&rs, target, rd, rdd);
-            bus.world.idle(u64::from(t.compute));
-            let wr_c = bus.world.cycle;
-            fw.actuate(&mut bus, &s.cmd);
-            keep(&mut bus_log, &mut bus.log);
-            stats.isr_runs += 1;
-            last_status = rs.status;
-            if rs.status & jcservo_regs::STATUS_FAULT != 0 && stats.core_fault_at.is_none() {
-                stats.core_fault_at = Some(t_k);
-                stats.core_fault_status = Some(rs.status);
-            }
-            if let (State::Faulted(c), None) = (fw.state(), stats.firmware_fault_at) {
-                stats.firmware_fault_at = Some(t_k);
-                stats.firmware_fault = Some(describe(c));
-            }
-            if let Some(code) = s.cmd.dac_code {
-                pending_latency = Some((irq, wr_c));
-                wrote_code = Some(code);
-                write_cycle = wr_c + u64::from(t.write.setup + t.write.strobe);
-            }
-            let a = world.analog_mut();
-            a.isr = false;
-            a.r = r_abs;
-            a.u_star = f64::from(s.out.u_star);
-            a.d_hat = f64::from(s.out.d_hat);
-            a.rho = f64::from(s.out.law.rho);
-            regs.position.push(rs.position);
-            regs.velocity.push(rs.velocity);
-            regs.status.push(rs.status);
-            regs.edge_time.push(rs.edge_time);
-            regs.tick_time.push(rs.tick_time);
-            row_out = Some(s.out);
-        } else {
-            regs.position.push(0);
-            regs.velocity.push(0);
-            regs.status.push(0);
-            regs.edge_time.push(0);
-            regs.tick_time.push(0);
-        }
-        let analog = world.analog();
-        regs.dac_code.push(u32::from(wrote_code.unwrap_or(0x8000)));
-        regs.v_dac.push(analog.v_dac);
-        regs.drv_enable.push(u32::from(analog.drv));
-        regs.irq_cycle.push(irq);
-        regs.dac_write_cycle.push(write_cycle);
-        let mut r = row(t_k, r_abs, theta, omega, &row_out.unwrap_or_default());
-        r.u = wrote_code.map_or(0.0, |c| f64::from(code_to_volts(c)));
-        if row_out.is_none() || matches!(fw.state(), State::Faulted(_)) && wrote_code.is_none() {
-            r.fault = 1.0;
-        }
-        prev = Some((r, omega));
-        if k.is_multiple_of(step_every) {
-            progress((irq as f64 / end as f64).min(1.0));
-        }
-    }
-    progress(1.0);
-    // keep the raw columns aligned with the kept rows
-    if every > 1 {
-        decimate_regs(&mut regs, every, tr.len());
-    } else {
-        truncate_regs(&mut regs, tr.len());
-    }
-    stats.irqs = world.irqs;
-    for f in &world.dac.frames {
-        stats.frames += 1;
-        if f.cmd == jcservo_regs::DAC_CMD_CONTROL {
-            stats.control_frames += 1;
-        } else if f.cmd == jcservo_regs::DAC_CMD_WRITE_UPDATE {
-            stats.data_frames += 1;
-        }
-    }
-    if stats.latency.count > 0 {
-        stats.latency.mean_us = Some(lat_sum / stats.latency.count as f64);
-    }
-    stats.dac_errors = world.dac.errors.clone();
-    stats.bus_errors = world.bus_errors.clone();
-    stats.drive_off_at = world.drv_fell.iter().map(|&c| world.time(c)).collect();
-    stats.final_state = match fw.state() {
-        State::Idle => "idle".into(),
-        State::Running => "running".into(),
-        State::Faulted(c) => format!("faulted: {}", describe(c)),
+    let Some(i) = isr else {
+        return r;
     };
-    stats.final_status = last_status;
-    stats.drive_off_cycles = world.drv_fell.clone();
-    {
-        use jcservo_dsp::bus::Bus;
-        let mut bus = EmifMaster {
-            world: &mut world,
-            read: t.read,
-            write: t.write,
-            log: Vec::new(),
-        };
-        stats.end_status = bus.read(jcservo_regs::ADDR_STATUS);
-        stats.end_quad_errors = bus.read(jcservo_regs::ADDR_QUAD_ERRORS);
-        stats.end_control = bus.read(jcservo_regs::ADDR_CONTROL);
-        keep(&mut bus_log, &mut bus.log);
+    let s = i.read;
+    (r.position, r.velocity, r.status) = (s.position, s.velocity, s.status);
+    (r.edge_time, r.tick_time) = (s.edge_time, s.tick_time);
+    if let Some(code) = i.code {
+        let wr = cfg.timing.write;
+        r.dac_code = u32::from(code);
+        r.dac_write_cycle = i.write_start + u64::from(wr.setup + wr.strobe);
     }
-    // every cycle run, the end-of-run reads included
-    stats.cycles = world.cycle;
-    let core_calls = world.core_calls;
-    let frames = std::mem::take(&mut world.dac.frames);
-    let hook = world.set_hook(None);
-    Ok((
-        CosimRun {
-            trace: tr,
-            regs,
-            stats,
-            frames,
-            bus: bus_log.unwrap_or_default(),
-            core_calls,
-        },
-        hook,
-    ))
+    r
 }
 
-/// Moves a master's accesses into the run's log, when it keeps one.
-fn keep(log: &mut Option<Vec<BusOp>>, ops: &mut Vec<BusOp>) {
-    match log {
-        Some(l) => l.append(ops),
-        None => ops.clear(),
-    }
-}
-
-fn truncate_regs(r: &mut RegTrace, n: usize) {
-    r.position.truncate(n);
-    r.velocity.truncate(n);
-    r.status.truncate(n);
-    r.edge_time.truncate(n);
-    r.tick_time.truncate(n);
-    r.dac_code.truncate(n);
-    r.v_dac.truncate(n);
-    r.drv_enable.truncate(n);
-    r.irq_cycle.truncate(n);
-    r.dac_write_cycle.truncate(n);
-}
-
-fn decimate_regs(r: &mut RegTrace, every: usize, n: usize) {
-    fn keep<T: Copy>(v: &mut Vec<T>, every: usize, n: usize) {
-        let kept: Vec<T> = v.iter().step_by(every).copied().take(n).collect();
-        *v = kept;
-    }
-    keep(&mut r.position, every, n);
-    keep(&mut r.velocity, every, n);
-    keep(&mut r.status, every, n);
-    keep(&mut r.edge_time, every, n);
-    keep(&mut r.tick_time, every, n);
-    keep(&mut r.dac_code, every, n);
-    keep(&mut r.v_dac, every, n);
-    keep(&mut r.drv_enable, every, n);
-    keep(&mut r.irq_cycle, every, n);
-    keep(&mut r.dac_write_cycle, every, n);
+/// After the last row, STATUS, QUAD_ERRORS and CONTROL read once more, as
+/// a debugger on the DSP's bus would.
+fn end_reads<C: CoreCycle>(bus: &mut EmifMaster<World<C>>, stats: &mut CosimStats) {
+    stats.end_status = bus.read(jcservo_regs::ADDR_STATUS);
+    stats.end_quad_errors = bus.read(jcservo_regs::ADDR_QUAD_ERRORS);
+    stats.end_control = bus.read(jcservo_regs::ADDR_CONTROL);
 }

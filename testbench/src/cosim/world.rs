@@ -73,6 +73,8 @@ use jcservo_model::core::{CoreIn, CoreOut};
 use jcservo_model::cycle::CoreCycle;
 
 pub use super::bus::EmifMaster;
+use super::dac_out::DacOutput;
+use super::dist_clock::DisturbanceClock;
 use super::frames::FrameReplay;
 pub use super::hooks::{CycleHook, Hooks, Tap};
 use super::motion::Motion;
@@ -115,59 +117,34 @@ pub struct BusOp {
 
 /// The rig.
 pub struct World<C: CoreCycle> {
-    /// The core.
-    pub core: C,
-    /// Plant and encoder.
-    pub motion: Motion,
-    /// The DAC's SPI receiver (every frame).
-    pub dac: DacReceiver,
+    core: C,
+    motion: Motion,
+    dac: DacReceiver,
     /// Next cycle to run.
-    pub cycle: u64,
+    cycle: u64,
     /// Outputs of the last cycle.
-    pub last: CoreOut,
-    /// Cycles at which `dsp_irq` rose and the handler has not yet taken them.
-    pub irq_pending: Option<u64>,
-    /// Every `dsp_irq` rising edge.
-    pub irqs: u64,
-    /// Bus errors (read data not driven when latched).
-    pub bus_errors: Vec<String>,
-    /// DAC output now, V.
-    pub v_dac: f64,
-    /// Cycles of write-and-update frames (SYNC↑) not yet claimed.
-    pub updates: Vec<(u64, DacFrame)>,
+    last: CoreOut,
+    /// Cycle at which `dsp_irq` rose and the handler has not yet taken it.
+    irq_pending: Option<u64>,
+    irqs: u64,
+    bus_errors: Vec<String>,
+    out: DacOutput,
+    /// Write-and-update frames (with the cycle of their SYNC↑) not yet claimed.
+    updates: Vec<(u64, DacFrame)>,
     analog: Analog,
     u_max: f64,
-    dist: Disturbance,
-    d_sub: u64,
-    next_d: u64,
-    d_sum: f64,
-    d_n: u32,
-    settle: Option<Settle>,
-    settle_tau: u64,
+    dist: DisturbanceClock,
     clock_hz: f64,
     hook: Option<Box<dyn CycleHook>>,
     /// Whether the core keeps its probe (see `keep_probe`).
     probe_on: bool,
-    /// Cycles at which `drv_enable` fell.
-    pub drv_fell: Vec<u64>,
+    drv_fell: Vec<u64>,
     frames_seen: usize,
     fast: bool,
     /// The DAC frame in flight as a transaction (fast-forward only).
     frame: Option<FrameReplay>,
-    /// Core calls so far (one per cycle without fast-forward).
-    pub core_calls: u64,
+    core_calls: u64,
 }
-
-#[derive(Debug, Clone, Copy)]
-struct Settle {
-    from: f64,
-    to: f64,
-    start: u64,
-    step: u64,
-    k: u32,
-}
-
-const SETTLE_STEPS: u32 = 20;
 
 impl<C: CoreCycle> World<C> {
     /// A rig around `core`; `d_sub` is the disturbance hold in cycles.
@@ -188,17 +165,11 @@ impl<C: CoreCycle> World<C> {
             irq_pending: None,
             irqs: 0,
             bus_errors: Vec::new(),
-            v_dac: 0.0,
+            out: DacOutput::default(),
             updates: Vec::new(),
             analog: Analog::default(),
             u_max,
-            dist,
-            d_sub: d_sub.max(1),
-            next_d: 0,
-            d_sum: 0.0,
-            d_n: 0,
-            settle: None,
-            settle_tau: 0,
+            dist: DisturbanceClock::new(dist, d_sub, clock_hz),
             clock_hz,
             hook: None,
             probe_on: true,
@@ -264,33 +235,90 @@ impl<C: CoreCycle> World<C> {
         self.analog
     }
 
-    /// Mean disturbance since the last call, V (0 with no samples).
+    /// The next cycle to run (the cycles run so far).
+    pub fn cycle(&self) -> u64 {
+        self.cycle
+    }
+
+    /// The core.
+    pub fn core(&self) -> &C {
+        &self.core
+    }
+
+    /// The core, the rig done with.
+    pub fn into_core(self) -> C {
+        self.core
+    }
+
+    /// Plant and encoder (their state; a test's input by hand).
+    pub fn motion_mut(&mut self) -> &mut Motion {
+        &mut self.motion
+    }
+
+    /// Every frame the DAC's receiver decoded so far, in order.
+    pub fn frames(&self) -> &[DacFrame] {
+        &self.dac.frames
+    }
+
+    /// The decoded frames, taken out of the receiver (at the end of a run).
+    pub fn take_frames(&mut self) -> Vec<DacFrame> {
+        self.frames_seen = 0;
+        std::mem::take(&mut self.dac.frames)
+    }
+
+    /// The DAC protocol violations the receiver saw.
+    pub fn dac_errors(&self) -> &[String] {
+        &self.dac.errors
+    }
+
+    /// `dsp_irq` rising edges so far.
+    pub fn irqs(&self) -> u64 {
+        self.irqs
+    }
+
+    /// EMIF read-data errors (data not driven when the master latched it).
+    pub fn bus_errors(&self) -> &[String] {
+        &self.bus_errors
+    }
+
+    /// Records an EMIF read-data error.
+    pub(crate) fn bus_error(&mut self, e: String) {
+        self.bus_errors.push(e);
+    }
+
+    /// Cycles in which `drv_enable` was first seen low after being high.
+    pub fn drv_fell(&self) -> &[u64] {
+        &self.drv_fell
+    }
+
+    /// Core calls so far (one per cycle without fast-forward).
+    pub fn core_calls(&self) -> u64 {
+        self.core_calls
+    }
+
+    /// The write-and-update frames since the last call, each with the cycle
+    /// of its SYNC↑.
+    pub fn take_updates(&mut self) -> std::vec::Drain<'_, (u64, DacFrame)> {
+        self.updates.drain(..)
+    }
+
+    /// Mean disturbance since the last call, V (the value held now when
+    /// no sub-step was since).
     pub fn take_mean_d(&mut self) -> f64 {
-        let m = if self.d_n == 0 {
-            self.analog.d
-        } else {
-            self.d_sum / self.d_n as f64
-        };
-        self.d_sum = 0.0;
-        self.d_n = 0;
-        m
+        self.dist.take_mean()
     }
 
     fn apply(&mut self, c: u64) {
+        let v_dac = self.out.volts();
         let drive = if self.analog.drv {
-            self.v_dac.clamp(-self.u_max, self.u_max)
+            v_dac.clamp(-self.u_max, self.u_max)
         } else {
             0.0
         };
-        self.analog.v_dac = self.v_dac;
+        self.analog.v_dac = v_dac;
         // the next sub-step is the next input change known ahead
-        let h = if self.dist == Disturbance::None {
-            u64::MAX
-        } else {
-            self.next_d
-        };
-        self.motion.set_horizon(h);
-        self.motion.set_input(c, drive + self.analog.d);
+        self.motion.set_horizon(self.dist.horizon());
+        self.motion.set_input(c, drive + self.dist.held());
     }
 
     /// One clock cycle with the given reset and bus inputs.
@@ -314,12 +342,9 @@ impl<C: CoreCycle> World<C> {
     /// DAC settling step, or the next cycle the hook needs.
     pub fn next_event(&self) -> u64 {
         let c = self.cycle;
-        let mut e = self.motion.next_event();
-        if self.dist != Disturbance::None {
-            e = e.min(self.next_d);
-        }
-        if let Some(s) = &self.settle {
-            e = e.min(s.start + u64::from(s.k) * s.step);
+        let mut e = self.motion.next_event().min(self.dist.horizon());
+        if let Some(s) = self.out.next_step() {
+            e = e.min(s);
         }
         if let Some(h) = &self.hook {
             e = e.min(h.next_needed(c + 1));
@@ -337,24 +362,10 @@ impl<C: CoreCycle> World<C> {
     fn run_cycles(&mut self, mut i: CoreIn, max: u64) -> (u64, CoreOut) {
         let c = self.cycle;
         let mut changed = false;
-        if c >= self.next_d {
+        if c >= self.dist.next() {
             changed = self.substep(c);
         }
-        if let Some(s) = self.settle.as_mut() {
-            if c >= s.start + u64::from(s.k) * s.step {
-                s.k += 1;
-                let x = (f64::from(s.k) - 0.5) / 4.0; // step midpoint in τ
-                self.v_dac = if s.k >= SETTLE_STEPS {
-                    s.to
-                } else {
-                    s.to + (s.from - s.to) * (-x).exp()
-                };
-                if s.k >= SETTLE_STEPS {
-                    self.settle = None;
-                }
-                changed = true;
-            }
-        }
+        changed |= self.out.step_due(c);
         if changed {
             self.apply(c);
         }
@@ -411,7 +422,9 @@ impl<C: CoreCycle> World<C> {
             let f = *self.dac.frames.last().expect("a frame");
             if f.cmd == jcservo_regs::DAC_CMD_WRITE_UPDATE {
                 self.updates.push((c, f));
-                self.dac_update(c, f.volts());
+                if self.out.update(c, f.volts()) {
+                    self.apply(c);
+                }
             }
         }
         if o.drv_enable != self.analog.drv {
@@ -436,25 +449,20 @@ impl<C: CoreCycle> World<C> {
             });
         }
         if n > 1 {
-            self.skip_substeps(c + n);
+            // only without a disturbance, whose sub-steps are otherwise events
+            self.dist.skip_to(c + n);
         }
         self.last = o;
         self.cycle += n;
         (n, o)
     }
 
-    /// The disturbance sub-step due in cycle `c` (`c ≥ next_d`): its value
-    /// (held at the sub-step midpoint) booked for the mean; whether the
-    /// plant input must be re-applied (there is a disturbance).
+    /// The disturbance sub-step due in cycle `c`: the value held from now
+    /// on (also shown in waveforms); whether the plant input must be
+    /// re-applied (there is a disturbance).
     fn substep(&mut self, c: u64) -> bool {
-        let changed = self.dist != Disturbance::None;
-        if changed {
-            let mid = (c as f64 + 0.5 * self.d_sub as f64) / self.clock_hz;
-            self.analog.d = self.dist.at(mid);
-        }
-        self.d_sum += self.analog.d;
-        self.d_n += 1;
-        self.next_d = c + self.d_sub;
+        let changed = self.dist.substep(c);
+        self.analog.d = self.dist.held();
         changed
     }
 
@@ -473,9 +481,9 @@ impl<C: CoreCycle> World<C> {
     fn substeps_ahead(&mut self, i: &CoreIn, mut limit: u64, max: u64) -> u64 {
         let c = self.cycle;
         // (a DAC settling step in flight keeps them events: one input change per cycle)
-        if self.dist == Disturbance::None
-            || self.settle.is_some()
-            || c + limit != self.next_d
+        if !self.dist.active()
+            || self.out.settling()
+            || c + limit != self.dist.next()
             || limit >= max
         {
             return limit;
@@ -483,8 +491,11 @@ impl<C: CoreCycle> World<C> {
         let Some(run) = self.core.advance_reads_len(i, max) else {
             return limit;
         };
-        while c + limit == self.next_d && limit < run && self.motion.next_event() > self.next_d {
-            let s = self.next_d;
+        while c + limit == self.dist.next()
+            && limit < run
+            && self.motion.next_event() > self.dist.next()
+        {
+            let s = self.dist.next();
             self.substep(s);
             self.apply(s);
             limit = (self.next_event() - c).min(max);
@@ -503,36 +514,9 @@ impl<C: CoreCycle> World<C> {
         (o.dac_sync_n && !l.dac_sync_n) || o.drv_enable != l.drv_enable || (o.dsp_irq && !l.dsp_irq)
     }
 
-    /// Books the disturbance sub-steps that fall in cycles before `end`
-    /// which a run skipped (only without a disturbance, whose value stays
-    /// 0: otherwise a sub-step is an event): each adds the held value to
-    /// the mean, as a stepped cycle would.
-    fn skip_substeps(&mut self, end: u64) {
-        while self.next_d < end {
-            self.d_sum += self.analog.d;
-            self.d_n += 1;
-            self.next_d += self.d_sub;
-        }
-    }
-
     /// The settling time constant of the DAC output, cycles (0: steps).
     pub fn set_settling(&mut self, tau_cycles: u64) {
-        self.settle_tau = tau_cycles;
-    }
-
-    fn dac_update(&mut self, c: u64, v: f64) {
-        if self.settle_tau == 0 {
-            self.v_dac = v;
-            self.apply(c);
-        } else {
-            self.settle = Some(Settle {
-                from: self.v_dac,
-                to: v,
-                start: c,
-                step: (self.settle_tau / 4).max(1),
-                k: 0,
-            });
-        }
+        self.out.set_settling(tau_cycles);
     }
 
     /// `n` idle bus cycles.
