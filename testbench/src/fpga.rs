@@ -1,6 +1,8 @@
 //! The FPGA core's physical surroundings at 90 MHz cycle resolution:
-//! the encoder's A/B signals from a continuous angle, a bus-functional C6713
-//! EMIF master, and an SPI receiver that decodes the DAC frames.
+//! the encoder's A/B signals from a continuous angle, an SPI receiver that
+//! decodes the DAC frames, and a stepped test rig ([`Dsp`]) that drives the
+//! core's EMIF with the co-simulation's bus-functional master
+//! ([`EmifMaster`]).
 //!
 //! Everything here is written from SPEC §2 alone (it is the "outside test
 //! bench" of the contract), and drives [`jcservo_model::core::JcservoCore`].
@@ -8,14 +10,17 @@
 //! ```text
 //!   θ(cycle) ──► QuadEncoder ──enc_a/enc_b──►┐
 //!                                             │  JcservoCore  ├──dac_*──► DacReceiver ──► frames
-//!   Dsp::read / write ──emif_* strobes──────►│               ├──dsp_irq, drv_enable
+//!   Dsp::read / write ──EmifMaster─emif_*───►│               ├──dsp_irq, drv_enable
 //! ```
 
-use std::f64::consts::TAU;
-
-use jcservo_model::config::{CoreConfig, COUNTS_PER_REV};
+use jcservo_dsp::bus::Bus;
+use jcservo_model::config::CoreConfig;
 use jcservo_model::core::{CoreIn, CoreOut, JcservoCore};
 use jcservo_regs as regs;
+
+use crate::closed_loop::encoder_count;
+use crate::cosim::bus::{EmifMaster, EmifRig};
+use crate::cosim::config::EmifTiming;
 
 // ---------------------------------------------------------------------------
 // Encoder
@@ -27,11 +32,6 @@ pub fn quadrature(theta: f64) -> (bool, bool) {
     let n = encoder_count(theta);
     const GRAY: [(bool, bool); 4] = [(false, false), (true, false), (true, true), (false, true)];
     GRAY[n.rem_euclid(4) as usize]
-}
-
-/// floor(θ·2¹⁸/2π), the count an ideal encoder shows at angle θ (rad).
-pub fn encoder_count(theta: f64) -> i64 {
-    (theta * COUNTS_PER_REV as f64 / TAU).floor() as i64
 }
 
 // ---------------------------------------------------------------------------
@@ -116,10 +116,24 @@ impl DacReceiver {
 // Bus-functional DSP
 // ---------------------------------------------------------------------------
 
-/// Read strobe length in cycles (SPEC: held ≥ 4).
-pub const READ_STROBE: u32 = 5;
-/// Cycle of the strobe (1-based) at which the DSP latches read data.
-pub const READ_LATCH: u32 = 4;
+/// The rig's read: the strobes low together for 5 cycles (SPEC: held ≥ 4),
+/// the data latched in the last, then one cycle with the strobe released.
+pub const READ: EmifTiming = EmifTiming {
+    setup: 0,
+    strobe: 5,
+    hold: 1,
+};
+/// The rig's write: address and data set up one cycle, `emif_awe_n` low
+/// for 2, then released for 2.
+pub const WRITE: EmifTiming = EmifTiming {
+    setup: 1,
+    strobe: 2,
+    hold: 2,
+};
+
+/// The read strobe cycle (1-based) from which the core must drive the
+/// read data (SPEC).
+const READ_DRIVEN_FROM: u32 = 3;
 
 /// A per-cycle observer: (absolute cycle, inputs, outputs, core).
 pub type CycleHook = Box<dyn FnMut(u64, &CoreIn, &CoreOut, &JcservoCore)>;
@@ -143,6 +157,8 @@ pub struct Dsp<F: FnMut(u64) -> f64> {
     pub force_ab: Option<(bool, bool)>,
     /// Optional per-cycle observer (for traces).
     pub on_cycle: Option<CycleHook>,
+    /// Cycles the read strobe has been low so far.
+    read_strobe: u32,
 }
 
 impl<F: FnMut(u64) -> f64> Dsp<F> {
@@ -157,6 +173,7 @@ impl<F: FnMut(u64) -> f64> Dsp<F> {
             irqs: Vec::new(),
             force_ab: None,
             on_cycle: None,
+            read_strobe: 0,
         };
         for _ in 0..reset_cycles.max(1) {
             d.step(CoreIn {
@@ -206,51 +223,39 @@ impl<F: FnMut(u64) -> f64> Dsp<F> {
         None
     }
 
-    /// An EMIF read: strobes low for [`READ_STROBE`] cycles, data latched
-    /// in cycle [`READ_LATCH`]; one hold cycle after. Panics if the core
-    /// does not drive `emif_ed_oe` from the 3rd strobe cycle on (SPEC).
+    /// An EMIF read ([`READ`]). Panics if the core does not drive
+    /// `emif_ed_oe` from the 3rd strobe cycle on (SPEC).
     pub fn read(&mut self, addr: u8) -> u32 {
-        let strobe = CoreIn {
-            emif_ce_n: false,
-            emif_aoe_n: false,
-            emif_are_n: false,
-            emif_ea: addr,
-            ..CoreIn::default()
-        };
-        let mut val = None;
-        for k in 1..=READ_STROBE {
-            let o = self.step(strobe);
-            if k >= 3 {
-                assert!(
-                    o.emif_ed_oe,
-                    "read of {addr:#x}: emif_ed_oe low in strobe cycle {k}"
-                );
-            }
-            if k == READ_LATCH {
-                val = Some(o.emif_ed_out);
-            }
-        }
-        self.idle(1);
-        val.expect("latched")
+        EmifMaster::new(self, READ, WRITE).read(addr)
     }
 
-    /// An EMIF write: address/data set up, `emif_awe_n` low for 2 cycles,
-    /// then released with one hold cycle.
+    /// An EMIF write ([`WRITE`]).
     pub fn write(&mut self, addr: u8, data: u32) {
-        let setup = CoreIn {
-            emif_ce_n: false,
-            emif_ea: addr,
-            emif_ed_in: data,
-            ..CoreIn::default()
-        };
-        self.step(setup);
-        for _ in 0..2 {
-            self.step(CoreIn {
-                emif_awe_n: false,
-                ..setup
-            });
+        EmifMaster::new(self, READ, WRITE).write(addr, data);
+    }
+}
+
+/// One cycle per call; checks the read data's drive cycle by cycle.
+impl<F: FnMut(u64) -> f64> EmifRig for Dsp<F> {
+    fn cycle(&self) -> u64 {
+        self.cycle
+    }
+
+    fn advance(&mut self, i: CoreIn, _max: u64) -> (u64, CoreOut) {
+        let strobe = !i.emif_ce_n && !i.emif_aoe_n && !i.emif_are_n;
+        self.read_strobe = if strobe { self.read_strobe + 1 } else { 0 };
+        let o = self.step(i);
+        if self.read_strobe >= READ_DRIVEN_FROM {
+            assert!(
+                o.emif_ed_oe,
+                "read of {:#x}: emif_ed_oe low in strobe cycle {}",
+                i.emif_ea, self.read_strobe
+            );
         }
-        self.step(setup);
-        self.idle(1);
+        (1, o)
+    }
+
+    fn bus_error(&mut self, e: String) {
+        panic!("{e}");
     }
 }

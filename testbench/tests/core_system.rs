@@ -9,7 +9,8 @@ use jcservo_model::config::{CoreConfig, COUNTS_PER_REV};
 use jcservo_model::core::{trace_values, TRACE_SIGNALS, TRACE_TOP};
 use jcservo_model::trace::Trace;
 use jcservo_regs::*;
-use jcservo_testbench::fpga::{encoder_count, Dsp};
+use jcservo_testbench::closed_loop::encoder_count;
+use jcservo_testbench::fpga::Dsp;
 
 /// Attaches a VCD trace named `name` to `dsp`.
 fn trace<F: FnMut(u64) -> f64>(dsp: &mut Dsp<F>, name: &str, cfg: &CoreConfig) {

@@ -8,10 +8,11 @@
 //! co-simulation does with its disturbance sub-steps) the levels stay
 //! exact, also when the announced cycle is wrong.
 
+use jcservo_testbench::closed_loop::encoder_count;
 use jcservo_testbench::cosim::encoder::EncoderConfig;
 use jcservo_testbench::cosim::motion::Motion;
 use jcservo_testbench::cosim::plant::EventPlant;
-use jcservo_testbench::fpga::{encoder_count, quadrature};
+use jcservo_testbench::fpga::quadrature;
 use jcservo_testbench::plant::PlantConfig;
 
 const F: f64 = 90e6;

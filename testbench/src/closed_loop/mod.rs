@@ -358,7 +358,9 @@ impl LoopConfig {
     }
 }
 
-/// floor(θ·2¹⁸/2π): the count an ideal encoder shows at θ.
+/// floor(θ·2¹⁸/2π): the count an ideal encoder shows at θ (the one
+/// formula of the crate: the loops' home counts, the ideal quadrature of
+/// [`crate::fpga::quadrature`] and the encoder tests' ground truth).
 pub fn encoder_count(theta: f64) -> i64 {
     (theta / RAD_PER_COUNT).floor() as i64
 }
