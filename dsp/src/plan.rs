@@ -13,15 +13,14 @@
 //!
 //! # Rules
 //! * The rule is called once per sub-step, on the plan's own state; its
-//!   first call decides the reported [`Mode`].
+//!   first call decides the reported mode (the law's own type `M`, e.g.
+//!   [`crate::jctoc::Mode`]: the plan depends on no law).
 //! * |ν| ≤ k whenever every ρ_i ∈ [−1, 1]; z never jumps; successive z̄
 //!   differ by at most k·Ts (see the [`crate::jctoc`] module doc).
 
-use crate::jctoc::Mode;
-
 /// What one sample's plan yields.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Plan {
+pub(crate) struct Plan<M> {
     /// Mean ρ over the sub-steps.
     pub rho_avg: f32,
     /// Sample-averaged jerk ν = Δz/Ts.
@@ -31,20 +30,22 @@ pub(crate) struct Plan {
     /// Mean e3 of the plan over the sample.
     pub z_bar: f32,
     /// Mode of the first sub-step.
-    pub mode: Mode,
+    pub mode: M,
 }
 
 /// Integrates `rule` over one sample of length `ts` in `n` sub-steps from
 /// (e1, e2, z0) with jerk bound `k`.
-pub(crate) fn plan<F>(e1: f32, e2: f32, z0: f32, k: f32, ts: f32, n: u32, mut rule: F) -> Plan
+/// The mode is `M::default()` when `n` is 0.
+pub(crate) fn plan<M, F>(e1: f32, e2: f32, z0: f32, k: f32, ts: f32, n: u32, mut rule: F) -> Plan<M>
 where
-    F: FnMut(f32, f32, f32, f32) -> (f32, Mode),
+    M: Copy + Default,
+    F: FnMut(f32, f32, f32, f32) -> (f32, M),
 {
     let h = ts / n as f32;
     let (mut x1, mut x2, mut x3) = (e1, e2, z0);
     let mut sum_rho = 0.0f32; // Σ ρ_i
     let mut sum_w = 0.0f32; // Σ ρ_i·(n − i − ½)
-    let mut mode = Mode::E1Surface;
+    let mut mode = M::default();
     let h2 = h * h * 0.5;
     let h3 = h * h * h / 6.0;
     for i in 0..n {
@@ -69,5 +70,27 @@ where
         // z̄ = z0 + Σ ν_i·h·(n − i − ½)·h / Ts
         z_bar: z0 + k * sum_w * h * h / ts,
         mode,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn full_jerk_plan_and_the_first_calls_mode() {
+        let (k, ts, n) = (8.0, 0.5, 4);
+        let mut calls = 0u8;
+        let p = plan(0.0, 0.0, 1.0, k, ts, n, |_, _, _, h| {
+            assert_eq!(h, ts / 4.0);
+            calls += 1;
+            (1.0, calls)
+        });
+        assert_eq!(calls, 4);
+        assert_eq!(p.mode, 1, "the first sub-step's mode");
+        assert_eq!((p.rho_avg, p.nu), (1.0, k));
+        assert_eq!(p.z1, 1.0 + k * ts);
+        // z̄ = z0 + k·Ts/2 for a constant ρ = 1
+        assert!((p.z_bar - (1.0 + k * ts / 2.0)).abs() < 1e-6);
     }
 }
