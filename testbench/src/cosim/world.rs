@@ -361,6 +361,27 @@ impl<C: CoreCycle> World<C> {
     /// stepped per cycle).
     fn run_cycles(&mut self, mut i: CoreIn, max: u64) -> (u64, CoreOut) {
         let c = self.cycle;
+        self.own_steps(c);
+        (i.enc_a, i.enc_b) = self.motion.ab(c);
+        let limit = self.run_limit(c, max);
+        let framed = self.frame_in_flight(c, &i);
+        let (n, o) = self.run_core(&i, limit, max, framed.is_some());
+        self.core_calls += 1;
+        self.receive(c, n, &i, &o, framed);
+        self.react(c, &i, &o);
+        if n > 1 {
+            // only without a disturbance, whose sub-steps are otherwise events
+            self.dist.skip_to(c + n);
+        }
+        self.last = o;
+        self.cycle += n;
+        (n, o)
+    }
+
+    /// The rig's own steps due in cycle `c`: the disturbance sub-step and
+    /// the DAC settling step, the plant's input re-applied when they
+    /// change it.
+    fn own_steps(&mut self, c: u64) {
         let mut changed = false;
         if c >= self.dist.next() {
             changed = self.substep(c);
@@ -369,42 +390,61 @@ impl<C: CoreCycle> World<C> {
         if changed {
             self.apply(c);
         }
-        let (a, b) = self.motion.ab(c);
-        i.enc_a = a;
-        i.enc_b = b;
+    }
+
+    /// The longest run from cycle `c` (at most `max`): up to the next
+    /// event, or 1 when the hook needs cycle `c` itself.
+    fn run_limit(&mut self, c: u64, max: u64) -> u64 {
         let hook_now = self.hook.as_ref().is_some_and(|h| h.next_needed(c) == c);
         if self.probe_on && self.fast && self.hook_done() {
             self.keep_probe(); // the hook's last needed cycle has passed
         }
-        let limit = if max > 1 && !hook_now {
+        if max > 1 && !hook_now {
             (self.next_event() - c).min(max)
         } else {
             1
-        };
-        // a run may start with an output change only if the rig's reaction
-        // to it (SYNC↑: a DAC update; drv_enable; dsp_irq↑) cannot change
-        // the inputs of the cycles after it
+        }
+    }
+
+    /// The DAC frame in flight that covers cycle `c` (fast-forward only; a
+    /// frame starting now is taken as a transaction).
+    fn frame_in_flight(&mut self, c: u64, i: &CoreIn) -> Option<FrameReplay> {
         if self.fast && self.frame.is_none() && !i.rst {
             self.frame = self
                 .core
                 .dac_frame_start()
                 .map(|tx| FrameReplay { first: c, tx });
         }
-        let framed = self.frame.filter(|f| f.covers(c));
-        let (n, o) = match (limit > 1).then(|| self.core.outputs(&i)).flatten() {
-            Some(p) if !self.reacts_to(&p) => match framed {
-                Some(_) => self.core.advance_frames(&i, limit),
-                // the EMIF data pins matter in a run's last cycle only (the
-                // master latches there), unless a hook records them
-                None if self.hook_done() => {
-                    let limit = self.substeps_ahead(&i, limit, max);
-                    self.core.advance_reads(&i, limit)
+        self.frame.filter(|f| f.covers(c))
+    }
+
+    /// One core call for a run of at most `limit` cycles with inputs `i`:
+    /// a single cycle when the run's first outputs make the rig react.
+    fn run_core(&mut self, i: &CoreIn, limit: u64, max: u64, framed: bool) -> (u64, CoreOut) {
+        // a run may start with an output change only if the rig's reaction
+        // to it (SYNC↑: a DAC update; drv_enable; dsp_irq↑) cannot change
+        // the inputs of the cycles after it
+        match (limit > 1).then(|| self.core.outputs(i)).flatten() {
+            Some(p) if !self.reacts_to(&p) => {
+                if framed {
+                    self.core.advance_frames(i, limit)
+                } else if self.hook_done() {
+                    // the EMIF data pins matter in a run's last cycle only
+                    // (the master latches there), unless a hook records them
+                    let limit = self.substeps_ahead(i, limit, max);
+                    self.core.advance_reads(i, limit)
+                } else {
+                    self.core.advance(i, limit)
                 }
-                None => self.core.advance(&i, limit),
-            },
-            _ => (1, self.core.cycle(&i)),
-        };
-        self.core_calls += 1;
+            }
+            _ => (1, self.core.cycle(i)),
+        }
+    }
+
+    /// The receiver over the run [c, c + n) (replayed from the frame in
+    /// flight, or its first cycle observed); a write-and-update frame it
+    /// completed updates the DAC output.
+    fn receive(&mut self, c: u64, n: u64, i: &CoreIn, o: &CoreOut, framed: Option<FrameReplay>) {
         match framed {
             Some(f) => {
                 f.replay(&mut self.dac, c, c + n);
@@ -414,7 +454,7 @@ impl<C: CoreCycle> World<C> {
             }
             None => {
                 self.frame = None;
-                self.dac.observe(c, &o);
+                self.dac.observe(c, o);
             }
         }
         if self.dac.frames.len() > self.frames_seen {
@@ -427,6 +467,10 @@ impl<C: CoreCycle> World<C> {
                 }
             }
         }
+    }
+
+    /// The driver, the interrupt and the hook on the outputs `o` of cycle `c`.
+    fn react(&mut self, c: u64, i: &CoreIn, o: &CoreOut) {
         if o.drv_enable != self.analog.drv {
             self.analog.drv = o.drv_enable;
             if !o.drv_enable {
@@ -441,20 +485,13 @@ impl<C: CoreCycle> World<C> {
         if let Some(h) = self.hook.as_mut() {
             h.cycle(Tap {
                 cycle: c,
-                i: &i,
-                o: &o,
+                i,
+                o,
                 probe: self.core.probe(),
                 analog: &self.analog,
                 motion: &mut self.motion,
             });
         }
-        if n > 1 {
-            // only without a disturbance, whose sub-steps are otherwise events
-            self.dist.skip_to(c + n);
-        }
-        self.last = o;
-        self.cycle += n;
-        (n, o)
     }
 
     /// The disturbance sub-step due in cycle `c`: the value held from now
