@@ -36,10 +36,10 @@
 //! core calls ([`CosimRun::core_calls`]).
 //!
 //! # Faults
-//! [`LoopFault`]s are applied at the first interrupt at or after their time;
-//! encoder faults act through [`super::motion::Motion`]. [`CosimStats`]
-//! records when the core's FAULT and the firmware's fault were first seen and
-//! when `drv_enable` fell.
+//! [`LoopFault`](super::config::LoopFault)s are applied at the first
+//! interrupt at or after their time; encoder faults act through
+//! [`super::motion::Motion`]. [`CosimStats`] records when the core's FAULT
+//! and the firmware's fault were first seen and when `drv_enable` fell.
 //!
 //! # What the receiver and the bus saw
 //! [`CosimRun::frames`] is every DAC frame the SPI receiver decoded, with the
