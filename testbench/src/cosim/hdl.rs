@@ -43,7 +43,7 @@ use jcservo_hdl::live::{LockStep, VerilatorCore};
 use jcservo_model::core::JcservoCore;
 
 use super::config::CosimConfig;
-use super::replay::{core_design, replay, Recorder};
+use super::replay::{core_design, replay, Recorder, ReplayReport};
 use super::run::{run, CosimRun};
 use super::world::{CycleHook, Hooks};
 
@@ -161,89 +161,113 @@ pub fn run_hdl(
             let (r, h) = run(cfg, model, hook, progress)?;
             Ok((r, h, None))
         }
-        Fpga::Verilator => {
-            let mut hdl = VerilatorCore::build(&cfg.core).map_err(|e| e.to_string())?;
-            let waves = match &opts.trace_dir {
-                Some(d) => {
-                    let p = d.join(Fpga::Verilator.waves_file().expect("a file"));
-                    let (c0, c1) = opts.trace_cycles;
-                    hdl.trace_window(&p, c0, c1).map_err(|e| e.to_string())?;
-                    Some(p)
-                }
-                None => None,
-            };
-            let t0 = Instant::now();
-            let mut core = LockStep::new(model, hdl);
-            let (r, h) = run(cfg, &mut core, hook, progress)?;
-            let wall = t0.elapsed().as_secs_f64();
-            let d = core
-                .difference()
-                .map(|d| format!("verilator differs from the model in the loop: {d}"));
-            let check = HdlCheck {
-                simulator: "verilator",
-                window_cycles: r.stats.cycles,
-                passed: d.is_none(),
-                cycles_per_s: r.stats.cycles as f64 / wall.max(1e-9),
-                waves,
-                difference: d,
-                check_seconds: 0.0,
-            };
-            Ok((r, h, Some(check)))
+        Fpga::Verilator => run_verilator(cfg, opts, model, hook, progress),
+        Fpga::Icarus | Fpga::Ghdl => run_replayed(cfg, opts, model, hook, progress),
+    }
+}
+
+/// The loop on the Verilated core in lock step with the model.
+fn run_verilator(
+    cfg: &CosimConfig,
+    opts: &HdlOptions,
+    model: JcservoCore,
+    hook: Option<Box<dyn CycleHook>>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<HdlRun, String> {
+    let mut hdl = VerilatorCore::build(&cfg.core).map_err(|e| e.to_string())?;
+    let waves = match &opts.trace_dir {
+        Some(d) => {
+            let p = d.join(Fpga::Verilator.waves_file().expect("a file"));
+            let (c0, c1) = opts.trace_cycles;
+            hdl.trace_window(&p, c0, c1).map_err(|e| e.to_string())?;
+            Some(p)
         }
-        Fpga::Icarus | Fpga::Ghdl => {
-            if opts.window == 0 {
-                return Err("the HDL window must hold at least one cycle".into());
-            }
-            let sim = if opts.fpga == Fpga::Icarus {
-                Simulator::Icarus
-            } else {
-                Simulator::Ghdl
-            };
-            let design = core_design(&cfg.core)?;
-            let wd = WorkDir::new("cosim-hdl").map_err(|e| e.to_string())?;
-            let rec = Recorder::new(&wd.path().join("core.hex"), &design, opts.window)?;
-            let mut hooks: Vec<Box<dyn CycleHook>> = hook.into_iter().collect();
-            hooks.push(Box::new(rec.clone()));
-            let (r, h) = run(cfg, model, Some(Box::new(Hooks(hooks))), progress)?;
-            drop(h); // the rig's share of the recorder
-            let window = rec.finish()?;
-            let t0 = Instant::now();
-            let dir = opts
-                .trace_dir
-                .clone()
-                .unwrap_or_else(|| wd.path().join("replay"));
-            let rep = replay(&window, sim, &cfg.core, &dir, opts.trace_dir.is_some())?;
-            let difference = match rep.mismatch() {
-                Some(m) => Some(format!(
-                    "{sim} differs from the model in the loop: first at cycle {}, port `{}`: \
-                     model {:#x}, {sim} {}{}",
-                    m.cycle,
-                    m.port,
-                    m.expected_value().unwrap_or(0),
-                    m.got_value()
-                        .map_or_else(|| m.got.clone(), |g| format!("{g:#x}")),
-                    rep.kept_dir.as_ref().map_or(String::new(), |k| format!(
-                        " (bench kept in {})",
-                        k.display()
-                    ))
-                )),
-                None if !rep.passed() => Some(format!(
-                    "{sim} checked {} of the window's {} cycles",
-                    rep.checked, rep.cycles
-                )),
-                None => None,
-            };
-            let check = HdlCheck {
-                simulator: opts.fpga.name(),
-                window_cycles: rep.cycles,
-                passed: rep.passed(),
-                cycles_per_s: rep.cycles_per_second,
-                waves: rep.waves.clone(),
-                difference,
-                check_seconds: t0.elapsed().as_secs_f64(),
-            };
-            Ok((r, None, Some(check)))
-        }
+        None => None,
+    };
+    let t0 = Instant::now();
+    let mut core = LockStep::new(model, hdl);
+    let (r, h) = run(cfg, &mut core, hook, progress)?;
+    let wall = t0.elapsed().as_secs_f64();
+    let d = core
+        .difference()
+        .map(|d| format!("verilator differs from the model in the loop: {d}"));
+    let check = HdlCheck {
+        simulator: "verilator",
+        window_cycles: r.stats.cycles,
+        passed: d.is_none(),
+        cycles_per_s: r.stats.cycles as f64 / wall.max(1e-9),
+        waves,
+        difference: d,
+        check_seconds: 0.0,
+    };
+    Ok((r, h, Some(check)))
+}
+
+/// The model's loop with its first `opts.window` cycles recorded, then
+/// replayed on Icarus or GHDL.
+fn run_replayed(
+    cfg: &CosimConfig,
+    opts: &HdlOptions,
+    model: JcservoCore,
+    hook: Option<Box<dyn CycleHook>>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<HdlRun, String> {
+    if opts.window == 0 {
+        return Err("the HDL window must hold at least one cycle".into());
+    }
+    let sim = if opts.fpga == Fpga::Icarus {
+        Simulator::Icarus
+    } else {
+        Simulator::Ghdl
+    };
+    let design = core_design(&cfg.core)?;
+    let wd = WorkDir::new("cosim-hdl").map_err(|e| e.to_string())?;
+    let rec = Recorder::new(&wd.path().join("core.hex"), &design, opts.window)?;
+    let mut hooks: Vec<Box<dyn CycleHook>> = hook.into_iter().collect();
+    hooks.push(Box::new(rec.clone()));
+    let (r, h) = run(cfg, model, Some(Box::new(Hooks(hooks))), progress)?;
+    drop(h); // the rig's share of the recorder
+    let window = rec.finish()?;
+    let t0 = Instant::now();
+    let dir = opts
+        .trace_dir
+        .clone()
+        .unwrap_or_else(|| wd.path().join("replay"));
+    let rep = replay(&window, sim, &cfg.core, &dir, opts.trace_dir.is_some())?;
+    let check = HdlCheck {
+        simulator: opts.fpga.name(),
+        window_cycles: rep.cycles,
+        passed: rep.passed(),
+        cycles_per_s: rep.cycles_per_second,
+        waves: rep.waves.clone(),
+        difference: replay_difference(sim, &rep),
+        check_seconds: t0.elapsed().as_secs_f64(),
+    };
+    Ok((r, None, Some(check)))
+}
+
+/// What a replay found wrong: the first mismatch, or a window not checked
+/// whole; `None` when it passed.
+fn replay_difference(sim: Simulator, rep: &ReplayReport) -> Option<String> {
+    match rep.mismatch() {
+        Some(m) => Some(format!(
+            "{sim} differs from the model in the loop: first at cycle {}, port `{}`: \
+             model {:#x}, {sim} {}{}",
+            m.cycle,
+            m.port,
+            m.expected_value().unwrap_or(0),
+            m.got_value()
+                .map_or_else(|| m.got.clone(), |g| format!("{g:#x}")),
+            rep.kept_dir.as_ref().map_or(String::new(), |k| format!(
+                " (bench kept in {})",
+                k.display()
+            ))
+        )),
+        None if !rep.passed() => Some(format!(
+            "{sim} checked {} of the window's {} cycles",
+            rep.checked, rep.cycles
+        )),
+        None => None,
     }
 }
 
