@@ -1,7 +1,7 @@
 //! The bus-functional C6713 EMIF master ([`EmifMaster`]): the firmware's
 //! [`Bus`] on the core's pins, one access as three phases of held inputs.
 //! It drives any rig that runs the core with held inputs ([`EmifRig`]):
-//! the co-simulation's [`World`] and the stepped test rig
+//! the co-simulation's [`World`](super::world::World) and the stepped test rig
 //! [`crate::fpga::Dsp`].
 //!
 //! ```text
@@ -10,7 +10,8 @@
 //!  write  CE low, EA, ED ─ setup ─┴─ AWE low ─ strobe ─┴─ hold ─┘
 //! ```
 //!
-//! In the [`World`] each phase is run with [`World::advance`]: per cycle without
+//! In the `World` each phase is run with
+//! [`World::advance`](super::world::World::advance): per cycle without
 //! fast-forward, else in runs of cycles with unchanged outputs (the
 //! register bank steps the cycles in which it samples a strobe edge and
 //! rests while the strobe is held). The outputs of a run are those of its
@@ -19,10 +20,8 @@
 
 use jcservo_dsp::bus::Bus;
 use jcservo_model::core::{CoreIn, CoreOut};
-use jcservo_model::cycle::CoreCycle;
 
 use super::config::EmifTiming;
-use super::world::{BusOp, World};
 
 /// A rig the master drives: the core's bus inputs held for a number of
 /// cycles.
@@ -36,18 +35,17 @@ pub trait EmifRig {
     fn bus_error(&mut self, e: String);
 }
 
-impl<C: CoreCycle> EmifRig for World<C> {
-    fn cycle(&self) -> u64 {
-        World::cycle(self)
-    }
-
-    fn advance(&mut self, i: CoreIn, max: u64) -> (u64, CoreOut) {
-        World::advance(self, i, max)
-    }
-
-    fn bus_error(&mut self, e: String) {
-        World::bus_error(self, e);
-    }
+/// One completed EMIF access.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BusOp {
+    /// Cycle the access started.
+    pub cycle: u64,
+    /// Write?
+    pub write: bool,
+    /// Word address.
+    pub addr: u8,
+    /// Value read or written.
+    pub value: u32,
 }
 
 /// The bus-functional EMIF master: the firmware's [`Bus`] on the core's pins.

@@ -72,7 +72,8 @@
 use jcservo_model::core::{CoreIn, CoreOut};
 use jcservo_model::cycle::CoreCycle;
 
-pub use super::bus::EmifMaster;
+use super::bus::EmifRig;
+pub use super::bus::{BusOp, EmifMaster};
 use super::dac_out::DacOutput;
 use super::dist_clock::DisturbanceClock;
 use super::frames::FrameReplay;
@@ -100,19 +101,6 @@ pub struct Analog {
     pub rho: f64,
     /// The firmware's interrupt handler is running.
     pub isr: bool,
-}
-
-/// One completed EMIF access.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct BusOp {
-    /// Cycle the access started.
-    pub cycle: u64,
-    /// Write?
-    pub write: bool,
-    /// Word address.
-    pub addr: u8,
-    /// Value read or written.
-    pub value: u32,
 }
 
 /// The rig.
@@ -279,11 +267,6 @@ impl<C: CoreCycle> World<C> {
     /// EMIF read-data errors (data not driven when the master latched it).
     pub fn bus_errors(&self) -> &[String] {
         &self.bus_errors
-    }
-
-    /// Records an EMIF read-data error.
-    pub(crate) fn bus_error(&mut self, e: String) {
-        self.bus_errors.push(e);
     }
 
     /// Cycles in which `drv_enable` was first seen low after being high.
@@ -571,5 +554,19 @@ impl<C: CoreCycle> World<C> {
             self.advance(CoreIn::default(), end - self.cycle);
         }
         self.irq_pending.take()
+    }
+}
+
+impl<C: CoreCycle> EmifRig for World<C> {
+    fn cycle(&self) -> u64 {
+        self.cycle
+    }
+
+    fn advance(&mut self, i: CoreIn, max: u64) -> (u64, CoreOut) {
+        World::advance(self, i, max)
+    }
+
+    fn bus_error(&mut self, e: String) {
+        self.bus_errors.push(e);
     }
 }
