@@ -1,11 +1,32 @@
 //! Per-cycle observers of the rig (waveforms, recorders): what a hook sees
-//! of a cycle ([`Tap`]), the [`CycleHook`] trait and several hooks as one
-//! ([`Hooks`]). The [`World`](super::world::World) calls them.
+//! of a cycle ([`Tap`], with the loop's [`Analog`] values), the
+//! [`CycleHook`] trait and several hooks as one ([`Hooks`]). The
+//! [`World`](super::world::World) calls them.
 
 use jcservo_model::core::{CoreIn, CoreOut, CoreProbe};
 
 use super::motion::Motion;
-use super::world::Analog;
+
+/// The analog side at a cycle, and the loop's latest values, for waveforms.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Analog {
+    /// DAC output voltage, V.
+    pub v_dac: f64,
+    /// Disturbance, V.
+    pub d: f64,
+    /// Driver enabled.
+    pub drv: bool,
+    /// Reference (absolute), rad.
+    pub r: f64,
+    /// The law's u*, V.
+    pub u_star: f64,
+    /// The observer's d̂, V.
+    pub d_hat: f64,
+    /// The JCTOC's ρ.
+    pub rho: f64,
+    /// The firmware's interrupt handler is running.
+    pub isr: bool,
+}
 
 /// What a per-cycle observer sees of one cycle.
 pub struct Tap<'a> {

@@ -77,31 +77,10 @@ pub use super::bus::{BusOp, EmifMaster};
 use super::dac_out::DacOutput;
 use super::dist_clock::DisturbanceClock;
 use super::frames::FrameReplay;
-pub use super::hooks::{CycleHook, Hooks, Tap};
+pub use super::hooks::{Analog, CycleHook, Hooks, Tap};
 use super::motion::Motion;
 use crate::disturbance::Disturbance;
 use crate::fpga::{DacFrame, DacReceiver};
-
-/// The analog side at a cycle, and the loop's latest values, for waveforms.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Analog {
-    /// DAC output voltage, V.
-    pub v_dac: f64,
-    /// Disturbance, V.
-    pub d: f64,
-    /// Driver enabled.
-    pub drv: bool,
-    /// Reference (absolute), rad.
-    pub r: f64,
-    /// The law's u*, V.
-    pub u_star: f64,
-    /// The observer's d̂, V.
-    pub d_hat: f64,
-    /// The JCTOC's ρ.
-    pub rho: f64,
-    /// The firmware's interrupt handler is running.
-    pub isr: bool,
-}
 
 /// The rig.
 pub struct World<C: CoreCycle> {
