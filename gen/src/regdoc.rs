@@ -438,7 +438,7 @@ mod tests {
         assert!(h.contains("JCSERVO_REG(base, NAME): register NAME"), "{h}");
     }
 
-    /// The behaviour the issue asks the docs to state (issue 11 #2), in
+    /// The behaviour the docs must state, in
     /// both generated documents; `testbench/tests/core_armed.rs` checks the
     /// core does what they say.
     #[test]
@@ -463,7 +463,7 @@ mod tests {
         assert!(m.contains("| 5 | ARMED | RO |"), "{m}");
     }
 
-    /// Issue 11 #3: the default control word has IRO on, and the docs list
+    /// The default control word has IRO on, and the docs list
     /// every control-word field with its value (AD5761R datasheet layout:
     /// CV DB10..9, OVR DB8, B2C DB7, ETS DB6, IRO DB5, PV DB4..3, RA DB2..0).
     #[test]

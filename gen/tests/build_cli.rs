@@ -1,4 +1,4 @@
-//! `jcservo build --board hx8k-breakout` end to end (issue 13): a bitstream
+//! `jcservo build --board hx8k-breakout` end to end: a bitstream
 //! at the core clock, and a clock the design cannot make rejected by
 //! icetime's figure with no `jcservo.bin` left behind.
 

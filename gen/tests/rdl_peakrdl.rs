@@ -1,4 +1,4 @@
-//! `jcservo.rdl` through the register ecosystem's own tools (issue 11):
+//! `jcservo.rdl` through the register ecosystem's own tools:
 //!
 //! ```text
 //!  jcservo gen ──► jcservo.rdl ──systemrdl-compiler──► registers/fields (JSON) ══ jcservo_regs::REGISTERS

@@ -50,7 +50,7 @@ pub struct DacMaster {
     h49: DFF<Bit>,
     lt47: DFF<Bit>,
     // shift = active & hit & lt47 & half[0]: the shift-register enable,
-    // one flip-flop (issue 11)
+    // one flip-flop
     shift: DFF<Bit>,
     // ---- locals ----
     half_inc: Signal<Local, Bits<6>>,
@@ -377,7 +377,7 @@ impl Logic for DacControl {
         // `word` is the frame a start would send, whether or not one starts
         // (the master reads it only with `start`): it depends on `init` and
         // `pend_code` alone, so `pend` and `busy` drive `start` only
-        // (issue 11: the shift register's load cone).
+        // (the shift register's load cone).
         self.master.rst.next = self.rst.val();
         self.master.start.next = false;
         if self.init.q.val() == 0 {

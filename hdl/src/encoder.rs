@@ -18,7 +18,7 @@
 //! `edge_pulse` is high). The decoder is held in reset while `rst | arm ≠ 0`.
 //! Latency enc → position/edge_pulse: N + 3 cycles.
 //!
-//! Timing (issue 11): the up/dn/qerr decode is done one edge ahead and
+//! Timing: the up/dn/qerr decode is done one edge ahead and
 //! registered, so the position and edge-time enables start at a flip-flop.
 //! The decoder compares `(a, b)` with `prev`, the `(a, b)` of the cycle
 //! before; the filters' `y_next` is the next `(a, b)` and the present `y`
@@ -37,7 +37,7 @@
 //! present inputs: the decoder's `run` gate (`!rst & !hold_r`) is folded
 //! into the flip-flops, its `!rst` half being the reset branch's priority,
 //! so the position, edge-time and pulse enables are flip-flop outputs with
-//! no logic in front (issue 11). The decoder block is kept for OVERSPEED
+//! no logic in front. The decoder block is kept for OVERSPEED
 //! and its `since` counter. Every output is cycle-identical to the model.
 
 use jcservo_model::config::ConfigError;
@@ -165,7 +165,7 @@ impl Encoder {
 impl Encoder {
     /// Forces the `now` register (`now_r`) to `now`, effective at the next
     /// settle (the next `Harness::step` shows it; nothing else changes). A
-    /// test force (issue 11), twin of `jcservo_model::encoder::Encoder::force_now`;
+    /// test force, twin of `jcservo_model::encoder::Encoder::force_now`;
     /// not part of the emitted HDL.
     pub fn force_now(&mut self, now: u32) {
         self.now_r.q.next = u64::from(now).into();

@@ -70,7 +70,6 @@ pub struct FaultUnit {
     wd_q_r: DFF<Bits<32>>,
     // the watchdog runs: armed & WATCHDOG ≠ 0 of the cycle before, one
     // flip-flop so the 32 watchdog-counter flops do not load `armed_r`
-    // (issue 11)
     wd_run_r: DFF<Bit>,
     // the model's `wd_cmp`, as the three half comparisons
     cmp_hgt_r: DFF<Bit>,

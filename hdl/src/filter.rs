@@ -9,7 +9,7 @@
 //!
 //! `y_next` is the value `y` takes after the next rising edge (the D side
 //! of `y`'s register: `sync1` for N = 0, `yr`'s next value else, 0 under
-//! `rst`); the encoder decodes from it one edge ahead (issue 11).
+//! `rst`); the encoder decodes from it one edge ahead.
 //!
 //! `sync1`/`sync2` are the metastability stages: the emitter marks fields
 //! named `sync<k>` with `async_reg` / `ASYNC_REG` (see `emit::ir::Reg::sync`).

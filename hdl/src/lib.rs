@@ -1,8 +1,8 @@
 //! # jcservo-hdl
 //!
 //! The FPGA blocks of `jcservo_core` described with rust-hdl 0.46, each the
-//! twin of the model block of the same name in `jcservo-model`, and (issue 3)
-//! our own typed Verilog/VHDL emitters over rust-hdl's AST, and (issue 13)
+//! twin of the model block of the same name in `jcservo-model`, and
+//! our own typed Verilog/VHDL emitters over rust-hdl's AST, and
 //! the board layer ([`board`]): board tops, constraints and bitstreams.
 
 pub mod board;

@@ -7,7 +7,7 @@
 //!                         (position, edge_time, now, vel_mode)
 //! ```
 //!
-//! Timing (issue 11): `dsp_irq = irq_cnt ≠ 0` comes from the flip-flop
+//! Timing: `dsp_irq = irq_cnt ≠ 0` comes from the flip-flop
 //! `irq_nz`, kept equal to `irq_cnt ≠ 0` one edge ahead (`← 1` on a reload,
 //! as `irq_cycles ≥ 4`; `← irq_cnt ≠ 1` while counting down), so neither
 //! the output nor the decrement enable has a 24-input OR. The decrement of

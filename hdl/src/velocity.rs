@@ -104,12 +104,12 @@ pub struct VelocityEstimator {
     dp_in_range: Signal<Local, Bit>,
     mag_hi: Signal<Local, Bits<32>>,
     sat: Signal<Local, Bit>,
-    // lt split in 16-bit halves (issue 11): three short carry chains
+    // lt split in 16-bit halves: three short carry chains
     lt_hlt: Signal<Local, Bit>,
     lt_hle: Signal<Local, Bit>,
     lt_llt: Signal<Local, Bit>,
     // −mag and −vmt_mag in 16-bit halves, the high half carry-selected
-    // (issue 11): −x = {lo_zero ? −x_hi : ~x_hi, −x_lo}, lo_zero = (x_lo = 0)
+    // −x = {lo_zero ? −x_hi : ~x_hi, −x_lo}, lo_zero = (x_lo = 0)
     nm_x_lo: Signal<Local, Bits<16>>,
     nm_x_hi: Signal<Local, Bits<16>>,
     nm_lo: Signal<Local, Bits<16>>,

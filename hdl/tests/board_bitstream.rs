@@ -1,4 +1,4 @@
-//! Issue 13: the HX8K breakout bitstream builds (Yosys → nextpnr-ice40 →
+//! The HX8K breakout bitstream builds (Yosys → nextpnr-ice40 →
 //! icepack → icetime) and icetime confirms the core clock on the packed
 //! design. One nextpnr run (seed 1); ≈ 45 s on the project machine. Missing
 //! tools (package fpga-icestorm) fail the test loudly.

@@ -1,4 +1,4 @@
-//! Issue 13: the generated board top passes a contract run through its pins
+//! The generated board top passes a contract run through its pins
 //! in Icarus Verilog, for both bus-clocking variants: the inout bus read and
 //! write, encoder counting, a DAC frame and the watchdog (checks in
 //! `jcservo_hdl::board::tb`, each from SPEC §2). SB_IO is Yosys's iCE40 cell

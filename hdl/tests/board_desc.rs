@@ -1,4 +1,4 @@
-//! Issue 13: board descriptions are checked. A pin used twice, a missing
+//! Board descriptions are checked. A pin used twice, a missing
 //! contract port, a clock the PLL cannot reach within 0.5 %, an unknown
 //! board name, a pin off the headers: each is an error whose exact message
 //! names the problem and lists the choices. The PLL settings are checked

@@ -1,4 +1,4 @@
-//! Issue 13: every board top is lint-clean like the core (Verilator -Wall,
+//! Every board top is lint-clean like the core (Verilator -Wall,
 //! Yosys structural checks, GHDL analysis + elaboration with warnings as
 //! errors), with lint-only stubs for the vendor primitives; the Arty top
 //! also goes through Yosys `synth_xilinx` with Yosys's own 7-series cells.

@@ -1,4 +1,4 @@
-//! Issue 11, findings 5 and 6: the encoder's synchroniser flip-flops are
+//! The encoder's synchroniser flip-flops are
 //! marked for synthesis and timing tools (`(* async_reg = "true" *)` in
 //! Verilog, `ASYNC_REG` in VHDL, each with a comment), and every Verilog file
 //! opens with `` `default_nettype none `` and restores `` `default_nettype wire ``

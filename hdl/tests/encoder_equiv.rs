@@ -219,7 +219,7 @@ fn check_encoder(n: u8, stim: &[(bool, bool, bool)]) -> Result<(u64, u64, u64), 
 // Tests
 // ---------------------------------------------------------------------------
 
-/// Proptest cases per encoder property (issue 11: raised from 16). The
+/// Proptest cases per encoder property (raised from 16). The
 /// three properties together cost ≈ 15 s at 256 cases on a loaded 2-core
 /// machine (load 6; 0.95 s at 16), a few seconds on an idle one.
 const CASES: u32 = 256;

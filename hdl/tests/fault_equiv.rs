@@ -129,7 +129,7 @@ fn fault_hdl_passes_checks_and_emits_verilog() {
     common::passes_rust_hdl_checks_and_iverilog(HdlFault::new(), "fault");
 }
 
-/// SPEC §2 (issue 11 #4): `drv_enable` is driven straight from a flip-flop.
+/// SPEC §2: `drv_enable` is driven straight from a flip-flop.
 /// In the emitted Verilog its continuous assignment reads exactly one
 /// signal, the `armed` register's output, in both the fault unit and (via
 /// the fault unit's port) the core.

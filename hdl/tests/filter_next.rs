@@ -1,4 +1,4 @@
-//! `EncFilter::y_next` (issue 11) is the level `y` shows one cycle later:
+//! `EncFilter::y_next` is the level `y` shows one cycle later:
 //! checked against the model's `y` of the next cycle, on every cycle, for
 //! filter lengths 0 (bypass), 1, 3 and 15, with pulses shorter, equal to and
 //! longer than the filter and resets at random times.

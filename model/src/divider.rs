@@ -19,7 +19,7 @@
 //! cycle; `quotient` and `overflow` are registers, valid from the `done`
 //! cycle until the next `start`. `overflow` is decided in the first busy
 //! cycle (from the latched operands; `start` clears it), so that its
-//! comparison starts at flip-flops (issue 11: timing).
+//! comparison starts at flip-flops (timing).
 //!
 //! # Exact rule
 //!

@@ -219,7 +219,7 @@ impl Encoder {
     }
 
     /// Forces the `now` register to `now` (nothing else changes): the
-    /// next cycle shows it and counts on from it. A test force (issue 11),
+    /// next cycle shows it and counts on from it. A test force,
     /// so a run reaches the 32-bit wrap of `now`/EDGE_TIME/TICK_TIME
     /// without 2³² cycles; the rust-hdl twin has the same
     /// (`jcservo_hdl::encoder::Encoder::force_now`).

@@ -1,4 +1,4 @@
-//! The closed forms of issue 9's second round against stepping: the
+//! The closed forms of the fast-forward's second round against stepping: the
 //! divider's bare iterations (one long division), the velocity
 //! estimator's jump to its `done` cycle, and the DAC master's frame mode
 //! (SYNC↓ straight to SYNC↑, pins from the word).

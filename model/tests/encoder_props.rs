@@ -1,4 +1,4 @@
-//! Bad-input properties of the encoder front end (issue 2, "Bad input").
+//! Bad-input properties of the encoder front end (bad input).
 //!
 //! Expected values come from the SPEC rules, not from the model: the
 //! stimulus is built as a list of quadrature steps (+1, −1, hold, illegal)

@@ -1,4 +1,4 @@
-//! Fast-forward proof (issue 9): `JcservoCore::advance` against
+//! Fast-forward proof: `JcservoCore::advance` against
 //! `JcservoCore::step`, the bit-exact reference.
 //!
 //! ```text

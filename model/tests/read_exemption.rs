@@ -1,4 +1,4 @@
-//! The read-data exemption and the probe-less runs (issue 9, round 3):
+//! The read-data exemption and the probe-less runs (fast-forward, round 3):
 //! `JcservoCore::advance_reads`, `advance_reads_len` and `set_probe(false)`
 //! against `JcservoCore::step`, the bit-exact reference.
 //!

@@ -232,7 +232,7 @@ fn mt_method_within_edge_timing_bound_at_all_speeds() {
     }
 }
 
-/// The mutant run of issue 11: VELOCITY stuck at 0 at 0.1 rad/s
+/// The mutant run: VELOCITY stuck at 0 at 0.1 rad/s
 /// (0.38 count/period) passes every per-tick M check (error 0.38 < 1
 /// count) but fails the mean check; the real readings pass it.
 #[test]

@@ -1,7 +1,7 @@
 //! The sequential divider against exact integer division (u128 reference):
 //! `done` once per start, `quotient = ⌊N/d⌋` whenever it fits 32 bits,
 //! `overflow` exactly when it does not (or d = 0), and it finishes well
-//! inside the ~50-cycle budget of issue 2.
+//! inside the ~50-cycle budget of the divider.
 
 use jcservo_model::divider::{Divider, DividerIn, DividerOut};
 use jcservo_model::trace::{SigDef, Trace, DEFAULT_CLOCK_HZ};

@@ -1,4 +1,4 @@
-//! Fast-forward in the loop (issue 9): the thesis experiment through the
+//! Fast-forward in the loop: the thesis experiment through the
 //! co-simulation with the per-cycle model, the fast-forwarded model and, if
 //! it builds, Verilator in the loop; then a long run with rare encoder
 //! edges. Prints cycles/s, the real-time factor and the speed-up over

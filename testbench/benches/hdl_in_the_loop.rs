@@ -1,5 +1,5 @@
 //! HDL in the loop, side by side in one run (prints, asserts nothing): the
-//! thesis experiment of issue 8 (JCTOC k = 1024, r = 2 rad, T1O2 650, the
+//! thesis experiment (JCTOC k = 1024, r = 2 rad, T1O2 650, the
 //! thesis triangle, 1.5 s = 135 M cycles) co-simulated on the model and on
 //! the Verilated HDL, with cycles/s and the real-time factor (simulated
 //! time / wall time) of each; then the Icarus and GHDL replays of a window

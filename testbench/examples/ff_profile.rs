@@ -1,4 +1,4 @@
-//! Profiling driver for the fast-forward co-simulation (issue 9): runs the
+//! Profiling driver for the fast-forward co-simulation: runs the
 //! bench's thesis experiment with fast-forward `N` times (argument 1,
 //! default 3) and prints wall time, core calls and the real-time factor.
 //!

@@ -1,5 +1,5 @@
 //! How good would the sensor have to be for an observer to hold the thesis
-//! triangle within 2 × the ideal-sensor figure (issue 7)?  The floating
+//! triangle within 2 × the ideal-sensor figure?  The floating
 //! loop, JCTOC k = 1024, the thesis triangle, max |e1| for t ≥ 1.2 s in
 //! counts over r = 1.94 … 2.06, for:
 //!

@@ -24,7 +24,7 @@
 //! starts at rest at θ0 (ṙ(0) = 0) and tracks; its motion figures are those
 //! of the whole run read as one move, and the tracking error (max |e1|) is
 //! the figure that matters. With a small r and a long period it turns the
-//! encoder slowly: the rare-edge case of fast-forward (issue 9).
+//! encoder slowly: the rare-edge case of fast-forward.
 
 /// The shape of the reference.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

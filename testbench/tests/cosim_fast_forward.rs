@@ -1,4 +1,4 @@
-//! Fast-forward in the loop (issue 9): the co-simulation with
+//! Fast-forward in the loop: the co-simulation with
 //! `CosimConfig::fast_forward` (the World advances the core straight to its
 //! next event while the bus is idle) against the same run stepped cycle by
 //! cycle, the reference. Both must give the same trace, registers, DAC

@@ -1,4 +1,4 @@
-//! The rig's transaction-level paths (issue 9) against per-cycle stepping:
+//! The rig's transaction-level paths against per-cycle stepping:
 //! DAC frames run from SYNC↓ to SYNC↑ with the receiver fed from the word
 //! (`cosim::frames`), and bus accesses run phase by phase
 //! (`cosim::bus`). A scripted DSP on the World, fast-forwarded and not:

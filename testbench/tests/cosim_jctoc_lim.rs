@@ -1,4 +1,4 @@
-//! The bounded JCTOC (issue 12) through the co-simulated loop with a
+//! The bounded JCTOC through the co-simulated loop with a
 //! ±20 % plant-gain mismatch and the IDOB (ωn = 100 rad/s): the grid's
 //! worst case, k = 30 000 rad/s³ at r = 2 rad (before the plant-gain
 //! estimate: 1763 counts of overshoot with the weaker plant, 72 with the

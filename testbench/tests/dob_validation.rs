@@ -1,5 +1,5 @@
 //! The observer refuses what it cannot run, with messages that name the
-//! parameter (SPEC §4, issue 4).
+//! parameter (SPEC §4).
 
 use jcservo_dsp::dob::{Dob, DobError, DobSpec};
 use proptest::prelude::*;

@@ -1,4 +1,4 @@
-//! The bounded JCTOC (issue 12) on the floating loop: time-optimal under
+//! The bounded JCTOC on the floating loop: time-optimal under
 //! jerk k, acceleration A and velocity V, against the closed-form 7-segment
 //! rest-to-rest duration computed here from the profile (not from the law).
 //!

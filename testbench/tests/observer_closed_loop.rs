@@ -2,7 +2,7 @@
 //! SPEC §5): r = 2 rad, k = 1024, λ = 10.
 //!
 //! How the thesis's comparisons map onto simulation (see the report in
-//! issue 4 for the numbers):
+//! SPEC §4 for the numbers):
 //! * Chattering.  The thesis's chattering index comes from sensor noise on
 //!   hardware.  With an ideal sensor the only "chattering" left is the
 //!   triangle's own harmonics that every good observer must reproduce in u,

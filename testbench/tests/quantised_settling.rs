@@ -11,7 +11,7 @@
 //!   sub-count noise with margin, and is an order of magnitude below what
 //!   the raw registers give (measured ≈ 22 counts with raw M/T, ≈ 400–800
 //!   with the raw M register), so a regression to a limit cycle fails it.
-//! * t_s1, t_s2 within 5 samples of (r/2k)^{1/3} and 3× that (issue 4).
+//! * t_s1, t_s2 within 5 samples of (r/2k)^{1/3} and 3× that.
 //! * no sustained limit cycle: max |u| over the last 0.3 s ≤ 0.03 V — the
 //!   raw sensors' limit cycles need 0.04–0.2 V there; 0.03 V is 5.4 rad/s²,
 //!   about 5 % of the step's peak effort at k = 512.

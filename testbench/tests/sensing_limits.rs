@@ -1,4 +1,4 @@
-//! What limits T2O3 through a one-count encoder (issue 7; the full table is
+//! What limits T2O3 through a one-count encoder (the full table is
 //! `cargo run --release -p jcservo-testbench --example sensing_limits`).
 //!
 //! The law is given the exact state ([`WithheldResidual`]), except for a

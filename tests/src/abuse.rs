@@ -1,6 +1,6 @@
 //! EMIF abuse for the core-level stimulus: bus waveforms a correct DSP
 //! never produces, which model and HDL must still treat identically
-//! (issue 11, "Harder equivalence stimulus").
+//! (harder equivalence stimulus).
 //!
 //! Each [`Abuse`] kind is a short script of bus cycles ([`BusCycle`]) the
 //! stimulus plays instead of a legal transaction (see

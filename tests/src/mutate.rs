@@ -3,7 +3,7 @@
 //!
 //! - [`drop_parens`]: the first parenthesised group whose parentheses
 //!   matter loses them, e.g. `~(a & b)` becomes `~a & b` or `x & (a | b)`
-//!   becomes `x & a | b` — the classic printer bug (issue 3).
+//!   becomes `x & a | b` — the classic printer bug.
 //! - [`narrow_register`]: the first multi-bit register `reg [N:0] r_q`
 //!   becomes `reg [N-1:0] r_q` (an off-by-one width: its top bit is lost).
 //! - [`bump_localparam`]: a named constant plus one (a wrong reset value,

@@ -1,4 +1,4 @@
-//! Issue 3 proof for the whole core: the model's I/O under long stimulus
+//! The emitted HDL proven for the whole core: the model's I/O under long stimulus
 //! (`jcservo_tests::stimulus`) is replayed on the emitted core in Verilator
 //! (2 million cycles), Icarus (Verilog) and GHDL (VHDL) (its first 500 000)
 //! — all must pass every output on every cycle; the emitted core lints clean; the VHDL

@@ -1,4 +1,4 @@
-//! Four deliberate bugs edited into the emitted core's Verilog (issue 11),
+//! Four deliberate bugs edited into the emitted core's Verilog,
 //! each of which the proofs must catch: the model's recorded vectors
 //! replayed on Icarus, or, failing that, the VHDL ≡ Verilog miter (Yosys).
 //!

@@ -4,7 +4,7 @@
 //! beyond the maximum speed, glitches, illegal transitions, EMIF reads held
 //! ≥ 4 cycles, writes to every RW register incl. CLEAR, long DAC-write-free
 //! stretches (watchdog trips), resets shortly after DAC writes
-//! (mid-frame), and the EMIF abuse of issue 11 (AOE without ARE, ARE
+//! (mid-frame), and the EMIF abuse (AOE without ARE, ARE
 //! without AOE, CE rising before AWE, back-to-back strobes, reads during
 //! writes, reads shorter than 4 cycles, strobes during reset).
 

@@ -1,6 +1,6 @@
 //! The plant's gain relative to the model, estimated from the motion, so
 //! that the bounded JCTOC stays time optimal and overshoot-free on a plant
-//! whose gain is not the model's (issue 12: ±20 %).
+//! whose gain is not the model's (±20 %).
 //!
 //! # Why the observer alone is not enough
 //!

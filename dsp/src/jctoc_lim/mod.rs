@@ -1,5 +1,5 @@
 //! JCTOC that knows the drive's limits: time-optimal under jerk k,
-//! acceleration A and velocity V bounds (issue 12).
+//! acceleration A and velocity V bounds.
 //!
 //! ```text
 //!            e1,e2 (measured)      ┌──────── plan over the coming Ts (N sub-steps) ────────┐
@@ -57,7 +57,7 @@
 //!   equal the JCTOC's exactly.
 //! * The bounds are on the plant: θ̇ = ṙ − e2 ∈ [−V, V], θ̈ = r̈ − e3 ∈ [−A, A].
 //!
-//! # Plant-gain mismatch (±20 %, issue 12)
+//! # Plant-gain mismatch (±20 %)
 //!
 //! The law owns e3 = z and never measures it, so a plant of gain g·b
 //! behind an observer, which follows the plan as

@@ -105,7 +105,7 @@
 //! The default band (±1.5 counts / ±0.012 rad/s) replaced ±2 / ±0.008:
 //! IMP, MIMP and T2O3 gain (T2O3 by 1.5 ×), T1O2 loses ≈ 4 %.
 //!
-//! # Measured and not kept (issue 7 ideas, same runs, × ideal)
+//! # Measured and not kept (ideas tried, same runs, × ideal)
 //! * d̂ of this tick for the law side (the DOB stepped first, then the
 //!   law-side observer and play): T1O2 2.06 … 2.16, T2O3 2.75 … 3.69 over
 //!   r (before 1.98 … 2.13, 2.66 … 3.89): no better.

@@ -206,7 +206,7 @@ mod tests {
 
     #[test]
     fn twelve_to_ninety_is_sixty_over_eight() {
-        // Issue 13: 12 MHz × 60 / 8 = 90 MHz exactly; VCO 720 MHz in range.
+        // 12 MHz × 60 / 8 = 90 MHz exactly; VCO 720 MHz in range.
         let p = ice40_pll(12e6, 90e6).unwrap();
         assert_eq!(
             p,

@@ -1,4 +1,4 @@
-//! Verification and synthesis flows over generated Verilog/VHDL (issue 3).
+//! Verification and synthesis flows over generated Verilog/VHDL.
 //!
 //! ```text
 //!   model step() ──► Vectors (hex file, one line per cycle)
