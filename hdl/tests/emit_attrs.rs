@@ -2,7 +2,7 @@
 //! marked for synthesis and timing tools (`(* async_reg = "true" *)` in
 //! Verilog, `ASYNC_REG` in VHDL, each with a comment), and every Verilog file
 //! opens with `` `default_nettype none `` and restores `` `default_nettype wire ``
-//! at its end. The ground truth is the wording and the block's
+//! at its end. The ground truth is this rule and the block's
 //! documented structure (two synchroniser stages per channel, nothing else).
 
 use jcservo_hdl::core::JcservoCore;

@@ -43,8 +43,8 @@
 //!   no fault; see `fault`) else 0x8000. The code is decided when the write
 //!   arrives.
 //! - Every request first goes through one register stage (`req`,
-//!   `req_code`) and reaches the request register in the next cycle (issue
-//!   11: the clamp's comparators end in flip-flops; the HDL registers
+//!   `req_code`) and reaches the request register in the next cycle (timing:
+//!   the clamp's comparators end in flip-flops; the HDL registers
 //!   their results there).
 //! - `drv_enable` falling (entering FAULT, OUT_EN cleared) requests a
 //!   midscale frame.

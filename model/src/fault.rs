@@ -37,7 +37,7 @@
 //! (`>=`, never a wrap-around).
 //!
 //! **WATCHDOG is registered and the trip comparison pipelined** (timing,
-//! issues 3 and 11): the rules above use `watchdog` = the WATCHDOG input *of
+//! Fmax ≥ 90 MHz): the rules above use `watchdog` = the WATCHDOG input *of
 //! the previous cycle* (register `wd_q`, 0 after reset), and the test
 //! `wd_count >= watchdog - 1` is read from two flip-flop stages:
 //!

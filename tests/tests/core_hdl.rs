@@ -9,7 +9,7 @@ use jcservo_model::config::CoreConfig;
 use jcservo_tests::core_io::{emit_core, record_core, write_core};
 use std::time::Instant;
 
-/// Vector length of the long run on Verilator: the issue asks for ≥ 2
+/// Vector length of the long run on Verilator: at least 2
 /// million; the environment variable `JCSERVO_CORE_CYCLES` may set another
 /// length for local experiments (a bad value fails the test with a clear
 /// message).

@@ -1,5 +1,5 @@
 //! The long core stimulus (`jcservo_tests::stimulus`) really contains what
-//! the issue asks for, judged from the raw input waveforms with the SPEC §2
+//! it is meant to, judged from the raw input waveforms with the SPEC §2
 //! rules (not from the generator's internals): encoder motion up to and
 //! beyond the maximum speed, glitches, illegal transitions, EMIF reads held
 //! ≥ 4 cycles, writes to every RW register incl. CLEAR, long DAC-write-free
