@@ -33,6 +33,7 @@ use std::fmt;
 
 use serde::Deserialize;
 
+use crate::params::{self, IRQ_CYCLES_MIN};
 use crate::regs;
 
 /// Encoder counts per revolution after ×4 decoding (65536 lines).
@@ -260,10 +261,10 @@ impl CoreConfig {
                 self.standstill_periods,
             ));
         }
-        if !(4..=self.sample_div / 2).contains(&self.irq_cycles) {
+        if params::check_irq_cycles(self.sample_div, self.irq_cycles).is_err() {
             return Err(out_of_range(
                 "irq_cycles",
-                format!("in 4..={}", self.sample_div / 2),
+                format!("in {IRQ_CYCLES_MIN}..={}", self.sample_div / 2),
                 self.irq_cycles,
             ));
         }

@@ -27,6 +27,7 @@ pub mod encoder;
 pub mod event;
 pub mod fault;
 pub mod filter;
+pub mod params;
 pub mod quad;
 pub mod sampler;
 pub mod timer;

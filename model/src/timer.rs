@@ -17,7 +17,7 @@
 //! `count == S−1` in every cycle (both are 0 at power-up).
 
 use crate::event::check_skip;
-use crate::sampler::{check_sample_div, SamplerParamError};
+use crate::params::{check_sample_div, SamplerParamError};
 
 // ---------------------------------------------------------------------------
 // Ports

@@ -112,7 +112,7 @@
 use fixed::types::I16F16;
 
 use crate::divider::{Divider, DividerIn};
-use crate::sampler::{check_standstill_periods, check_vel_count_bits, SamplerParamError};
+use crate::params::{check_standstill_periods, check_vel_count_bits, SamplerParamError};
 use crate::timer::SampleTimer;
 
 mod fast;
