@@ -35,69 +35,13 @@ use crate::sampler::{Sampler, SamplerIn, SamplerOut};
 use crate::trace::{SigDef, Val};
 
 mod fast;
+mod ports;
+
+pub use ports::{CoreIn, CoreOut, Dir, Port, CLOCK, TOP};
 
 // ---------------------------------------------------------------------------
-// Ports (SPEC §2 contract)
+// Ports (SPEC §2 contract): module `ports`
 // ---------------------------------------------------------------------------
-
-/// Inputs of `jcservo_core` for one clock cycle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct CoreIn {
-    /// Synchronous reset, active high.
-    pub rst: bool,
-    /// Encoder channel A (asynchronous).
-    pub enc_a: bool,
-    /// Encoder channel B (asynchronous).
-    pub enc_b: bool,
-    /// EMIF chip enable, active low.
-    pub emif_ce_n: bool,
-    /// EMIF output enable, active low.
-    pub emif_aoe_n: bool,
-    /// EMIF read strobe, active low.
-    pub emif_are_n: bool,
-    /// EMIF write strobe, active low.
-    pub emif_awe_n: bool,
-    /// EMIF word address (5 bits).
-    pub emif_ea: u8,
-    /// EMIF write data.
-    pub emif_ed_in: u32,
-}
-
-impl Default for CoreIn {
-    /// Idle bus (all strobes high), encoder at 00, not in reset.
-    fn default() -> Self {
-        CoreIn {
-            rst: false,
-            enc_a: false,
-            enc_b: false,
-            emif_ce_n: true,
-            emif_aoe_n: true,
-            emif_are_n: true,
-            emif_awe_n: true,
-            emif_ea: 0,
-            emif_ed_in: 0,
-        }
-    }
-}
-
-/// Outputs of `jcservo_core` during one clock cycle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct CoreOut {
-    /// EMIF read data.
-    pub emif_ed_out: u32,
-    /// EMIF read-data output enable.
-    pub emif_ed_oe: bool,
-    /// DAC SPI clock (idles high).
-    pub dac_sclk: bool,
-    /// DAC SPI frame sync, active low.
-    pub dac_sync_n: bool,
-    /// DAC SPI data.
-    pub dac_sdin: bool,
-    /// Sample-tick interrupt to the DSP.
-    pub dsp_irq: bool,
-    /// Servo-on to the driver.
-    pub drv_enable: bool,
-}
 
 /// Internal signals of one cycle, for traces and white-box tests.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -191,18 +135,7 @@ impl JcservoCore {
             now: e.now,
             vel_mode: r.vel_mode,
         });
-        let f = self.fault.step(&FaultUnitIn {
-            rst,
-            tick: s.tick,
-            out_en: r.out_en,
-            qerr_fault: r.qerr_fault,
-            qerr: e.qerr,
-            overspeed: e.overspeed,
-            dac_code_wr: r.dac_code_wr,
-            clear: r.clear,
-            control_wr: r.control_wr,
-            watchdog: r.watchdog,
-        });
+        let f = self.fault.step(&fault_in(rst, &e, &r, &s));
         let d = self.dac.step(&DacControlIn {
             rst,
             dac_code: r.dac_code,
@@ -211,23 +144,7 @@ impl JcservoCore {
             drv_enable: f.drv_enable,
         });
         let status = status_word(&f, &d);
-        self.regs.step(&EmifRegsIn {
-            rst,
-            emif_ce_n: i.emif_ce_n,
-            emif_aoe_n: i.emif_aoe_n,
-            emif_are_n: i.emif_are_n,
-            emif_awe_n: i.emif_awe_n,
-            emif_ea: i.emif_ea,
-            emif_ed_in: i.emif_ed_in,
-            status,
-            position: s.snap_position,
-            velocity: s.snap_velocity.to_bits() as u32,
-            sample_count: s.snap_sample_count,
-            quad_errors: f.quad_errors,
-            edge_time: s.snap_edge_time,
-            tick_time: s.snap_tick_time,
-            config_word: self.config_word,
-        });
+        self.regs.step(&self.regs_in(i, &s, &f, &d));
         self.probe = CoreProbe {
             encoder: e,
             sampler: s,
@@ -236,15 +153,59 @@ impl JcservoCore {
             dac: d,
             status,
         };
-        CoreOut {
-            emif_ed_out: r.emif_ed_out,
-            emif_ed_oe: r.emif_ed_oe,
-            dac_sclk: d.dac_sclk,
-            dac_sync_n: d.dac_sync_n,
-            dac_sdin: d.dac_sdin,
-            dsp_irq: s.dsp_irq,
-            drv_enable: f.drv_enable,
+        core_out(&r, &s, &f, &d)
+    }
+
+    /// The register bank's inputs this cycle: the bus from `i`, the
+    /// snapshots and STATUS from the other blocks' outputs `s`, `f`, `d`.
+    fn regs_in(&self, i: &CoreIn, s: &SamplerOut, f: &FaultUnitOut, d: &DacOut) -> EmifRegsIn {
+        EmifRegsIn {
+            rst: i.rst,
+            emif_ce_n: i.emif_ce_n,
+            emif_aoe_n: i.emif_aoe_n,
+            emif_are_n: i.emif_are_n,
+            emif_awe_n: i.emif_awe_n,
+            emif_ea: i.emif_ea,
+            emif_ed_in: i.emif_ed_in,
+            status: status_word(f, d),
+            position: s.snap_position,
+            velocity: s.snap_velocity.to_bits() as u32,
+            sample_count: s.snap_sample_count,
+            quad_errors: f.quad_errors,
+            edge_time: s.snap_edge_time,
+            tick_time: s.snap_tick_time,
+            config_word: self.config_word,
         }
+    }
+}
+
+/// The fault unit's inputs this cycle, from the encoder's, the sampler's
+/// and the register bank's outputs.
+fn fault_in(rst: bool, e: &EncoderOut, r: &EmifRegsOut, s: &SamplerOut) -> FaultUnitIn {
+    FaultUnitIn {
+        rst,
+        tick: s.tick,
+        out_en: r.out_en,
+        qerr_fault: r.qerr_fault,
+        qerr: e.qerr,
+        overspeed: e.overspeed,
+        dac_code_wr: r.dac_code_wr,
+        clear: r.clear,
+        control_wr: r.control_wr,
+        watchdog: r.watchdog,
+    }
+}
+
+/// The core's outputs, from the blocks' outputs of the same cycle.
+fn core_out(r: &EmifRegsOut, s: &SamplerOut, f: &FaultUnitOut, d: &DacOut) -> CoreOut {
+    CoreOut {
+        emif_ed_out: r.emif_ed_out,
+        emif_ed_oe: r.emif_ed_oe,
+        dac_sclk: d.dac_sclk,
+        dac_sync_n: d.dac_sync_n,
+        dac_sdin: d.dac_sdin,
+        dsp_irq: s.dsp_irq,
+        drv_enable: f.drv_enable,
     }
 }
 
@@ -274,75 +235,69 @@ pub fn status_word(f: &FaultUnitOut, d: &DacOut) -> u32 {
 /// ├ fault        status, quad_errors, fault, armed
 /// └ dac          busy
 /// ```
-pub const TRACE_TOP: &str = "jcservo_core";
+pub const TRACE_TOP: &str = TOP;
 
-/// The signals of a core VCD trace (top scope [`TRACE_TOP`]): every port
-/// and the key internal state of each block, in the order of
-/// [`trace_values`].
-pub const TRACE_SIGNALS: &[SigDef] = &[
-    SigDef::wire("", "rst", 1),
-    SigDef::wire("", "enc_a", 1),
-    SigDef::wire("", "enc_b", 1),
-    SigDef::wire("", "emif_ce_n", 1),
-    SigDef::wire("", "emif_aoe_n", 1),
-    SigDef::wire("", "emif_are_n", 1),
-    SigDef::wire("", "emif_awe_n", 1),
-    SigDef::wire("", "emif_ea", 5),
-    SigDef::wire("", "emif_ed_in", 32),
-    SigDef::wire("", "emif_ed_out", 32),
-    SigDef::wire("", "emif_ed_oe", 1),
-    SigDef::wire("", "dac_sclk", 1),
-    SigDef::wire("", "dac_sync_n", 1),
-    SigDef::wire("", "dac_sdin", 1),
-    SigDef::wire("", "dsp_irq", 1),
-    SigDef::wire("", "drv_enable", 1),
-    SigDef::wire("encoder", "position", 32),
-    SigDef::wire("encoder", "now", 32),
-    SigDef::wire("encoder", "edge_time", 32),
-    SigDef::wire("encoder", "edge_pulse", 1),
-    SigDef::wire("encoder", "qerr", 1),
-    SigDef::wire("encoder", "overspeed", 1),
-    SigDef::wire("sampler", "tick", 1),
-    SigDef::wire("sampler", "snap_position", 32),
-    SigDef::wire("sampler", "snap_velocity", 32),
-    SigDef::wire("sampler", "snap_sample_count", 32),
-    SigDef::wire("regs", "out_en", 1),
-    SigDef::wire("regs", "vel_mode", 1),
-    SigDef::wire("regs", "qerr_fault", 1),
-    SigDef::wire("regs", "dac_code", 16),
-    SigDef::wire("regs", "dac_code_wr", 1),
-    SigDef::wire("regs", "watchdog", 32),
-    SigDef::wire("fault", "status", 32),
-    SigDef::wire("fault", "quad_errors", 32),
-    SigDef::wire("fault", "fault", 1),
-    SigDef::wire("fault", "armed", 1),
-    SigDef::wire("dac", "busy", 1),
+/// The block internals of a core trace: (scope, name, width), in the
+/// order of [`trace_values`] after the ports.
+const INTERNALS: [(&str, &str, u32); 21] = [
+    ("encoder", "position", 32),
+    ("encoder", "now", 32),
+    ("encoder", "edge_time", 32),
+    ("encoder", "edge_pulse", 1),
+    ("encoder", "qerr", 1),
+    ("encoder", "overspeed", 1),
+    ("sampler", "tick", 1),
+    ("sampler", "snap_position", 32),
+    ("sampler", "snap_velocity", 32),
+    ("sampler", "snap_sample_count", 32),
+    ("regs", "out_en", 1),
+    ("regs", "vel_mode", 1),
+    ("regs", "qerr_fault", 1),
+    ("regs", "dac_code", 16),
+    ("regs", "dac_code_wr", 1),
+    ("regs", "watchdog", 32),
+    ("fault", "status", 32),
+    ("fault", "quad_errors", 32),
+    ("fault", "fault", 1),
+    ("fault", "armed", 1),
+    ("dac", "busy", 1),
 ];
 
 /// Number of signals in [`TRACE_SIGNALS`].
-pub const TRACE_LEN: usize = TRACE_SIGNALS.len();
+pub const TRACE_LEN: usize = CoreIn::LEN + CoreOut::LEN + INTERNALS.len();
+
+/// The signals of a core VCD trace (top scope [`TRACE_TOP`]): every port
+/// ([`CoreIn::PORTS`], then [`CoreOut::PORTS`], in the top scope) and the
+/// key internal state of each block, in the order of [`trace_values`].
+pub const TRACE_SIGNALS: &[SigDef] = &trace_signals();
+
+/// [`TRACE_SIGNALS`], built from the port tables and [`INTERNALS`].
+const fn trace_signals() -> [SigDef; TRACE_LEN] {
+    let mut v = [const { SigDef::wire("", "", 0) }; TRACE_LEN];
+    let mut k = 0;
+    while k < TRACE_LEN {
+        let s = if k < CoreIn::LEN {
+            let p = CoreIn::PORTS[k];
+            SigDef::wire("", p.name, p.width)
+        } else if k < CoreIn::LEN + CoreOut::LEN {
+            let p = CoreOut::PORTS[k - CoreIn::LEN];
+            SigDef::wire("", p.name, p.width)
+        } else {
+            let (scope, name, width) = INTERNALS[k - CoreIn::LEN - CoreOut::LEN];
+            SigDef::wire(scope, name, width)
+        };
+        // the placeholder holds borrowed strings only: nothing to drop
+        std::mem::forget(std::mem::replace(&mut v[k], s));
+        k += 1;
+    }
+    v
+}
 
 /// One row of a core trace ([`TRACE_SIGNALS`] order) for a stepped cycle.
 pub fn trace_values(i: &CoreIn, o: &CoreOut, p: &CoreProbe) -> [Val; TRACE_LEN] {
     let b = |v: bool| Val::Bits(u64::from(v));
     let w = |v: u32| Val::Bits(u64::from(v));
-    [
-        b(i.rst),
-        b(i.enc_a),
-        b(i.enc_b),
-        b(i.emif_ce_n),
-        b(i.emif_aoe_n),
-        b(i.emif_are_n),
-        b(i.emif_awe_n),
-        w(u32::from(i.emif_ea)),
-        w(i.emif_ed_in),
-        w(o.emif_ed_out),
-        b(o.emif_ed_oe),
-        b(o.dac_sclk),
-        b(o.dac_sync_n),
-        b(o.dac_sdin),
-        b(o.dsp_irq),
-        b(o.drv_enable),
+    let internals = [
         w(p.encoder.position),
         w(p.encoder.now),
         w(p.encoder.edge_time),
@@ -364,5 +319,11 @@ pub fn trace_values(i: &CoreIn, o: &CoreOut, p: &CoreProbe) -> [Val; TRACE_LEN] 
         b(p.fault.fault),
         b(p.fault.armed),
         b(p.dac.busy),
-    ]
+    ];
+    let mut row = [Val::Bits(0); TRACE_LEN];
+    let ports = i.values().into_iter().chain(o.values()).map(w);
+    for (r, v) in row.iter_mut().zip(ports.chain(internals)) {
+        *r = v;
+    }
+    row
 }

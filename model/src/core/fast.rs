@@ -4,11 +4,10 @@
 //! The contract, and which blocks still step per cycle, are documented
 //! on [`JcservoCore::advance`].
 
-use super::{status_word, CoreIn, CoreOut, JcservoCore};
+use super::{core_out, fault_in, CoreIn, CoreOut, JcservoCore};
 use crate::dac::{DacControlIn, DacFrameTx};
 use crate::emif::EmifRegsIn;
 use crate::encoder::EncoderIn;
-use crate::fault::FaultUnitIn;
 use crate::sampler::SamplerIn;
 
 impl JcservoCore {
@@ -236,28 +235,8 @@ impl JcservoCore {
         let r = self.regs.outputs();
         let s = self.sampler.outputs();
         let e = self.encoder.outputs();
-        let f = self.fault.outputs(&FaultUnitIn {
-            rst: i.rst,
-            tick: s.tick,
-            out_en: r.out_en,
-            qerr_fault: r.qerr_fault,
-            qerr: e.qerr,
-            overspeed: e.overspeed,
-            dac_code_wr: r.dac_code_wr,
-            clear: r.clear,
-            control_wr: r.control_wr,
-            watchdog: r.watchdog,
-        });
-        let d = self.dac.outputs();
-        CoreOut {
-            emif_ed_out: r.emif_ed_out,
-            emif_ed_oe: r.emif_ed_oe,
-            dac_sclk: d.dac_sclk,
-            dac_sync_n: d.dac_sync_n,
-            dac_sdin: d.dac_sdin,
-            dsp_irq: s.dsp_irq,
-            drv_enable: f.drv_enable,
-        }
+        let f = self.fault.outputs(&fault_in(i.rst, &e, &r, &s));
+        core_out(&r, &s, &f, &self.dac.outputs())
     }
 
     /// Cycles (from this one) during which the outputs stay those of this
@@ -291,18 +270,7 @@ impl JcservoCore {
         let e = self.encoder.outputs();
         let r = self.regs.outputs();
         let s = self.sampler.outputs();
-        let fi = FaultUnitIn {
-            rst: false,
-            tick: s.tick,
-            out_en: r.out_en,
-            qerr_fault: r.qerr_fault,
-            qerr: e.qerr,
-            overspeed: e.overspeed,
-            dac_code_wr: r.dac_code_wr,
-            clear: r.clear,
-            control_wr: r.control_wr,
-            watchdog: r.watchdog,
-        };
+        let fi = fault_in(false, &e, &r, &s);
         let f = self.fault.outputs(&fi);
         let d = self.dac.outputs();
         let mut n = self.fault.next_event(&fi);
@@ -334,23 +302,7 @@ impl JcservoCore {
         if n == 1 {
             return (1, None);
         }
-        let ri = EmifRegsIn {
-            rst: false,
-            emif_ce_n: i.emif_ce_n,
-            emif_aoe_n: i.emif_aoe_n,
-            emif_are_n: i.emif_are_n,
-            emif_awe_n: i.emif_awe_n,
-            emif_ea: i.emif_ea,
-            emif_ed_in: i.emif_ed_in,
-            status: status_word(&f, &d),
-            position: s.snap_position,
-            velocity: s.snap_velocity.to_bits() as u32,
-            sample_count: s.snap_sample_count,
-            quad_errors: f.quad_errors,
-            edge_time: s.snap_edge_time,
-            tick_time: s.snap_tick_time,
-            config_word: self.config_word,
-        };
+        let ri = self.regs_in(i, &s, &f, &d);
         if !(reads && self.regs.settles(&ri)) {
             n = n.min(self.regs.next_event(&ri));
             if n == 1 {
