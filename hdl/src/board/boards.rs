@@ -12,7 +12,7 @@
 //! UART are left out. Arty: Pmod JA–JD and the chipKIT `ck_io` header
 //! (Digilent's master XDC names).
 
-use super::{Board, BoardError, BusClocking, Family, HeaderPin, PinAssign};
+use super::{board_ports, Board, BoardError, BusClocking, Family, HeaderPin, PinAssign};
 
 /// Names of the known boards.
 pub const BOARD_NAMES: [&str; 3] = ["hx8k-breakout", "hx8k-breakout-eclkout", "arty-a7-35"];
@@ -111,21 +111,19 @@ fn assign(order: &[(&str, usize)], pins: &[&str]) -> Vec<PinAssign> {
     v
 }
 
-const ORDER_REST: [(&str, usize); 13] = [
-    ("emif_ed", 32),
-    ("emif_ea", 5),
-    ("emif_ce_n", 1),
-    ("emif_aoe_n", 1),
-    ("emif_are_n", 1),
-    ("emif_awe_n", 1),
-    ("enc_a", 1),
-    ("enc_b", 1),
-    ("dac_sclk", 1),
-    ("dac_sync_n", 1),
-    ("dac_sdin", 1),
-    ("dsp_irq", 1),
-    ("drv_enable", 1),
-];
+/// The board ports but the clock, in the order the header pins are handed
+/// out: the EMIF ports first, widest first (data, address, strobes), then
+/// the others in [`board_ports`] order.
+fn pin_order(bus: BusClocking) -> Vec<(String, usize)> {
+    let ports = board_ports(bus)
+        .into_iter()
+        .skip(1)
+        .map(|p| (p.name, p.width));
+    let (mut v, rest): (Vec<_>, Vec<_>) = ports.partition(|(n, _)| n.starts_with("emif_"));
+    v.sort_by_key(|&(_, w)| std::cmp::Reverse(w));
+    v.extend(rest);
+    v
+}
 
 fn hx8k(bus: BusClocking) -> Board {
     let header = hx8k_header();
@@ -138,8 +136,9 @@ fn hx8k(bus: BusClocking) -> Board {
         .map(|h| h.pin.as_str())
         .filter(|p| *p != "J3" && *p != "T10")
         .collect();
+    let rest = pin_order(bus);
     let mut order = vec![(clock, 1)];
-    order.extend(ORDER_REST);
+    order.extend(rest.iter().map(|(n, w)| (n.as_str(), *w)));
     let mut pins = vec![clock_pin];
     pins.extend(usable);
     Board {
@@ -170,8 +169,9 @@ fn hx8k(bus: BusClocking) -> Board {
 
 fn arty() -> Board {
     let header = arty_header();
+    let rest = pin_order(BusClocking::Asynchronous);
     let mut order = vec![("clk_osc", 1)];
-    order.extend(ORDER_REST);
+    order.extend(rest.iter().map(|(n, w)| (n.as_str(), *w)));
     // Data bus on JB, JC, JD and ck_io0..7; the rest on ck_io and JA.
     let by = |h: &str| -> Vec<&str> {
         ARTY_HEADERS

@@ -48,6 +48,7 @@ pub mod top;
 pub use boards::{by_name, BOARD_NAMES, DEFAULT_BOARD};
 pub use pll::{ClockGen, Ice40Pll, Mmcm, CLOCK_TOLERANCE};
 
+use jcservo_model::core::{CoreIn, CoreOut, Port};
 use std::collections::BTreeMap;
 
 /// FPGA family of a board (selects primitives and tools).
@@ -208,30 +209,34 @@ pub enum BoardError {
     },
 }
 
-/// The board ports for a core whose ports are `core` (SPEC §2 names).
+/// The board's bidirectional EMIF data port: the core's `emif_ed_in`,
+/// `emif_ed_out` and `emif_ed_oe` merged on the pads.
+pub const EMIF_ED: &str = "emif_ed";
+
+/// The board ports (see the [module rules](self)): the clock input, then
+/// the core's ports in [`CoreIn::PORTS`]/[`CoreOut::PORTS`] order without
+/// `rst` (made on the board), the write data standing for [`EMIF_ED`] and
+/// the read data and its enable left out (merged into it).
 pub fn board_ports(bus: BusClocking) -> Vec<BoardPort> {
     use crate::emit::PortDir::{In, InOut, Out};
-    let p = |name: &str, width: usize, dir| BoardPort {
+    let (i, o) = (CoreIn::NAME, CoreOut::NAME);
+    let p = |name: &str, width: u32, dir| BoardPort {
         name: name.into(),
-        width,
+        width: width as usize,
         dir,
     };
-    vec![
-        p(clock_port(bus), 1, In),
-        p("enc_a", 1, In),
-        p("enc_b", 1, In),
-        p("emif_ce_n", 1, In),
-        p("emif_aoe_n", 1, In),
-        p("emif_are_n", 1, In),
-        p("emif_awe_n", 1, In),
-        p("emif_ea", 5, In),
-        p("emif_ed", 32, InOut),
-        p("dac_sclk", 1, Out),
-        p("dac_sync_n", 1, Out),
-        p("dac_sdin", 1, Out),
-        p("dsp_irq", 1, Out),
-        p("drv_enable", 1, Out),
-    ]
+    let mut v = vec![p(clock_port(bus), 1, In)];
+    for q in CoreIn::PORTS.iter().filter(|q| q.name != i.rst) {
+        v.push(match q.name == i.emif_ed_in {
+            true => p(EMIF_ED, q.width, InOut),
+            false => p(q.name, q.width, In),
+        });
+    }
+    let merged = |q: &&Port| q.name == o.emif_ed_out || q.name == o.emif_ed_oe;
+    for q in CoreOut::PORTS.iter().filter(|q| !merged(q)) {
+        v.push(p(q.name, q.width, Out));
+    }
+    v
 }
 
 /// Name of the clock input port.

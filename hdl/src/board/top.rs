@@ -22,6 +22,7 @@ use crate::emit::ir::{
     BinOp, BlackBoxPort, CmpOp, Conn, Ex, Instance, Module, Param, Reg, Stmt, Sym, SymKind, TEx, Ty,
 };
 use crate::emit::{EmitError, PortDir, PortInfo};
+use jcservo_model::core::{CoreIn, CoreOut, CLOCK};
 
 /// Name of the generated top module/entity.
 pub const TOP_NAME: &str = "jcservo_top";
@@ -127,7 +128,7 @@ pub fn build(board: &Board, gen: ClockGen, core_ports: &[PortInfo]) -> Result<Mo
     let (clk, lock) = match gen {
         ClockGen::Direct => (clk_in, None),
         ClockGen::Ice40(p) => {
-            let clk = b.sym("clk", 1, StubOut);
+            let clk = b.sym(CLOCK.name, 1, StubOut);
             let lock = b.sym("pll_lock", 1, StubOut);
             let resetb = b.sym("pll_resetb", 1, StubIn);
             let bypass = b.sym("pll_bypass", 1, StubIn);
@@ -161,7 +162,7 @@ pub fn build(board: &Board, gen: ClockGen, core_ports: &[PortInfo]) -> Result<Mo
             (clk, Some(lock))
         }
         ClockGen::Mmcm(m) => {
-            let clk = b.sym("clk", 1, StubOut);
+            let clk = b.sym(CLOCK.name, 1, StubOut);
             let unbuf = b.sym("mmcm_clkout0", 1, StubOut);
             let fb = b.sym("mmcm_clkfb", 1, StubOut);
             let lock = b.sym("mmcm_locked", 1, StubOut);
@@ -264,7 +265,7 @@ pub fn build(board: &Board, gen: ClockGen, core_ports: &[PortInfo]) -> Result<Mo
     b.assign(core_rst, e);
 
     // Data pads.
-    let ed = port["emif_ed"];
+    let ed = port[super::EMIF_ED];
     let pad_in = b.sym("pad_in", 32, StubOut);
     let ed_out = b.sym("core_ed_out", 32, StubOut);
     let ed_oe = b.sym("core_ed_oe", 1, StubOut);
@@ -320,19 +321,20 @@ pub fn build(board: &Board, gen: ClockGen, core_ports: &[PortInfo]) -> Result<Mo
 
     // Bus inputs to the core.
     let mut to_core = std::collections::BTreeMap::new();
+    let (ci, co) = (CoreIn::NAME, CoreOut::NAME);
     let strobes = [
-        ("emif_ce_n", "ce_n"),
-        ("emif_aoe_n", "aoe_n"),
-        ("emif_are_n", "are_n"),
-        ("emif_awe_n", "awe_n"),
+        (ci.emif_ce_n, "ce_n"),
+        (ci.emif_aoe_n, "aoe_n"),
+        (ci.emif_are_n, "are_n"),
+        (ci.emif_awe_n, "awe_n"),
     ];
     match board.bus {
         BusClocking::Synchronous => {
             for (p, _) in strobes {
                 to_core.insert(p.to_string(), port[p]);
             }
-            to_core.insert("emif_ea".into(), port["emif_ea"]);
-            to_core.insert("emif_ed_in".into(), pad_in);
+            to_core.insert(ci.emif_ea.into(), port[ci.emif_ea]);
+            to_core.insert(ci.emif_ed_in.into(), pad_in);
         }
         BusClocking::Asynchronous => {
             let mut via = |b: &mut B, core: &str, src: usize, base: &str, init, sync| {
@@ -345,20 +347,25 @@ pub fn build(board: &Board, gen: ClockGen, core_ports: &[PortInfo]) -> Result<Mo
             for (p, base) in strobes {
                 via(&mut b, p, port[p], base, 1, true);
             }
-            via(&mut b, "emif_ea", port["emif_ea"], "ea", 0, false);
-            via(&mut b, "emif_ed_in", pad_in, "ed_in", 0, false);
+            via(&mut b, ci.emif_ea, port[ci.emif_ea], "ea", 0, false);
+            via(&mut b, ci.emif_ed_in, pad_in, "ed_in", 0, false);
         }
     }
 
     // The core instance, in the core's port order.
     let mut conns = vec![];
     for p in core_ports {
-        let s = match p.name.as_str() {
-            "clk" => clk,
-            "rst" => core_rst,
-            "emif_ed_out" => ed_out,
-            "emif_ed_oe" => ed_oe,
-            n => match to_core.get(n).or_else(|| port.get(n)) {
+        let n = p.name.as_str();
+        let s = if n == CLOCK.name {
+            clk
+        } else if n == ci.rst {
+            core_rst
+        } else if n == co.emif_ed_out {
+            ed_out
+        } else if n == co.emif_ed_oe {
+            ed_oe
+        } else {
+            match to_core.get(n).or_else(|| port.get(n)) {
                 Some(&s) => s,
                 None => {
                     return Err(EmitError::Unsupported {
@@ -366,7 +373,7 @@ pub fn build(board: &Board, gen: ClockGen, core_ports: &[PortInfo]) -> Result<Mo
                         what: format!("core port `{n}` has no board connection"),
                     })
                 }
-            },
+            }
         };
         if b.width(s) != p.width {
             return Err(EmitError::Unsupported {

@@ -10,8 +10,8 @@
 //! ```
 //!
 //! # Rules
-//! * A column is found by its port name: inputs in [`IN_PORTS`], outputs in
-//!   [`OUT_PORTS`]; a design port that is neither is an error naming it
+//! * A column is found by its port name: inputs in [`CoreIn::PORTS`],
+//!   outputs in [`CoreOut::PORTS`]; a design port that is neither is an error naming it
 //!   ([`check_ports`]), so a renamed port never silently reads 0.
 //! * Booleans are 1-bit columns (`true` = 1); `emif_ea` and the data buses
 //!   are their integer values, which must fit the port's width.
@@ -20,85 +20,25 @@
 use super::tb::DesignPorts;
 use super::vectors::{VectorFile, VectorWriter};
 use super::{emitted, FlowError};
-use crate::emit::{self, Emitted, Header};
+use crate::emit::{self, Emitted, Header, Lang};
 use jcservo_model::config::CoreConfig;
-use jcservo_model::core::{CoreIn, CoreOut};
+use jcservo_model::core::{CoreIn, CoreOut, Port};
 use std::path::{Path, PathBuf};
 
 /// Top module/entity name of the emitted core.
-pub const TOP: &str = "jcservo_core";
+pub use jcservo_model::core::TOP;
 
-/// The core's input ports (SPEC §2), in [`in_values`] order.
-pub const IN_PORTS: [&str; 9] = [
-    "rst",
-    "enc_a",
-    "enc_b",
-    "emif_ce_n",
-    "emif_aoe_n",
-    "emif_are_n",
-    "emif_awe_n",
-    "emif_ea",
-    "emif_ed_in",
-];
-
-/// The core's output ports (SPEC §2), in [`out_values`] order.
-pub const OUT_PORTS: [&str; 7] = [
-    "emif_ed_out",
-    "emif_ed_oe",
-    "dac_sclk",
-    "dac_sync_n",
-    "dac_sdin",
-    "dsp_irq",
-    "drv_enable",
-];
-
-/// The values of `i` in [`IN_PORTS`] order.
-pub fn in_values(i: &CoreIn) -> [u32; 9] {
-    [
-        i.rst as u32,
-        i.enc_a as u32,
-        i.enc_b as u32,
-        i.emif_ce_n as u32,
-        i.emif_aoe_n as u32,
-        i.emif_are_n as u32,
-        i.emif_awe_n as u32,
-        i.emif_ea as u32,
-        i.emif_ed_in,
-    ]
+/// The names of `ports`, in order.
+fn names(ports: &[Port]) -> impl Iterator<Item = &'static str> + '_ {
+    ports.iter().map(|p| p.name)
 }
 
-/// The values of `o` in [`OUT_PORTS`] order.
-pub fn out_values(o: &CoreOut) -> [u32; 7] {
-    [
-        o.emif_ed_out,
-        o.emif_ed_oe as u32,
-        o.dac_sclk as u32,
-        o.dac_sync_n as u32,
-        o.dac_sdin as u32,
-        o.dsp_irq as u32,
-        o.drv_enable as u32,
-    ]
-}
-
-/// The value of input port `name` in `i` (SPEC §2 names), if it is one.
-pub fn in_value(i: &CoreIn, name: &str) -> Option<u32> {
-    let k = IN_PORTS.iter().position(|&n| n == name)?;
-    Some(in_values(i)[k])
-}
-
-/// The value of output port `name` in `o` (SPEC §2 names), if it is one.
-pub fn out_value(o: &CoreOut, name: &str) -> Option<u32> {
-    let k = OUT_PORTS.iter().position(|&n| n == name)?;
-    Some(out_values(o)[k])
-}
-
-/// Column indices of `d`'s ports into [`in_values`]/[`out_values`]; an error
+/// Column indices of `d`'s ports into [`CoreIn::values`]/[`CoreOut::values`]; an error
 /// names the first port the model does not have.
 fn columns(d: &DesignPorts) -> Result<(Vec<usize>, Vec<usize>), FlowError> {
-    let find = |names: &[&str], p: &str, what: &str, ty: &str| {
-        names
-            .iter()
-            .position(|&n| n == p)
+    let find = |ports: &[Port], p: &str, what: &str, ty: &str| {
+        names(ports)
+            .position(|n| n == p)
             .ok_or_else(|| FlowError::BadPort {
                 port: p.to_string(),
                 msg: format!("{what} unknown to the model's {ty} (SPEC §2 names expected)"),
@@ -107,12 +47,12 @@ fn columns(d: &DesignPorts) -> Result<(Vec<usize>, Vec<usize>), FlowError> {
     let ins = d
         .inputs
         .iter()
-        .map(|p| find(&IN_PORTS, &p.name, "input", "CoreIn"))
+        .map(|p| find(&CoreIn::PORTS, &p.name, "input", "CoreIn"))
         .collect::<Result<_, _>>()?;
     let outs = d
         .outputs
         .iter()
-        .map(|p| find(&OUT_PORTS, &p.name, "output", "CoreOut"))
+        .map(|p| find(&CoreOut::PORTS, &p.name, "output", "CoreOut"))
         .collect::<Result<_, _>>()?;
     Ok((ins, outs))
 }
@@ -131,12 +71,27 @@ pub fn core_header(generator: &str, cfg: &CoreConfig) -> Header {
     }
 }
 
-/// Both languages of the core for `cfg` (Verilog first), top [`TOP`].
-pub fn emit_core(cfg: &CoreConfig, header: &Header) -> Result<(Emitted, Emitted), String> {
+/// The core's HDL for `cfg` in each of `langs` (in the emitter's order,
+/// Verilog first), top [`TOP`], every file headed by `header` (for
+/// `jcservo gen`: [`core_header`] with its generator id).
+pub fn emit_core_langs(
+    cfg: &CoreConfig,
+    langs: &[Lang],
+    header: &Header,
+) -> Result<Vec<Emitted>, String> {
     let hdl = crate::core::JcservoCore::new(cfg).map_err(|e| e.to_string())?;
-    let mut v = emit::emit_all(&hdl, TOP, header).map_err(|e| format!("HDL generation: {e}"))?;
-    let x = v.pop().ok_or("HDL generation: no VHDL")?;
-    let v = v.pop().ok_or("HDL generation: no Verilog")?;
+    let all = emit::emit_all(&hdl, TOP, header).map_err(|e| format!("HDL generation: {e}"))?;
+    Ok(all
+        .into_iter()
+        .filter(|e| langs.contains(&e.lang))
+        .collect())
+}
+
+/// Both languages of the core for `cfg` (Verilog, VHDL): [`emit_core_langs`].
+pub fn emit_core(cfg: &CoreConfig, header: &Header) -> Result<(Emitted, Emitted), String> {
+    let mut e = emit_core_langs(cfg, &[Lang::Verilog, Lang::Vhdl], header)?.into_iter();
+    let v = e.next().ok_or("HDL generation: no Verilog")?;
+    let x = e.next().ok_or("HDL generation: no VHDL")?;
     Ok((v, x))
 }
 
@@ -180,7 +135,7 @@ impl CoreVectorWriter {
     /// Appends one cycle: the inputs applied during it and the outputs
     /// during it (the model's `step()` convention).
     pub fn push(&mut self, i: &CoreIn, o: &CoreOut) -> Result<(), FlowError> {
-        let (iv, ov) = (in_values(i), out_values(o));
+        let (iv, ov) = (i.values(), o.values());
         for (v, &k) in self.ins.iter_mut().zip(&self.in_cols) {
             *v = iv[k];
         }
@@ -206,28 +161,10 @@ mod tests {
     use super::*;
     use crate::flow::vectors::ports;
 
-    /// Distinct values per field, so a swapped column shows.
+    /// Distinct values per port, so a swapped column shows.
     fn sample() -> (CoreIn, CoreOut) {
-        let i = CoreIn {
-            rst: true,
-            enc_a: false,
-            enc_b: true,
-            emif_ce_n: false,
-            emif_aoe_n: true,
-            emif_are_n: false,
-            emif_awe_n: true,
-            emif_ea: 0x15,
-            emif_ed_in: 0xdead_beef,
-        };
-        let o = CoreOut {
-            emif_ed_out: 0x0123_4567,
-            emif_ed_oe: true,
-            dac_sclk: false,
-            dac_sync_n: true,
-            dac_sdin: false,
-            dsp_irq: true,
-            drv_enable: false,
-        };
+        let i = CoreIn::from_values(&[1, 0, 1, 0, 1, 0, 1, 0x15, 0xdead_beef]);
+        let o = CoreOut::from_values(&[0x0123_4567, 1, 0, 1, 0, 1, 0]);
         (i, o)
     }
 
@@ -250,10 +187,6 @@ mod tests {
         let text = std::fs::read_to_string(&f.path).unwrap();
         std::fs::remove_file(&f.path).unwrap();
         assert_eq!(text, "deadbeef 15 1 1 1 01234567 1\n");
-        assert_eq!(in_value(&i, "emif_ea"), Some(0x15));
-        assert_eq!(out_value(&o, "dac_sync_n"), Some(1));
-        assert_eq!(in_value(&i, "clk"), None);
-        assert_eq!(out_value(&o, "rst"), None);
     }
 
     #[test]
@@ -293,12 +226,12 @@ mod tests {
             assert_eq!((d.top.as_str(), d.clock.as_str()), (TOP, "clk"));
             let mut a = ins.clone();
             a.sort_unstable();
-            let mut b = IN_PORTS.to_vec();
+            let mut b: Vec<&str> = names(&CoreIn::PORTS).collect();
             b.sort_unstable();
             assert_eq!(a, b);
             let mut a = outs.clone();
             a.sort_unstable();
-            let mut b = OUT_PORTS.to_vec();
+            let mut b: Vec<&str> = names(&CoreOut::PORTS).collect();
             b.sort_unstable();
             assert_eq!(a, b);
         }

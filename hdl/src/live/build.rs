@@ -3,7 +3,7 @@
 //! ```text
 //!   target/live/verilator-<hash>/
 //!     src/*.v        the design, copied (compile order on the command line)
-//!     wrapper.cpp    the C ABI (WRAPPER_CPP)
+//!     wrapper.cpp    the C ABI (wrapper_cpp)
 //!     obj/           Verilator's C++ and objects (-Mdir obj)
 //!     build.log      the full Verilator + make + g++ output
 //!     libjc.so       the library (`verilator … -o ../libjc.so`)
@@ -22,10 +22,32 @@
 
 use super::cache::{ensure, live_root, BuildDir, Fnv1a};
 use crate::flow::{io_err, require_tool, run_tool, FlowError};
+use jcservo_model::core::{CoreIn, CoreOut, Port, CLOCK};
 use std::path::{Path, PathBuf};
 
-/// The C++ wrapper compiled into every library.
-pub const WRAPPER_CPP: &str = include_str!("wrapper.cpp");
+/// The C++ wrapper's template: the port lines are `@JC_…@` markers.
+const WRAPPER_TEMPLATE: &str = include_str!("wrapper.cpp");
+
+/// The C++ wrapper compiled into every library: [`WRAPPER_TEMPLATE`] with
+/// the ports of [`CoreIn::PORTS`]/[`CoreOut::PORTS`] filled in (one
+/// `uint32_t` field each, in field order; inputs masked to their width).
+pub fn wrapper_cpp() -> String {
+    let lines = |f: &dyn Fn(&Port) -> String, ports: &[Port]| {
+        ports.iter().map(f).collect::<Vec<_>>().join("\n")
+    };
+    let field = |p: &Port| format!("    uint32_t {};", p.name);
+    let set = |p: &Port| match p.width {
+        32 => format!("    t->{0} = in->{0};", p.name),
+        w => format!("    t->{0} = in->{0} & {1:#x}u;", p.name, (1u32 << w) - 1),
+    };
+    let get = |p: &Port| format!("    out->{0} = (uint32_t)t->{0};", p.name);
+    WRAPPER_TEMPLATE
+        .replace("@JC_IN_FIELDS@", &lines(&field, &CoreIn::PORTS))
+        .replace("@JC_OUT_FIELDS@", &lines(&field, &CoreOut::PORTS))
+        .replace("@JC_SET_INPUTS@", &lines(&set, &CoreIn::PORTS))
+        .replace("@JC_GET_OUTPUTS@", &lines(&get, &CoreOut::PORTS))
+        .replace("@JC_CLOCK@", CLOCK.name)
+}
 
 /// Recipe tag in the hash: bump when the build steps change.
 const RECIPE: &str = "jcservo-live-verilator v1";
@@ -88,7 +110,7 @@ fn build_hash(s: &Sources, flags: &[String], version: &str) -> String {
     for f in flags {
         h.item(f.as_bytes());
     }
-    h.item(s.top.as_bytes()).item(WRAPPER_CPP.as_bytes());
+    h.item(s.top.as_bytes()).item(wrapper_cpp().as_bytes());
     for (name, text) in &s.files {
         h.item(name.as_bytes()).item(text.as_bytes());
     }
@@ -101,7 +123,7 @@ fn build_into(dir: &Path, s: &Sources, flags: &[String]) -> Result<(), FlowError
     let mut args = flags.to_vec();
     args.extend(["--top-module".to_string(), s.top.clone()]);
     let wrapper = dir.join("wrapper.cpp");
-    std::fs::write(&wrapper, WRAPPER_CPP).map_err(io_err(&wrapper))?;
+    std::fs::write(&wrapper, wrapper_cpp()).map_err(io_err(&wrapper))?;
     args.push(wrapper.to_string_lossy().into_owned());
     for (name, text) in &s.files {
         let p = src.join(name);

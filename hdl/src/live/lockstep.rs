@@ -17,13 +17,13 @@
 //!   so the loop is the one the DUT closes; the reference only watches.
 //! * Both cores see every cycle, also after a difference; only the first
 //!   difference is kept (cycle = 0-based index of the `cycle` call, signal
-//!   = the first differing port in [`OUTPUT_NAMES`]
+//!   = the first differing port in [`CoreOut::PORTS`]
 //!   order, `a` = the reference, `b` = the DUT).
 //! * `advance` is the trait's default (one cycle): both cores must see
 //!   every cycle to be compared.
 //! * `backend()` and `probe()` are the DUT's.
 
-use super::{output_values, Difference, OUTPUT_NAMES};
+use super::Difference;
 use jcservo_model::core::{CoreIn, CoreOut, CoreProbe};
 use jcservo_model::cycle::CoreCycle;
 
@@ -84,18 +84,13 @@ impl<R: CoreCycle, D: CoreCycle> CoreCycle for LockStep<R, D> {
         let a = self.reference.cycle(i);
         let b = self.dut.cycle(i);
         if a != b && self.first.is_none() {
-            let (va, vb) = (output_values(&a), output_values(&b));
-            let k = (0..va.len())
-                .find(|&k| va[k] != vb[k])
-                .expect("unequal outputs differ in some field");
-            self.first = Some(Difference {
-                cycle: self.cycles,
-                signal: OUTPUT_NAMES[k],
-                a_backend: self.reference.backend(),
-                a: va[k],
-                b_backend: self.dut.backend(),
-                b: vb[k],
-            });
+            self.first = Difference::between(
+                self.cycles,
+                self.reference.backend(),
+                &a,
+                self.dut.backend(),
+                &b,
+            );
         }
         self.cycles += 1;
         b

@@ -33,36 +33,13 @@ use jcservo_model::core::{CoreIn, CoreOut};
 use jcservo_model::cycle::CoreCycle;
 use std::fmt;
 
-/// Names of the [`CoreOut`] fields (SPEC §2 output ports), in [`output_values`] order.
-pub const OUTPUT_NAMES: [&str; 7] = [
-    "emif_ed_out",
-    "emif_ed_oe",
-    "dac_sclk",
-    "dac_sync_n",
-    "dac_sdin",
-    "dsp_irq",
-    "drv_enable",
-];
-
-/// Every output of `o` as a number, in [`OUTPUT_NAMES`] order.
-pub fn output_values(o: &CoreOut) -> [u32; 7] {
-    [
-        o.emif_ed_out,
-        o.emif_ed_oe.into(),
-        o.dac_sclk.into(),
-        o.dac_sync_n.into(),
-        o.dac_sdin.into(),
-        o.dsp_irq.into(),
-        o.drv_enable.into(),
-    ]
-}
-
 /// The first output that differed between two cores.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Difference {
     /// 0-based cycle (stimulus index).
     pub cycle: u64,
-    /// Output port (SPEC §2 name); the first differing one in [`OUTPUT_NAMES`] order.
+    /// Output port (SPEC §2 name); the first differing one in
+    /// [`CoreOut::PORTS`] order.
     pub signal: &'static str,
     /// Backend of the first core (e.g. `"model"`).
     pub a_backend: &'static str,
@@ -72,6 +49,28 @@ pub struct Difference {
     pub b_backend: &'static str,
     /// Its value.
     pub b: u32,
+}
+
+impl Difference {
+    /// The first output port in which `a` (of backend `a_backend`) and `b`
+    /// differ, at `cycle` ([`CoreOut::first_diff`]).
+    pub fn between(
+        cycle: u64,
+        a_backend: &'static str,
+        a: &CoreOut,
+        b_backend: &'static str,
+        b: &CoreOut,
+    ) -> Option<Difference> {
+        let (p, va, vb) = a.first_diff(b)?;
+        Some(Difference {
+            cycle,
+            signal: p.name,
+            a_backend,
+            a: va,
+            b_backend,
+            b: vb,
+        })
+    }
 }
 
 impl fmt::Display for Difference {
@@ -97,18 +96,7 @@ where
     for (cycle, i) in stimulus.into_iter().enumerate() {
         let (oa, ob) = (a.cycle(&i), b.cycle(&i));
         if oa != ob {
-            let (va, vb) = (output_values(&oa), output_values(&ob));
-            let k = (0..va.len())
-                .find(|&k| va[k] != vb[k])
-                .expect("unequal outputs differ in some field");
-            return Some(Difference {
-                cycle: cycle as u64,
-                signal: OUTPUT_NAMES[k],
-                a_backend: a.backend(),
-                a: va[k],
-                b_backend: b.backend(),
-                b: vb[k],
-            });
+            return Difference::between(cycle as u64, a.backend(), &oa, b.backend(), &ob);
         }
     }
     None
@@ -208,19 +196,5 @@ mod tests {
         };
         let d = first_difference(&mut a, &mut b, stim(100)).unwrap();
         assert_eq!((d.cycle, d.signal, d.a, d.b), (4, "emif_ed_out", 12, 13));
-    }
-
-    #[test]
-    fn output_values_follow_names() {
-        let o = CoreOut {
-            emif_ed_out: 0xdead_beef,
-            emif_ed_oe: true,
-            dac_sclk: false,
-            dac_sync_n: true,
-            dac_sdin: false,
-            dsp_irq: true,
-            drv_enable: false,
-        };
-        assert_eq!(output_values(&o), [0xdead_beef, 1, 0, 1, 0, 1, 0]);
     }
 }

@@ -56,12 +56,12 @@
 //! Verilator documents for a single-threaded model.
 
 use super::build::{library, Sources};
-pub use super::build::{LIBRARY, WRAPPER_CPP};
+pub use super::build::{wrapper_cpp, LIBRARY};
 use super::cache::BuildDir;
 use crate::emit::{self, Emitted, Header, Lang, PortDir};
 use crate::flow::{check_ident, io_err, FlowError};
 use jcservo_model::config::CoreConfig;
-use jcservo_model::core::{CoreIn, CoreOut};
+use jcservo_model::core::{CoreIn, CoreOut, Dir, CLOCK, TOP};
 use jcservo_model::cycle::CoreCycle;
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::path::{Path, PathBuf};
@@ -69,51 +69,24 @@ use std::path::{Path, PathBuf};
 /// ABI version the Rust side expects from `jc_abi()`.
 const ABI_VERSION: u32 = 1;
 
-/// The ports the wrapper drives (SPEC §2): name, direction, width.
-pub const ABI_PORTS: [(&str, PortDir, usize); 17] = [
-    ("clk", PortDir::In, 1),
-    ("rst", PortDir::In, 1),
-    ("enc_a", PortDir::In, 1),
-    ("enc_b", PortDir::In, 1),
-    ("emif_ce_n", PortDir::In, 1),
-    ("emif_aoe_n", PortDir::In, 1),
-    ("emif_are_n", PortDir::In, 1),
-    ("emif_awe_n", PortDir::In, 1),
-    ("emif_ea", PortDir::In, 5),
-    ("emif_ed_in", PortDir::In, 32),
-    ("emif_ed_out", PortDir::Out, 32),
-    ("emif_ed_oe", PortDir::Out, 1),
-    ("dac_sclk", PortDir::Out, 1),
-    ("dac_sync_n", PortDir::Out, 1),
-    ("dac_sdin", PortDir::Out, 1),
-    ("dsp_irq", PortDir::Out, 1),
-    ("drv_enable", PortDir::Out, 1),
-];
-
-#[repr(C)]
-struct JcIn {
-    rst: u32,
-    enc_a: u32,
-    enc_b: u32,
-    emif_ce_n: u32,
-    emif_aoe_n: u32,
-    emif_are_n: u32,
-    emif_awe_n: u32,
-    emif_ea: u32,
-    emif_ed_in: u32,
+/// The ports the wrapper drives (SPEC §2): name, direction, width; the
+/// clock, then [`CoreIn::PORTS`] and [`CoreOut::PORTS`].
+pub fn abi_ports() -> impl Iterator<Item = (&'static str, PortDir, usize)> {
+    let dir = |d: Dir| match d {
+        Dir::In => PortDir::In,
+        Dir::Out => PortDir::Out,
+    };
+    std::iter::once(&CLOCK)
+        .chain(&CoreIn::PORTS)
+        .chain(&CoreOut::PORTS)
+        .map(move |p| (p.name, dir(p.dir), p.width as usize))
 }
 
-#[repr(C)]
-#[derive(Default)]
-struct JcOut {
-    emif_ed_out: u32,
-    emif_ed_oe: u32,
-    dac_sclk: u32,
-    dac_sync_n: u32,
-    dac_sdin: u32,
-    dsp_irq: u32,
-    drv_enable: u32,
-}
+/// `jc_in`: one `uint32_t` per input port, in [`CoreIn::PORTS`] order.
+type JcIn = [u32; CoreIn::LEN];
+
+/// `jc_out`: one `uint32_t` per output port, in [`CoreOut::PORTS`] order.
+type JcOut = [u32; CoreOut::LEN];
 
 type AbiFn = unsafe extern "C" fn() -> u32;
 type HasTraceFn = unsafe extern "C" fn() -> c_int;
@@ -186,9 +159,9 @@ impl std::fmt::Debug for VerilatorCore {
     }
 }
 
-/// Checks that an emitted top has exactly the ports of [`ABI_PORTS`].
+/// Checks that an emitted top has exactly the ports of [`abi_ports`].
 fn check_ports(e: &Emitted) -> Result<(), FlowError> {
-    for &(name, dir, width) in &ABI_PORTS {
+    for (name, dir, width) in abi_ports() {
         let Some(p) = e.top_ports.iter().find(|p| p.name == name) else {
             return Err(FlowError::BadPort {
                 port: name.into(),
@@ -211,7 +184,7 @@ fn check_ports(e: &Emitted) -> Result<(), FlowError> {
     if let Some(p) = e
         .top_ports
         .iter()
-        .find(|p| !ABI_PORTS.iter().any(|a| a.0 == p.name))
+        .find(|p| !abi_ports().any(|a| a.0 == p.name))
     {
         return Err(FlowError::BadPort {
             port: p.name.clone(),
@@ -229,11 +202,9 @@ impl VerilatorCore {
             msg: e.to_string(),
         })?;
         let header = Header::jcservo(cfg.describe());
-        let v = emit::emit(&hdl, "jcservo_core", Lang::Verilog, &header).map_err(|e| {
-            FlowError::BadArg {
-                param: "cfg".into(),
-                msg: format!("HDL generation: {e}"),
-            }
+        let v = emit::emit(&hdl, TOP, Lang::Verilog, &header).map_err(|e| FlowError::BadArg {
+            param: "cfg".into(),
+            msg: format!("HDL generation: {e}"),
         })?;
         VerilatorCore::from_emitted(&v)
     }
@@ -442,17 +413,7 @@ impl VerilatorCore {
 
 impl CoreCycle for VerilatorCore {
     fn cycle(&mut self, i: &CoreIn) -> CoreOut {
-        let inp = JcIn {
-            rst: i.rst.into(),
-            enc_a: i.enc_a.into(),
-            enc_b: i.enc_b.into(),
-            emif_ce_n: i.emif_ce_n.into(),
-            emif_aoe_n: i.emif_aoe_n.into(),
-            emif_are_n: i.emif_are_n.into(),
-            emif_awe_n: i.emif_awe_n.into(),
-            emif_ea: i.emif_ea.into(),
-            emif_ed_in: i.emif_ed_in,
-        };
+        let inp: JcIn = i.values();
         if self.window.is_some() {
             // the file was checked writable by trace_window; a failure to
             // reopen it here is an I/O fault with no way to report it
@@ -460,19 +421,11 @@ impl CoreCycle for VerilatorCore {
                 panic!("verilator trace window: {e}");
             }
         }
-        let mut o = JcOut::default();
-        // SAFETY: live handle; both structs match the C layout (checked by jc_abi at load).
+        let mut o: JcOut = [0; CoreOut::LEN];
+        // SAFETY: live handle; both arrays match the C layout (checked by jc_abi at load).
         unsafe { (self.inst.cycle)(self.inst.handle, &inp, &mut o) };
         self.cycles += 1;
-        CoreOut {
-            emif_ed_out: o.emif_ed_out,
-            emif_ed_oe: o.emif_ed_oe != 0,
-            dac_sclk: o.dac_sclk != 0,
-            dac_sync_n: o.dac_sync_n != 0,
-            dac_sdin: o.dac_sdin != 0,
-            dsp_irq: o.dsp_irq != 0,
-            drv_enable: o.drv_enable != 0,
-        }
+        CoreOut::from_values(&o)
     }
 
     fn backend(&self) -> &'static str {

@@ -22,13 +22,14 @@
 // ABI version; bump whenever jc_in/jc_out or a signature changes.
 #define JC_ABI_VERSION 1u
 
+// One uint32_t per port, in the model's CoreIn / CoreOut field order
+// (lines marked @...@ are filled in from the port tables by build.rs).
 typedef struct {
-    uint32_t rst, enc_a, enc_b, emif_ce_n, emif_aoe_n, emif_are_n, emif_awe_n;
-    uint32_t emif_ea, emif_ed_in;
+@JC_IN_FIELDS@
 } jc_in;
 
 typedef struct {
-    uint32_t emif_ed_out, emif_ed_oe, dac_sclk, dac_sync_n, dac_sdin, dsp_irq, drv_enable;
+@JC_OUT_FIELDS@
 } jc_out;
 
 struct jc_core {
@@ -62,7 +63,7 @@ JC_EXPORT void* jc_create(void) {
     c->vcd = nullptr;
 #endif
     c->top = new Vjc{c->ctx};
-    c->top->clk = 0;
+    c->top->@JC_CLOCK@ = 0;
     c->cycle = 0;
     return c;
 }
@@ -113,28 +114,14 @@ JC_EXPORT int jc_trace(void* p, const char* path) {
 JC_EXPORT void jc_cycle(void* p, const jc_in* in, jc_out* out) {
     jc_core* c = static_cast<jc_core*>(p);
     Vjc* t = c->top;
-    t->clk = 0;
-    t->rst = in->rst & 1u;
-    t->enc_a = in->enc_a & 1u;
-    t->enc_b = in->enc_b & 1u;
-    t->emif_ce_n = in->emif_ce_n & 1u;
-    t->emif_aoe_n = in->emif_aoe_n & 1u;
-    t->emif_are_n = in->emif_are_n & 1u;
-    t->emif_awe_n = in->emif_awe_n & 1u;
-    t->emif_ea = in->emif_ea & 0x1fu;
-    t->emif_ed_in = in->emif_ed_in;
+    t->@JC_CLOCK@ = 0;
+@JC_SET_INPUTS@
     t->eval();
 #ifdef JC_TRACE
     if (c->vcd) c->vcd->dump(2 * c->cycle);
 #endif
-    out->emif_ed_out = (uint32_t)t->emif_ed_out;
-    out->emif_ed_oe = (uint32_t)t->emif_ed_oe;
-    out->dac_sclk = (uint32_t)t->dac_sclk;
-    out->dac_sync_n = (uint32_t)t->dac_sync_n;
-    out->dac_sdin = (uint32_t)t->dac_sdin;
-    out->dsp_irq = (uint32_t)t->dsp_irq;
-    out->drv_enable = (uint32_t)t->drv_enable;
-    t->clk = 1;
+@JC_GET_OUTPUTS@
+    t->@JC_CLOCK@ = 1;
     t->eval();
 #ifdef JC_TRACE
     if (c->vcd) c->vcd->dump(2 * c->cycle + 1);

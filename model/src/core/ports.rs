@@ -103,7 +103,7 @@ const fn mask(width: u32) -> u32 {
 macro_rules! ports {
     (
         $(#[$meta:meta])*
-        pub struct $ty:ident ($dir:ident) {
+        pub struct $ty:ident ($dir:ident, $names:ident) {
             $( #[doc = $doc:literal] $name:ident : $fty:ty = $width:literal, )*
         }
     ) => {
@@ -112,7 +112,18 @@ macro_rules! ports {
             $( #[doc = $doc] pub $name: $fty, )*
         }
 
+        #[doc = concat!("The port names of [`", stringify!($ty), "`], one field per port: ")]
+        #[doc = concat!("[`", stringify!($ty), "::NAME`]`.emif_ea` is `emif_ea`, so code that")]
+        /// wires one port by name is checked by the compiler.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub struct $names {
+            $( #[doc = $doc] pub $name: &'static str, )*
+        }
+
         impl $ty {
+            /// The name of every port, by field.
+            pub const NAME: $names = $names { $( $name: stringify!($name), )* };
+
             /// Number of ports.
             pub const LEN: usize = [$(stringify!($name)),*].len();
 
@@ -164,7 +175,7 @@ macro_rules! ports {
 ports! {
     /// Inputs of `jcservo_core` for one clock cycle.
     #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-    pub struct CoreIn (In) {
+    pub struct CoreIn (In, CoreInNames) {
         /// Synchronous reset, active high.
         rst: bool = 1,
         /// Encoder channel A (asynchronous).
@@ -189,7 +200,7 @@ ports! {
 ports! {
     /// Outputs of `jcservo_core` during one clock cycle.
     #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-    pub struct CoreOut (Out) {
+    pub struct CoreOut (Out, CoreOutNames) {
         /// EMIF read data.
         emif_ed_out: u32 = 32,
         /// EMIF read-data output enable.
@@ -268,6 +279,8 @@ mod tests {
         assert_eq!((p.name, p.width, p.dir), ("emif_ea", 5, Dir::In));
         assert_eq!(p.doc, "EMIF word address (5 bits).");
         assert!(CoreOut::PORTS.iter().all(|p| p.dir == Dir::Out));
+        assert_eq!(CoreIn::NAME.emif_ed_in, CoreIn::PORTS[8].name);
+        assert_eq!(CoreOut::NAME.drv_enable, CoreOut::PORTS[6].name);
     }
 
     #[test]
