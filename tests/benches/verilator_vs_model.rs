@@ -12,10 +12,11 @@
 //! and prints both rates side by side. Run: `cargo bench -p jcservo-tests
 //! --bench verilator_vs_model`.
 
+use jcservo_hdl::flow::core_io::core_in_of;
 use jcservo_hdl::flow::{emitted, Bench, SimOutcome, WorkDir};
 use jcservo_model::config::CoreConfig;
 use jcservo_model::core::JcservoCore;
-use jcservo_tests::core_io::{core_in, emit_core, out_value, record_core, write_core};
+use jcservo_tests::core_io::{emit_core, record_core, write_core};
 use jcservo_tests::stimulus::{CoreStim, Stimulus};
 use std::time::Instant;
 
@@ -56,21 +57,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut ins: Vec<CoreStim> = Vec::with_capacity(cycles as usize);
     let mut exp: Vec<u32> = Vec::with_capacity(cycles as usize * d.outputs.len());
     vec.for_each_row(|_, i, o| {
-        let mut s = CoreStim::default();
-        for (p, &val) in d.inputs.iter().zip(i) {
-            match p.name.as_str() {
-                "rst" => s.rst = val != 0,
-                "enc_a" => s.enc_a = val != 0,
-                "enc_b" => s.enc_b = val != 0,
-                "emif_ce_n" => s.emif_ce_n = val != 0,
-                "emif_aoe_n" => s.emif_aoe_n = val != 0,
-                "emif_are_n" => s.emif_are_n = val != 0,
-                "emif_awe_n" => s.emif_awe_n = val != 0,
-                "emif_ea" => s.emif_ea = val as u8,
-                "emif_ed_in" => s.emif_ed_in = val,
-                _ => {}
-            }
-        }
+        let s = core_in_of(&d, i).expect("the emitted ports are the model's");
         ins.push(s);
         exp.extend_from_slice(o);
     })?;
@@ -78,10 +65,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut m = JcservoCore::new(&cfg)?;
     let t0 = Instant::now();
     for (c, s) in ins.iter().enumerate() {
-        let o = m.step(&core_in(s));
+        let o = m.step(s);
         let e = &exp[c * names.len()..(c + 1) * names.len()];
         for (k, n) in names.iter().enumerate() {
-            if out_value(&o, n) != Some(e[k]) {
+            if o.value(n) != Some(e[k]) {
                 return Err(format!("model replay mismatch at cycle {c} port {n}").into());
             }
         }

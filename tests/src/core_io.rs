@@ -1,33 +1,17 @@
-//! `jcservo_core` glue for the HDL flows: the stimulus side (`CoreStim` →
-//! `CoreIn`, long recordings) lives here; emission and the model's I/O as
-//! vector columns moved to [`jcservo_hdl::flow::core_io`] and are
-//! re-exported under their old paths.
+//! `jcservo_core` glue for the HDL flows: the stimulus side (stimulus
+//! parameters, long recordings) lives here; emission and the model's I/O
+//! as vector columns are [`jcservo_hdl::flow::core_io`]'s.
 
 use crate::core_vectors::record;
-use crate::stimulus::{CoreStim, StimConfig};
+use crate::stimulus::StimConfig;
 use jcservo_hdl::emit::{Emitted, Header};
 use jcservo_hdl::flow::core_io::check_ports;
 use jcservo_hdl::flow::{DesignPorts, FlowError, VectorFile};
 use jcservo_model::config::CoreConfig;
-use jcservo_model::core::{CoreIn, JcservoCore};
+use jcservo_model::core::JcservoCore;
 use std::path::Path;
 
-pub use jcservo_hdl::flow::core_io::{out_value, write_core, TOP};
-
-/// The model's inputs for one stimulus cycle.
-pub fn core_in(s: &CoreStim) -> CoreIn {
-    CoreIn {
-        rst: s.rst,
-        enc_a: s.enc_a,
-        enc_b: s.enc_b,
-        emif_ce_n: s.emif_ce_n,
-        emif_aoe_n: s.emif_aoe_n,
-        emif_are_n: s.emif_are_n,
-        emif_awe_n: s.emif_awe_n,
-        emif_ea: s.emif_ea,
-        emif_ed_in: s.emif_ed_in,
-    }
-}
+pub use jcservo_hdl::flow::core_io::{write_core, TOP};
 
 /// Stimulus parameters derived from a core configuration.
 pub fn stim_config(c: &CoreConfig) -> StimConfig {
@@ -63,9 +47,9 @@ pub fn record_core(
     })?;
     let names: Vec<String> = d.outputs.iter().map(|p| p.name.clone()).collect();
     record(path, d, cycles, seed, stim_config(cfg), |s, outs| {
-        let o = m.step(&core_in(s));
+        let o = m.step(s);
         for (v, n) in outs.iter_mut().zip(&names) {
-            *v = out_value(&o, n).unwrap_or(0);
+            *v = o.value(n).unwrap_or(0);
         }
     })
 }

@@ -5,7 +5,7 @@
 //! ```
 //!
 //! Input columns are looked up by SPEC §2 port name in [`CoreStim`]
-//! ([`stim_value`]); a column the stimulus does not know is an error naming
+//! ([`CoreIn::value`](jcservo_model::core::CoreIn::value)); a column the stimulus does not know is an error naming
 //! it. Output values come from a caller-supplied closure that fills them in
 //! the design's output-column order.
 
@@ -13,27 +13,11 @@ use crate::stimulus::{CoreStim, StimConfig, Stimulus};
 use jcservo_hdl::flow::{DesignPorts, FlowError, VectorFile, VectorWriter};
 use std::path::Path;
 
-/// The value of input port `name` in `s` (SPEC §2 names), if it is one.
-pub fn stim_value(s: &CoreStim, name: &str) -> Option<u32> {
-    Some(match name {
-        "rst" => s.rst as u32,
-        "enc_a" => s.enc_a as u32,
-        "enc_b" => s.enc_b as u32,
-        "emif_ce_n" => s.emif_ce_n as u32,
-        "emif_aoe_n" => s.emif_aoe_n as u32,
-        "emif_are_n" => s.emif_are_n as u32,
-        "emif_awe_n" => s.emif_awe_n as u32,
-        "emif_ea" => s.emif_ea as u32,
-        "emif_ed_in" => s.emif_ed_in,
-        _ => return None,
-    })
-}
-
-/// Resolves the design's input columns against [`stim_value`].
+/// Resolves the design's input columns against the stimulus' ports.
 pub fn check_inputs(d: &DesignPorts) -> Result<(), FlowError> {
     let probe = CoreStim::default();
     for p in &d.inputs {
-        if stim_value(&probe, &p.name).is_none() {
+        if probe.value(&p.name).is_none() {
             return Err(FlowError::BadPort {
                 port: p.name.clone(),
                 msg: "input column unknown to the core stimulus (SPEC §2 names expected)".into(),
@@ -62,7 +46,7 @@ where
     let mut outs = vec![0u32; d.outputs.len()];
     for s in Stimulus::new(seed, cfg).take(cycles as usize) {
         for (v, p) in ins.iter_mut().zip(&d.inputs) {
-            *v = stim_value(&s, &p.name).unwrap_or(0);
+            *v = s.value(&p.name).unwrap_or(0);
         }
         step(&s, &mut outs);
         w.push(&ins, &outs)?;

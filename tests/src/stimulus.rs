@@ -25,31 +25,12 @@
 
 use crate::abuse::{self, BusCycle};
 use crate::Rng;
+use jcservo_model::core::CoreIn;
 use jcservo_regs as regs;
 use std::collections::VecDeque;
 
-/// One cycle of core inputs (SPEC §2 names).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct CoreStim {
-    /// Synchronous reset.
-    pub rst: bool,
-    /// Encoder A (raw).
-    pub enc_a: bool,
-    /// Encoder B (raw).
-    pub enc_b: bool,
-    /// EMIF chip enable (active low).
-    pub emif_ce_n: bool,
-    /// EMIF output enable (active low).
-    pub emif_aoe_n: bool,
-    /// EMIF read strobe (active low).
-    pub emif_are_n: bool,
-    /// EMIF write strobe (active low).
-    pub emif_awe_n: bool,
-    /// EMIF word address (5 bits).
-    pub emif_ea: u8,
-    /// EMIF write data.
-    pub emif_ed_in: u32,
-}
+/// One cycle of core inputs: the model's [`CoreIn`] (SPEC §2 ports).
+pub type CoreStim = CoreIn;
 
 /// Parameters of the stimulus.
 #[derive(Clone, Copy, Debug)]

@@ -19,6 +19,31 @@ pub struct Twins {
     pub hdl: Harness<HdlCore>,
 }
 
+/// Drives the model's inputs `i` onto the rust-hdl core's input ports
+/// (`i` taken apart whole, so a port added to `CoreIn` must be driven here).
+pub fn hdl_drive(u: &mut HdlCore, i: &CoreIn) {
+    let CoreIn {
+        rst,
+        enc_a,
+        enc_b,
+        emif_ce_n,
+        emif_aoe_n,
+        emif_are_n,
+        emif_awe_n,
+        emif_ea,
+        emif_ed_in,
+    } = *i;
+    u.rst.next = rst;
+    u.enc_a.next = enc_a;
+    u.enc_b.next = enc_b;
+    u.emif_ce_n.next = emif_ce_n;
+    u.emif_aoe_n.next = emif_aoe_n;
+    u.emif_are_n.next = emif_are_n;
+    u.emif_awe_n.next = emif_awe_n;
+    u.emif_ea.next = u64::from(emif_ea).into();
+    u.emif_ed_in.next = u64::from(emif_ed_in).into();
+}
+
 /// The rust-hdl core's outputs.
 pub fn hdl_out(c: &HdlCore) -> CoreOut {
     CoreOut {
@@ -30,20 +55,6 @@ pub fn hdl_out(c: &HdlCore) -> CoreOut {
         dsp_irq: c.dsp_irq.val(),
         drv_enable: c.drv_enable.val(),
     }
-}
-
-/// The first differing port of two output sets, as (port, model, hdl).
-pub fn diff(m: &CoreOut, h: &CoreOut) -> Option<(&'static str, u32, u32)> {
-    let ports: [(&'static str, u32, u32); 7] = [
-        ("emif_ed_out", m.emif_ed_out, h.emif_ed_out),
-        ("emif_ed_oe", m.emif_ed_oe as u32, h.emif_ed_oe as u32),
-        ("dac_sclk", m.dac_sclk as u32, h.dac_sclk as u32),
-        ("dac_sync_n", m.dac_sync_n as u32, h.dac_sync_n as u32),
-        ("dac_sdin", m.dac_sdin as u32, h.dac_sdin as u32),
-        ("dsp_irq", m.dsp_irq as u32, h.dsp_irq as u32),
-        ("drv_enable", m.drv_enable as u32, h.drv_enable as u32),
-    ];
-    ports.into_iter().find(|(_, a, b)| a != b)
 }
 
 impl Twins {
@@ -58,23 +69,10 @@ impl Twins {
     /// One cycle of both; `Err((port, model, hdl))` at the first differing port.
     pub fn step(&mut self, i: &CoreIn) -> Result<CoreOut, (&'static str, u32, u32)> {
         let m = self.model.step(i);
-        let h = self.hdl.step(
-            |u| {
-                u.rst.next = i.rst;
-                u.enc_a.next = i.enc_a;
-                u.enc_b.next = i.enc_b;
-                u.emif_ce_n.next = i.emif_ce_n;
-                u.emif_aoe_n.next = i.emif_aoe_n;
-                u.emif_are_n.next = i.emif_are_n;
-                u.emif_awe_n.next = i.emif_awe_n;
-                u.emif_ea.next = u64::from(i.emif_ea).into();
-                u.emif_ed_in.next = u64::from(i.emif_ed_in).into();
-            },
-            hdl_out,
-        );
-        match diff(&m, &h) {
+        let h = self.hdl.step(|u| hdl_drive(u, i), hdl_out);
+        match m.first_diff(&h) {
             None => Ok(m),
-            Some(d) => Err(d),
+            Some((p, a, b)) => Err((p.name, a, b)),
         }
     }
 

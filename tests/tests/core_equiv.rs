@@ -5,84 +5,38 @@
 //! shorter than the filter, illegal transitions, EMIF reads and writes at
 //! random times, DAC writes during frames, watchdog trips, CLEARs and
 //! resets mid-frame, and EMIF abuse: `jcservo_tests::abuse`), seeded by
-//! proptest. rust-hdl blocks are driven
-//! directly through `jcservo_hdl::harness::Harness` (its threaded simulator
-//! is far too slow). Every run also writes a VCD trace of the model's ports
+//! proptest. The two cores are `jcservo_tests::twins::Twins` (the rust-hdl
+//! core driven directly through `jcservo_hdl::harness::Harness`: its
+//! threaded simulator is far too slow). Every run also writes a VCD trace of the model's ports
 //! and key internal state to `target/vcd/`.
 
-use jcservo_hdl::core::JcservoCore as HdlCore;
-use jcservo_hdl::harness::Harness;
 use jcservo_model::config::CoreConfig;
-use jcservo_model::core::{trace_values, CoreOut, JcservoCore, TRACE_SIGNALS, TRACE_TOP};
+use jcservo_model::core::{trace_values, TRACE_SIGNALS, TRACE_TOP};
 use jcservo_model::trace::Trace;
-use jcservo_tests::core_io::{core_in, stim_config};
+use jcservo_tests::core_io::stim_config;
 use jcservo_tests::stimulus::Stimulus;
+use jcservo_tests::twins::Twins;
 use proptest::prelude::*;
-
-fn hdl_out(c: &HdlCore) -> CoreOut {
-    CoreOut {
-        emif_ed_out: c.emif_ed_out.val().to_u32(),
-        emif_ed_oe: c.emif_ed_oe.val(),
-        dac_sclk: c.dac_sclk.val(),
-        dac_sync_n: c.dac_sync_n.val(),
-        dac_sdin: c.dac_sdin.val(),
-        dsp_irq: c.dsp_irq.val(),
-        drv_enable: c.drv_enable.val(),
-    }
-}
-
-/// The first differing port of two output sets, as (port, model, hdl).
-fn diff(m: &CoreOut, h: &CoreOut) -> Option<(&'static str, u32, u32)> {
-    let ports: [(&'static str, u32, u32); 7] = [
-        ("emif_ed_out", m.emif_ed_out, h.emif_ed_out),
-        ("emif_ed_oe", m.emif_ed_oe as u32, h.emif_ed_oe as u32),
-        ("dac_sclk", m.dac_sclk as u32, h.dac_sclk as u32),
-        ("dac_sync_n", m.dac_sync_n as u32, h.dac_sync_n as u32),
-        ("dac_sdin", m.dac_sdin as u32, h.dac_sdin as u32),
-        ("dsp_irq", m.dsp_irq as u32, h.dsp_irq as u32),
-        ("drv_enable", m.drv_enable as u32, h.drv_enable as u32),
-    ];
-    ports.into_iter().find(|(_, a, b)| a != b)
-}
 
 /// Runs model and rust-hdl side by side; returns the number of cycles and
 /// of cycles where the two cores' outputs were exercised (DAC frames,
 /// reads with output enable, irq), or the first mismatch.
 fn run(cfg: &CoreConfig, seed: u64, cycles: u64, trace: Option<&str>) -> Result<[u64; 4], String> {
-    let mut model = JcservoCore::new(cfg).unwrap();
-    let mut hdl = Harness::new(HdlCore::new(cfg).unwrap());
+    let mut twins = Twins::new(cfg).unwrap();
     let stim = Stimulus::new(seed, stim_config(cfg));
     let mut tr =
         trace.map(|n| Trace::create(n, TRACE_TOP, f64::from(cfg.clk_hz), TRACE_SIGNALS).unwrap());
     let mut seen = [0u64; 4];
-    for (c, s) in stim.take(cycles as usize).enumerate() {
-        let i = core_in(&s);
-        let m = model.step(&i);
-        let h = hdl.step(
-            |u| {
-                u.rst.next = i.rst;
-                u.enc_a.next = i.enc_a;
-                u.enc_b.next = i.enc_b;
-                u.emif_ce_n.next = i.emif_ce_n;
-                u.emif_aoe_n.next = i.emif_aoe_n;
-                u.emif_are_n.next = i.emif_are_n;
-                u.emif_awe_n.next = i.emif_awe_n;
-                u.emif_ea.next = u64::from(i.emif_ea).into();
-                u.emif_ed_in.next = u64::from(i.emif_ed_in).into();
-            },
-            hdl_out,
-        );
-        if let Some((port, a, b)) = diff(&m, &h) {
-            return Err(format!(
-                "seed {seed}: cycle {c}: port {port}: model {a:#x}, rust-hdl {b:#x}"
-            ));
-        }
+    for (c, i) in stim.take(cycles as usize).enumerate() {
+        let m = twins.step(&i).map_err(|(port, a, b)| {
+            format!("seed {seed}: cycle {c}: port {port}: model {a:#x}, rust-hdl {b:#x}")
+        })?;
         seen[0] += (!m.dac_sync_n) as u64;
         seen[1] += m.emif_ed_oe as u64;
         seen[2] += m.dsp_irq as u64;
         seen[3] += m.drv_enable as u64;
         if let Some(t) = tr.as_mut() {
-            t.sample(c as u64, &trace_values(&i, &m, model.probe()))
+            t.sample(c as u64, &trace_values(&i, &m, twins.model.probe()))
                 .unwrap();
         }
     }

@@ -20,7 +20,7 @@ use jcservo_hdl::flow::core_io::CoreVectorWriter;
 use jcservo_hdl::flow::{emitted, Bench, SimOutcome, VhdlPortStyle, WorkDir};
 use jcservo_model::config::CoreConfig;
 use jcservo_model::core::JcservoCore;
-use jcservo_tests::core_io::{core_in, emit_core, stim_config, write_core};
+use jcservo_tests::core_io::{emit_core, stim_config, write_core};
 use jcservo_tests::stimulus::Stimulus;
 use jcservo_tests::twins::Twins;
 use jcservo_tests::Rng;
@@ -40,7 +40,7 @@ fn run(cfg: &CoreConfig, seed: u64, cycles: usize) -> Result<[u32; 4], String> {
     let (mut prev_now, mut prev_edge, mut prev_tick) = (0u32, 0u32, 0u32);
     let mut prev_snap_edge = 0u32;
     let mut wrapped_since_rst = false;
-    for (c, s) in Stimulus::new(seed, stim_config(cfg))
+    for (c, i) in Stimulus::new(seed, stim_config(cfg))
         .take(cycles)
         .enumerate()
     {
@@ -48,7 +48,6 @@ fn run(cfg: &CoreConfig, seed: u64, cycles: usize) -> Result<[u32; 4], String> {
             let lead = 1 + rng.below(4 * s_div) as u32;
             t.force_now(0u32.wrapping_sub(lead));
         }
-        let i = core_in(&s);
         t.step(&i).map_err(|(port, a, b)| {
             format!("seed {seed}: cycle {c}: port {port}: model {a:#x}, rust-hdl {b:#x}")
         })?;
@@ -210,14 +209,13 @@ fn now_wrap_replays_on_icarus_verilator_and_ghdl() {
     let mut wraps = 0;
     let mut prev_now = 0u32;
     let mut next = forces.iter().peekable();
-    for (c, s) in Stimulus::new(21, stim_config(&cfg))
+    for (c, i) in Stimulus::new(21, stim_config(&cfg))
         .take(cycles)
         .enumerate()
     {
         if let Some(&(_, n)) = next.next_if(|(fc, _)| *fc == c) {
             m.force_now(n);
         }
-        let i = core_in(&s);
         let o = m.step(&i);
         let now = m.probe().encoder.now;
         wraps += (!i.rst && prev_now == u32::MAX && now == 0) as u32;

@@ -24,7 +24,7 @@ use std::time::Instant;
 
 use jcservo_dsp::dob::DobSpec;
 use jcservo_hdl::flow::{emitted, WorkDir};
-use jcservo_hdl::live::{output_values, LockStep, VerilatorCore, OUTPUT_NAMES};
+use jcservo_hdl::live::{LockStep, VerilatorCore};
 use jcservo_model::core::JcservoCore;
 use jcservo_model::cycle::CoreCycle;
 use jcservo_testbench::closed_loop::{LawConfig, LoopConfig, Trace};
@@ -141,17 +141,17 @@ fn verilator_in_the_loop_runs_the_thesis_experiment_bit_identical_to_the_model()
 
 /// Every cycle's outputs of a loop run, as numbers (a per-cycle hook).
 #[derive(Clone, Default)]
-struct Outputs(Rc<RefCell<Vec<[u32; 7]>>>);
+struct Outputs(Rc<RefCell<Vec<[u32; CoreOut::LEN]>>>);
 
 impl CycleHook for Outputs {
     fn cycle(&mut self, tap: Tap<'_>) {
         let mut v = self.0.borrow_mut();
         assert_eq!(tap.cycle, v.len() as u64, "every cycle in order");
-        v.push(output_values(tap.o));
+        v.push(tap.o.values());
     }
 }
 
-fn outputs_of<C: CoreCycle>(cfg: &CosimConfig, core: C) -> (CosimRun, Vec<[u32; 7]>) {
+fn outputs_of<C: CoreCycle>(cfg: &CosimConfig, core: C) -> (CosimRun, Vec<[u32; CoreOut::LEN]>) {
     let h = Outputs::default();
     let (r, _) = run::run(cfg, core, Some(Box::new(h.clone())), &mut |_| {}).unwrap();
     let v = h.0.take();
@@ -198,10 +198,10 @@ fn a_mutated_core_in_the_loop_is_caught_at_its_first_differing_cycle_and_signal(
     let c = (0..mo.len().min(xo.len()))
         .find(|&c| mo[c] != xo[c])
         .expect("the runs part");
-    let j = (0..7).find(|&j| mo[c][j] != xo[c][j]).unwrap();
+    let j = (0..CoreOut::LEN).find(|&j| mo[c][j] != xo[c][j]).unwrap();
     assert_eq!(
         (d.cycle, d.signal, d.a, d.b),
-        (c as u64, OUTPUT_NAMES[j], mo[c][j], xo[c][j])
+        (c as u64, CoreOut::PORTS[j].name, mo[c][j], xo[c][j])
     );
     // … and the loop's result is broken: the DAC received other frames
     assert_ne!(m.frames, x.frames);

@@ -7,11 +7,11 @@
 
 use jcservo_hdl::emit::PortDir;
 use jcservo_hdl::flow::{emitted, FlowError, WorkDir};
-use jcservo_hdl::live::{first_difference, output_values, VerilatorCore, OUTPUT_NAMES};
+use jcservo_hdl::live::{first_difference, VerilatorCore};
 use jcservo_model::config::CoreConfig;
 use jcservo_model::core::{CoreIn, CoreOut, JcservoCore};
 use jcservo_model::cycle::CoreCycle;
-use jcservo_tests::core_io::{core_in, emit_core, stim_config, TOP};
+use jcservo_tests::core_io::{emit_core, stim_config, TOP};
 use jcservo_tests::mutate::drop_parens;
 use jcservo_tests::stimulus::Stimulus;
 use std::time::Instant;
@@ -29,10 +29,7 @@ fn live_cycles() -> usize {
 }
 
 fn stimulus(cfg: &CoreConfig, seed: u64, n: usize) -> Vec<CoreIn> {
-    Stimulus::new(seed, stim_config(cfg))
-        .take(n)
-        .map(|s| core_in(&s))
-        .collect()
+    Stimulus::new(seed, stim_config(cfg)).take(n).collect()
 }
 
 /// Recorded outputs replayed as a core, so that two timed runs can be
@@ -88,10 +85,10 @@ fn verilator_core_is_bit_identical_to_the_model() {
     );
     assert_eq!(hdl.cycles(), n as u64);
     // the stimulus exercises every output (else the comparison proves little)
-    for (k, name) in OUTPUT_NAMES.iter().enumerate() {
-        let first = output_values(&m_outs[0])[k];
+    for (k, name) in CoreOut::PORTS.iter().map(|p| p.name).enumerate() {
+        let first = m_outs[0].values()[k];
         assert!(
-            m_outs.iter().any(|o| output_values(o)[k] != first),
+            m_outs.iter().any(|o| o.values()[k] != first),
             "output `{name}` never changes under the stimulus"
         );
     }
@@ -146,8 +143,11 @@ fn mutated_core_differs_and_the_first_difference_is_exact() {
         if (c as u64) < d.cycle {
             assert_eq!(a, b, "cycle {c} before the reported one");
         } else {
-            let (va, vb) = (output_values(&a), output_values(&b));
-            let j = OUTPUT_NAMES.iter().position(|n| *n == d.signal).unwrap();
+            let (va, vb) = (a.values(), b.values());
+            let j = CoreOut::PORTS
+                .iter()
+                .position(|p| p.name == d.signal)
+                .unwrap();
             assert_eq!((va[j], vb[j]), (d.a, d.b));
             assert!(va[..j] == vb[..j], "no earlier-listed port differs");
         }
@@ -243,7 +243,7 @@ fn trace_writes_a_vcd_that_parses_and_matches_the_model() {
         }
         let o = model.step(i);
         assert_eq!(hdl.cycle(i), o, "cycle {c}");
-        expect.push(output_values(&o));
+        expect.push(o.values());
     }
     drop(hdl); // closes the second file
     let names = [
@@ -295,7 +295,7 @@ fn trace_window_holds_exactly_its_cycles() {
     for (c, i) in ins.iter().enumerate() {
         let o = model.step(i);
         assert_eq!(hdl.cycle(i), o, "cycle {c}");
-        expect.push(output_values(&o));
+        expect.push(o.values());
     }
     let names = ["emif_ed_out", "emif_ed_oe", "dac_sdin", "dsp_irq"];
     let (_, first, rows) = vcd_samples(&path, &names);

@@ -233,7 +233,7 @@ pub fn build(board: &Board, gen: ClockGen, core_ports: &[PortInfo]) -> Result<Mo
         }
     };
     let cnt = b.reg("por_cnt", 4, 0, clk, false);
-    let rst_q = b.reg("rst", 1, 1, clk, false);
+    let rst_q = b.reg(CoreIn::NAME.rst, 1, 1, clk, false);
     let full = TEx::new(
         Ex::Cmp(
             CmpOp::Eq,

@@ -57,6 +57,17 @@ fn columns(d: &DesignPorts) -> Result<(Vec<usize>, Vec<usize>), FlowError> {
     Ok((ins, outs))
 }
 
+/// The model's inputs from one vector row of `d` (its input columns in
+/// order, `row`); every input port of `d` must be one of the model's.
+pub fn core_in_of(d: &DesignPorts, row: &[u32]) -> Result<CoreIn, FlowError> {
+    let (ins, _) = columns(d)?;
+    let mut v = CoreIn::default().values();
+    for (&k, &x) in ins.iter().zip(row) {
+        v[k] = x;
+    }
+    Ok(CoreIn::from_values(&v))
+}
+
 /// Checks that every port of `d` is a port of the model's core.
 pub fn check_ports(d: &DesignPorts) -> Result<(), FlowError> {
     columns(d).map(|_| ())
@@ -187,6 +198,18 @@ mod tests {
         let text = std::fs::read_to_string(&f.path).unwrap();
         std::fs::remove_file(&f.path).unwrap();
         assert_eq!(text, "deadbeef 15 1 1 1 01234567 1\n");
+        let back = core_in_of(&d, &[0xdead_beef, 0x15, 1, 1]).unwrap();
+        let idle = CoreIn::default();
+        assert_eq!(
+            back,
+            CoreIn {
+                emif_ed_in: 0xdead_beef,
+                emif_ea: 0x15,
+                rst: true,
+                enc_b: true,
+                ..idle
+            }
+        );
     }
 
     #[test]

@@ -63,7 +63,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-use jcservo_model::core::{trace_values, CoreProbe, TRACE_SIGNALS};
+use jcservo_model::core::{trace_values, CoreIn, CoreOut, CoreProbe, TRACE_SIGNALS};
 use jcservo_model::trace::{full_name, Analog as Style, Gtkw, SigDef, Trace, Val};
 
 use super::world::{CycleHook, Tap};
@@ -80,7 +80,7 @@ const LOOP_SIGNALS: &[SigDef] = &[
     SigDef::real("loop.plant", "omega"),
     SigDef::real("loop.plant", "e1"),
     SigDef::real("loop.dac", "v_dac"),
-    SigDef::wire("loop.dac", "drv_enable", 1),
+    SigDef::wire("loop.dac", CoreOut::NAME.drv_enable, 1),
     SigDef::real("loop.law", "u_star"),
     SigDef::real("loop.law", "d"),
     SigDef::real("loop.law", "d_hat"),
@@ -379,9 +379,10 @@ fn save_file(vcd: &Path, probe: bool) -> Gtkw {
             .collect()
     };
     let top = [format!("{TOP}.clk")];
+    let (ci, co) = (CoreIn::NAME, CoreOut::NAME);
     let encoder = names(&[
-        ("core", "enc_a"),
-        ("core", "enc_b"),
+        ("core", ci.enc_a),
+        ("core", ci.enc_b),
         ("core.encoder", "position"),
         ("core.encoder", "edge_pulse"),
         ("core.encoder", "qerr"),
@@ -389,21 +390,21 @@ fn save_file(vcd: &Path, probe: bool) -> Gtkw {
         ("core.sampler", "tick"),
     ]);
     let bus = names(&[
-        ("core", "emif_ce_n"),
-        ("core", "emif_aoe_n"),
-        ("core", "emif_are_n"),
-        ("core", "emif_awe_n"),
-        ("core", "emif_ea"),
-        ("core", "emif_ed_in"),
-        ("core", "emif_ed_out"),
-        ("core", "emif_ed_oe"),
-        ("core", "dsp_irq"),
+        ("core", ci.emif_ce_n),
+        ("core", ci.emif_aoe_n),
+        ("core", ci.emif_are_n),
+        ("core", ci.emif_awe_n),
+        ("core", ci.emif_ea),
+        ("core", ci.emif_ed_in),
+        ("core", co.emif_ed_out),
+        ("core", co.emif_ed_oe),
+        ("core", co.dsp_irq),
         ("loop.law", "isr"),
     ]);
     let dac = names(&[
-        ("core", "dac_sclk"),
-        ("core", "dac_sync_n"),
-        ("core", "dac_sdin"),
+        ("core", co.dac_sclk),
+        ("core", co.dac_sync_n),
+        ("core", co.dac_sdin),
     ]);
     let step = Style::default();
     let line = Style {
@@ -428,7 +429,7 @@ fn save_file(vcd: &Path, probe: bool) -> Gtkw {
     let one = |s: &str, n: &str| gtkw_name(&sigs, s, n).expect("a loop signal");
     g = g
         .analog_with("DAC", &one("loop.dac", "v_dac"), step)
-        .group("DAC", &[&one("loop.dac", "drv_enable")])
+        .group("DAC", &[&one("loop.dac", co.drv_enable)])
         .analog_with("loop", &one("loop.plant", "theta"), line)
         .analog_with("loop", &one("loop.plant", "e1"), line);
     for n in ["u_star", "d", "d_hat", "rho"] {
