@@ -25,7 +25,7 @@ use std::time::Instant;
 use jcservo_dsp::dob::DobSpec;
 use jcservo_hdl::flow::{emitted, WorkDir};
 use jcservo_hdl::live::{LockStep, VerilatorCore};
-use jcservo_model::core::JcservoCore;
+use jcservo_model::core::{CoreOut, JcservoCore};
 use jcservo_model::cycle::CoreCycle;
 use jcservo_testbench::closed_loop::{LawConfig, LoopConfig, Trace};
 use jcservo_testbench::cosim::config::CosimConfig;
