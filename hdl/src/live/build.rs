@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 /// The C++ wrapper's template: the port lines are `@JC_…@` markers.
 const WRAPPER_TEMPLATE: &str = include_str!("wrapper.cpp");
 
-/// The C++ wrapper compiled into every library: [`WRAPPER_TEMPLATE`] with
+/// The C++ wrapper compiled into every library: `wrapper.cpp` with
 /// the ports of [`CoreIn::PORTS`]/[`CoreOut::PORTS`] filled in (one
 /// `uint32_t` field each, in field order; inputs masked to their width).
 pub fn wrapper_cpp() -> String {
@@ -170,4 +170,23 @@ pub(crate) fn library(s: &Sources, traced: bool) -> Result<BuildDir, FlowError> 
         |d| d.join(LIBRARY).is_file(),
         |d| build_into(d, s, &flags),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wrapper_has_one_line_per_port_and_no_marker_left() {
+        let w = wrapper_cpp();
+        assert!(!w.contains("@JC_"), "a marker left in the wrapper");
+        let has = |l: &str| w.lines().any(|x| x == l);
+        assert!(has("    t->clk = 0;") && has("    t->clk = 1;"));
+        assert!(has("    t->rst = in->rst & 0x1u;"));
+        assert!(has("    t->emif_ea = in->emif_ea & 0x1fu;"));
+        assert!(has("    t->emif_ed_in = in->emif_ed_in;"));
+        assert!(has("    out->drv_enable = (uint32_t)t->drv_enable;"));
+        let fields = w.lines().filter(|l| l.starts_with("    uint32_t ")).count();
+        assert_eq!(fields, CoreIn::LEN + CoreOut::LEN);
+    }
 }

@@ -21,8 +21,9 @@
 //! ```
 //!
 //! `jc_in`/`jc_out` hold one `uint32_t` per SPEC §2 port (clock excluded)
-//! in [`CoreIn`]/[`CoreOut`] field order; 1-bit inputs are masked to bit 0
-//! and `emif_ea` to 5 bits, as the ports' widths do.
+//! in [`CoreIn::PORTS`]/[`CoreOut::PORTS`] order; every input is masked to
+//! its port's width. The wrapper's port lines are generated from those
+//! tables ([`wrapper_cpp`]), so a new port needs no C++ edit.
 //!
 //! Rules:
 //! - Cycle convention = the vector bench's (`flow::tb::verilator_main`) =

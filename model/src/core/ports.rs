@@ -98,8 +98,9 @@ const fn mask(width: u32) -> u32 {
     }
 }
 
-/// Declares one side of the interface: the struct (one field per port)
-/// and its port table and conversions.
+/// Declares one side of the interface: the struct (one field per port,
+/// each with one doc line and its width), its names, its port table and
+/// its conversions.
 macro_rules! ports {
     (
         $(#[$meta:meta])*
