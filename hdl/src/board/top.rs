@@ -24,6 +24,7 @@ use crate::emit::ir::{
     BinOp, BlackBoxPort, CmpOp, Conn, Ex, Instance, Module, Param, Reg, Stmt, Sym, SymKind, TEx, Ty,
 };
 use crate::emit::{EmitError, PortDir, PortInfo};
+use jcservo_model::core::{CoreIn, CoreOut, CLOCK};
 
 /// Name of the generated top module/entity.
 pub const TOP_NAME: &str = "jcservo_top";
@@ -140,14 +141,21 @@ pub(crate) fn build(
         ClockGen::Mmcm(m) => mmcm(&mut b, board, clk_in, m),
     };
     let core_rst = power_on_reset(&mut b, clk, lock);
-    let pads = data_pads(&mut b, board, port["emif_ed"]);
+    let pads = data_pads(&mut b, board, port[super::EMIF_ED]);
     let to_core = bus_inputs(&mut b, board, &port, pads.pad_in, clk);
-    core_instance(&mut b, core_ports, |n| match n {
-        "clk" => Some(clk),
-        "rst" => Some(core_rst),
-        "emif_ed_out" => Some(pads.ed_out),
-        "emif_ed_oe" => Some(pads.ed_oe),
-        n => to_core.get(n).or_else(|| port.get(n)).copied(),
+    let (ci, co) = (CoreIn::NAME, CoreOut::NAME);
+    core_instance(&mut b, core_ports, |n| {
+        if n == CLOCK.name {
+            Some(clk)
+        } else if n == ci.rst {
+            Some(core_rst)
+        } else if n == co.emif_ed_out {
+            Some(pads.ed_out)
+        } else if n == co.emif_ed_oe {
+            Some(pads.ed_oe)
+        } else {
+            to_core.get(n).or_else(|| port.get(n)).copied()
+        }
     })?;
     b.syms[clk].is_clock = true;
     Ok(Module {
@@ -182,7 +190,7 @@ fn ports(b: &mut B, board: &Board) -> BTreeMap<String, usize> {
 /// The iCE40 PLL from `clk_in`; returns (clock, LOCK).
 fn ice40_pll(b: &mut B, clk_in: usize, p: Ice40Pll) -> (usize, Option<usize>) {
     use SymKind::{In, Out, StubIn, StubOut};
-    let clk = b.sym("clk", 1, StubOut);
+    let clk = b.sym(CLOCK.name, 1, StubOut);
     let lock = b.sym("pll_lock", 1, StubOut);
     let resetb = b.sym("pll_resetb", 1, StubIn);
     let bypass = b.sym("pll_bypass", 1, StubIn);
@@ -220,7 +228,7 @@ fn ice40_pll(b: &mut B, clk_in: usize, p: Ice40Pll) -> (usize, Option<usize>) {
 /// LOCKED).
 fn mmcm(b: &mut B, board: &Board, clk_in: usize, m: Mmcm) -> (usize, Option<usize>) {
     use SymKind::{In, Out, StubIn, StubOut};
-    let clk = b.sym("clk", 1, StubOut);
+    let clk = b.sym(CLOCK.name, 1, StubOut);
     let unbuf = b.sym("mmcm_clkout0", 1, StubOut);
     let fb = b.sym("mmcm_clkfb", 1, StubOut);
     let lock = b.sym("mmcm_locked", 1, StubOut);
@@ -292,7 +300,7 @@ fn power_on_reset(b: &mut B, clk: usize, lock: Option<usize>) -> usize {
         }
     };
     let cnt = b.reg("por_cnt", 4, 0, clk, false);
-    let rst_q = b.reg("rst", 1, 1, clk, false);
+    let rst_q = b.reg(CoreIn::NAME.rst, 1, 1, clk, false);
     let full = TEx::new(
         Ex::Cmp(
             CmpOp::Eq,
@@ -399,19 +407,20 @@ fn bus_inputs(
     clk: usize,
 ) -> BTreeMap<String, usize> {
     let mut to_core = BTreeMap::new();
+    let ci = CoreIn::NAME;
     let strobes = [
-        ("emif_ce_n", "ce_n"),
-        ("emif_aoe_n", "aoe_n"),
-        ("emif_are_n", "are_n"),
-        ("emif_awe_n", "awe_n"),
+        (ci.emif_ce_n, "ce_n"),
+        (ci.emif_aoe_n, "aoe_n"),
+        (ci.emif_are_n, "are_n"),
+        (ci.emif_awe_n, "awe_n"),
     ];
     match board.bus {
         BusClocking::Synchronous => {
             for (p, _) in strobes {
                 to_core.insert(p.to_string(), port[p]);
             }
-            to_core.insert("emif_ea".into(), port["emif_ea"]);
-            to_core.insert("emif_ed_in".into(), pad_in);
+            to_core.insert(ci.emif_ea.into(), port[ci.emif_ea]);
+            to_core.insert(ci.emif_ed_in.into(), pad_in);
         }
         BusClocking::Asynchronous => {
             let mut via = |b: &mut B, core: &str, src: usize, base: &str, init, sync| {
@@ -424,8 +433,8 @@ fn bus_inputs(
             for (p, base) in strobes {
                 via(b, p, port[p], base, 1, true);
             }
-            via(b, "emif_ea", port["emif_ea"], "ea", 0, false);
-            via(b, "emif_ed_in", pad_in, "ed_in", 0, false);
+            via(b, ci.emif_ea, port[ci.emif_ea], "ea", 0, false);
+            via(b, ci.emif_ed_in, pad_in, "ed_in", 0, false);
         }
     }
     to_core
