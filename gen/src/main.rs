@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use jcservo_hdl::core::JcservoCore;
-use jcservo_hdl::emit::{self, Emitted, Header, Lang};
+use jcservo_hdl::emit::{Emitted, Header, Lang};
+use jcservo_hdl::flow::core_io;
 use jcservo_model::config::CoreConfig;
 
 mod cosim;
@@ -134,19 +134,10 @@ fn load_config(path: Option<&PathBuf>) -> Result<CoreConfig, String> {
     }
 }
 
-/// The core's HDL in the requested languages.
+/// The core's HDL in the requested languages, headed by this generator.
 fn emit_core(cfg: &CoreConfig, langs: &[Lang]) -> Result<Vec<Emitted>, String> {
-    let core = JcservoCore::new(cfg).map_err(|e| e.to_string())?;
-    let header = Header {
-        generator: regdoc::generator_id(),
-        lines: cfg.describe(),
-    };
-    let all = emit::emit_all(&core, "jcservo_core", &header)
-        .map_err(|e| format!("HDL generation: {e}"))?;
-    Ok(all
-        .into_iter()
-        .filter(|e| langs.contains(&e.lang))
-        .collect())
+    let header = core_io::core_header(&regdoc::generator_id(), cfg);
+    core_io::emit_core_langs(cfg, langs, &header)
 }
 
 fn lang_dir(lang: Lang) -> &'static str {

@@ -1,6 +1,6 @@
 //! Sampler: sample timer + velocity estimator + the coherent snapshot of
 //! POSITION, VELOCITY, SAMPLE_COUNT, EDGE_TIME, TICK_TIME and `dsp_irq`
-//! (SPEC §2, issue 2 block 4).
+//! (SPEC §2, block 4).
 //!
 //! ```text
 //!            ┌─────────────┐ capture ┌──────────────────────┐ done

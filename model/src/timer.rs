@@ -11,7 +11,7 @@
 //! register only. The first capture is therefore the `S`-th cycle after the
 //! reset cycle, and captures are exactly `S` cycles apart.
 //!
-//! Timing (issue 3): `capture` is a register (`cap`) computed one cycle
+//! Timing: `capture` is a register (`cap`) computed one cycle
 //! ahead, `cap ← !rst & !cap & (count == S−2)`, so that the wide-fanout
 //! capture strobe comes straight from a flip-flop; it equals
 //! `count == S−1` in every cycle (both are 0 at power-up).

@@ -4,7 +4,7 @@
 //! # Timeline (C = capture cycle, S = `sample_div` = 2^s)
 //!
 //! The arithmetic is pipelined so that every register stage holds at most
-//! one adder/comparator (issue 3: Fmax ≥ 90 MHz on an iCE40 HX8K). The
+//! one adder/comparator (for Fmax ≥ 90 MHz on an iCE40 HX8K). The
 //! operand and result stages are free-running registers computed from
 //! registers that are stable between captures; only the one-bit strobes
 //! below carry the timing.

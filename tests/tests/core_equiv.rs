@@ -46,7 +46,7 @@ fn run(cfg: &CoreConfig, seed: u64, cycles: u64, trace: Option<&str>) -> Result<
     Ok(seen)
 }
 
-/// Proptest cases of the random-seed core equivalence (issue 11).
+/// Proptest cases of the random-seed core equivalence.
 const CORE_CASES: u32 = 48;
 
 fn small_cfg() -> CoreConfig {
@@ -88,7 +88,7 @@ fn core_model_equals_rust_hdl_default_config() {
 }
 
 proptest! {
-    // Issue 11: raised from 16 to CORE_CASES (48): 48 × 30 000 cycles, ≈ 75 s
+    // Raised from 16 to CORE_CASES (48): 48 × 30 000 cycles, ≈ 75 s
     // on a loaded 2-core machine (load 6; 16 cases took 25.5 s there).
     #![proptest_config(ProptestConfig { cases: CORE_CASES, failure_persistence: None, ..ProptestConfig::default() })]
 

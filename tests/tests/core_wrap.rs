@@ -1,4 +1,4 @@
-//! The 32-bit `now` / EDGE_TIME / TICK_TIME wrap at core level (issue 11):
+//! The 32-bit `now` / EDGE_TIME / TICK_TIME wrap at core level:
 //! model ≡ rust-hdl on every output, every cycle, across many wraps.
 //!
 //! Reaching 2³² cycles is out of reach, so both cores' `now` register is

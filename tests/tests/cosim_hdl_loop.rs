@@ -1,4 +1,4 @@
-//! HDL in the loop (issue 8): the emitted Verilog, Verilated
+//! HDL in the loop: the emitted Verilog, Verilated
 //! (`jcservo_hdl::live::VerilatorCore`), closes the co-simulated servo loop
 //! (`jcservo_testbench::cosim`) in place of the model.
 //!
@@ -39,7 +39,7 @@ use jcservo_tests::mutate::narrow_register;
 /// SPEC §1: one sample every 8192 cycles.
 const SAMPLE_CYCLES: u64 = 8192;
 
-/// The thesis experiment of the issue, `duration` s long.
+/// The thesis experiment (JCTOC k = 1024, T1O2 650, the triangle), `duration` s long.
 fn thesis(duration: f64) -> CosimConfig {
     let mut lp = LoopConfig::thesis(LawConfig::jctoc(1024.0));
     lp.observer = Some("t1o2:650".parse::<DobSpec>().unwrap());

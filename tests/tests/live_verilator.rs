@@ -16,7 +16,7 @@ use jcservo_tests::mutate::drop_parens;
 use jcservo_tests::stimulus::Stimulus;
 use std::time::Instant;
 
-/// Cycles of the equivalence run: ≥ 500 000 by the issue;
+/// Cycles of the equivalence run: ≥ 500 000;
 /// `JCSERVO_LIVE_CYCLES` may ask for more (a bad value fails loudly).
 fn live_cycles() -> usize {
     match std::env::var("JCSERVO_LIVE_CYCLES") {

@@ -1,4 +1,4 @@
-//! # Board support: from the bare core to a board's top level (issue 13)
+//! # Board support: from the bare core to a board's top level
 //!
 //! A [`Board`] describes what the core needs from a board: the clock input
 //! and how the core clock is made from it, the bus clocking, and a pin for

@@ -1,4 +1,4 @@
-//! Fast-forward of the whole core (issue 9): [`JcservoCore::advance`] and
+//! Fast-forward of the whole core: [`JcservoCore::advance`] and
 //! [`JcservoCore::next_event`].
 //!
 //! The contract, and which blocks still step per cycle, are documented
