@@ -28,6 +28,7 @@
 //! | [`monitor`] | plausibility of the measured motion (lost encoder channel) |
 //! | [`controller`] | one `step` per sample combining the above |
 #![no_std]
+#![warn(unreachable_pub)]
 
 pub mod bus;
 pub mod controller;

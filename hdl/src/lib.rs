@@ -5,6 +5,7 @@
 //! our own typed Verilog/VHDL emitters over rust-hdl's AST, and
 //! the board layer ([`board`]): board tops, constraints and bitstreams.
 
+#![warn(unreachable_pub)]
 pub mod board;
 pub mod emit;
 pub mod flow;

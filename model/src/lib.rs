@@ -15,6 +15,7 @@
 //! in its own `no_std` crate `jcservo-regs` — as [`regs`], so
 //! `jcservo_model::regs::X` keeps working.
 
+#![warn(unreachable_pub)]
 pub mod config;
 /// The register map (the `jcservo-regs` crate), re-exported.
 pub use jcservo_regs as regs;

@@ -38,6 +38,7 @@
 //! ```
 
 #![no_std]
+#![warn(unreachable_pub)]
 
 // ---------------------------------------------------------------------------
 // Addresses (EMIF word addresses, `emif_ea[4:0]`)

@@ -1,5 +1,6 @@
 //! Plant, encoder and DAC physics, the closed loop and the thesis experiments.
 
+#![warn(unreachable_pub)]
 pub mod closed_loop;
 pub mod cosim;
 pub mod disturbance;

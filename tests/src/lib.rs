@@ -11,6 +11,7 @@
 //! - [`core_io`]: `jcservo_core` emission and model I/O mapping;
 //! - [`twins`]: the model core and the rust-hdl core stepped side by side.
 
+#![warn(unreachable_pub)]
 use std::path::PathBuf;
 
 pub mod abuse;
