@@ -3,6 +3,8 @@
 //! floating plant, `step`, and through the core at its clock, `cosim`), and
 //! every experiment of the thesis with its report (`experiments`).
 
+#![warn(unreachable_pub)]
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -30,10 +30,10 @@ use jcservo_model::config::CoreConfig;
 use jcservo_regs::{self as regs, Access, Field, FieldKind, FieldPos, Register, Reset, REGISTERS};
 
 /// Name of the single field of a register that has none in the table.
-pub const WHOLE_FIELD: &str = "VALUE";
+pub(crate) const WHOLE_FIELD: &str = "VALUE";
 
 /// Name of the `addrmap` (= the HDL top).
-pub const ADDRMAP: &str = "jcservo_core";
+pub(crate) const ADDRMAP: &str = "jcservo_core";
 
 fn quote(s: &str) -> String {
     let mut q = String::with_capacity(s.len() + 2);
@@ -89,7 +89,7 @@ fn field(s: &mut String, f: &Field, reset: u32) {
 }
 
 /// `jcservo.rdl` for `cfg` (see the [module rules](self)).
-pub fn rdl(cfg: &CoreConfig) -> String {
+pub(crate) fn rdl(cfg: &CoreConfig) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,

@@ -12,7 +12,7 @@ use jcservo_model::config::CoreConfig;
 use jcservo_regs::{self as regs, Register, Reset, REGISTERS};
 
 /// Generator name and version for file headers.
-pub fn generator_id() -> String {
+pub(crate) fn generator_id() -> String {
     format!("jcservo {}", env!("CARGO_PKG_VERSION"))
 }
 
@@ -32,7 +32,7 @@ fn bits(pos: regs::FieldPos) -> String {
 }
 
 /// The register map as Markdown.
-pub fn markdown(cfg: &CoreConfig) -> String {
+pub(crate) fn markdown(cfg: &CoreConfig) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# jcservo_core register map\n");
     let _ = writeln!(
@@ -178,7 +178,7 @@ const ACCESSOR: &[&str] = &[
 ];
 
 /// The C header `jcservo_regs.h`.
-pub fn c_header(cfg: &CoreConfig) -> String {
+pub(crate) fn c_header(cfg: &CoreConfig) -> String {
     let mut s = String::new();
     c_preamble(&mut s, cfg);
     let _ = writeln!(s, "#ifndef JCSERVO_REGS_H");

@@ -81,7 +81,7 @@ impl From<FpgaArg> for Fpga {
 
 /// Velocity register mode (CONTROL.VEL_MODE).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum VelModeArg {
+pub(crate) enum VelModeArg {
     /// M-method: counts per period.
     M,
     /// M/T: counts over the time between edges.
@@ -90,7 +90,7 @@ pub enum VelModeArg {
 
 /// On or off.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum OnOff {
+pub(crate) enum OnOff {
     /// Enabled.
     On,
     /// Disabled.
@@ -103,7 +103,7 @@ pub enum OnOff {
     mut_arg("sensor", |a| a.default_value("quantised")),
     after_help = format!("{LOOP_SYNTAX_HELP}\n\n{FAULT_SYNTAX_HELP}\n\n{COSIM_OUTPUT_HELP}")
 )]
-pub struct CosimArgs {
+pub(crate) struct CosimArgs {
     /// The closed-loop run.
     #[command(flatten)]
     pub run: LoopArgs,
@@ -205,7 +205,7 @@ pub struct CosimArgs {
 
 /// The VCD's window: as given (s) and in cycles [c0, c1).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VcdWindow {
+pub(crate) struct VcdWindow {
     /// Start, s.
     pub t0: f64,
     /// End, s (cut at the run's end).
@@ -218,7 +218,7 @@ pub struct VcdWindow {
 
 /// Everything a run needs, checked.
 #[derive(Debug, Clone)]
-pub struct Setup {
+pub(crate) struct Setup {
     /// The engine's configuration (validated).
     pub cfg: CosimConfig,
     /// The waveform window (None: `--vcd-window none`).
@@ -230,7 +230,7 @@ pub struct Setup {
 }
 
 /// Seconds → nearest core clock cycle; finite, ≥ 0 and < `ts`.
-pub fn seconds_to_cycles(name: &str, s: f64, clock_hz: f64, ts: f64) -> Result<u32, String> {
+pub(crate) fn seconds_to_cycles(name: &str, s: f64, clock_hz: f64, ts: f64) -> Result<u32, String> {
     if !(s.is_finite() && (0.0..ts).contains(&s)) {
         return Err(format!(
             "{name} must be finite and in [0, {ts}) s (the sample period), got {s}"
@@ -240,7 +240,7 @@ pub fn seconds_to_cycles(name: &str, s: f64, clock_hz: f64, ts: f64) -> Result<u
 }
 
 /// Parses `S/T/H` (three whole numbers of cycles, each 0..=63).
-pub fn parse_emif(name: &str, text: &str) -> Result<EmifTiming, String> {
+pub(crate) fn parse_emif(name: &str, text: &str) -> Result<EmifTiming, String> {
     let parts: Vec<&str> = text.trim().split('/').collect();
     if parts.len() != 3 {
         return Err(format!(
@@ -268,7 +268,7 @@ pub fn parse_emif(name: &str, text: &str) -> Result<EmifTiming, String> {
 /// Parses `--vcd-window` (`T0:T1` in s, or `none`) against a run of
 /// `duration` s: 0 ≤ T0 < duration, T1 > T0 (cut at the run's end), and at
 /// least one cycle in between.
-pub fn parse_vcd_window(
+pub(crate) fn parse_vcd_window(
     text: &str,
     clock_hz: f64,
     duration: f64,
@@ -310,7 +310,7 @@ pub fn parse_vcd_window(
 }
 
 /// Checks every argument and builds the run's configuration.
-pub fn build_setup(a: &CosimArgs) -> Result<Setup, String> {
+pub(crate) fn build_setup(a: &CosimArgs) -> Result<Setup, String> {
     let lp: LoopConfig = build_config(&a.run).map_err(|e| e.to_string())?;
     let sensor = lp.sensor;
     let mut cfg = CosimConfig::new(lp);
@@ -390,7 +390,7 @@ pub fn build_setup(a: &CosimArgs) -> Result<Setup, String> {
 }
 
 /// `--fpga`, `--hdl-window`, `--hdl-trace` (see the [module rules](self)).
-pub fn hdl_options(
+pub(crate) fn hdl_options(
     a: &CosimArgs,
     vcd: Option<&VcdWindow>,
     clock_hz: f64,

@@ -31,18 +31,18 @@ use jcservo_testbench::cosim::encoder::{
 };
 
 /// Default glitch pulses per burst.
-pub const DEFAULT_PULSES: u32 = 5;
+pub(crate) const DEFAULT_PULSES: u32 = 5;
 /// Default glitch pulse width, cycles.
-pub const DEFAULT_WIDTH: u32 = 2;
+pub(crate) const DEFAULT_WIDTH: u32 = 2;
 /// Default cycles between glitch pulses.
-pub const DEFAULT_GAP: u32 = 6;
+pub(crate) const DEFAULT_GAP: u32 = 6;
 /// Default illegal transitions per burst.
-pub const DEFAULT_ILLEGAL: u32 = 5;
+pub(crate) const DEFAULT_ILLEGAL: u32 = 5;
 /// Default cycles between illegal transitions (≈ 11 µs).
-pub const DEFAULT_ILLEGAL_GAP: u32 = 1000;
+pub(crate) const DEFAULT_ILLEGAL_GAP: u32 = 1000;
 
 /// The syntax, for the command's help.
-pub const FAULT_SYNTAX_HELP: &str = "\
+pub(crate) const FAULT_SYNTAX_HELP: &str = "\
 FAULTS (--fault, repeatable; times in s, from 0 to the run's end):
   glitch:a|b:T[:PULSES[:WIDTH[:GAP]]]  invert channel A or B for WIDTH cycles,
                              then GAP cycles normal, PULSES times, from T
@@ -60,7 +60,7 @@ FAULTS (--fault, repeatable; times in s, from 0 to the run's end):
 
 /// One parsed `--fault`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Fault {
+pub(crate) enum Fault {
     /// Encoder glitch burst.
     Glitch(GlitchBurst),
     /// Stuck encoder channel.
@@ -73,7 +73,7 @@ pub enum Fault {
 
 /// What a spec is checked against.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FaultContext {
+pub(crate) struct FaultContext {
     /// Core clock, Hz.
     pub clock_hz: f64,
     /// Run length, s.
@@ -139,7 +139,7 @@ fn level(text: &str) -> Option<StuckLevel> {
 }
 
 /// Parses one `--fault` spec (see the module docs for the syntax).
-pub fn parse_fault(spec: &str, ctx: &FaultContext) -> Result<Fault, String> {
+pub(crate) fn parse_fault(spec: &str, ctx: &FaultContext) -> Result<Fault, String> {
     let f: Vec<&str> = spec.trim().split(':').collect();
     let kind = f[0].trim().to_ascii_lowercase();
     let fields = Fields {

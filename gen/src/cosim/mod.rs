@@ -60,10 +60,10 @@
 //! | [`summary`] | `summary.json` and the speed line |
 //! | [`vcd`] | the waveform recorder (behind one TODO until `waves.rs` lands) |
 
-pub mod args;
-pub mod faults;
-pub mod summary;
-pub mod vcd;
+pub(crate) mod args;
+pub(crate) mod faults;
+pub(crate) mod summary;
+pub(crate) mod vcd;
 
 use std::time::Instant;
 
@@ -71,7 +71,7 @@ use jcservo_testbench::closed_loop::Trace;
 use jcservo_testbench::cosim::hdl::{run_hdl, Fpga, HdlCheck, HdlOptions};
 use jcservo_testbench::cosim::run::{CosimRun, RegTrace};
 
-pub use args::CosimArgs;
+pub(crate) use args::CosimArgs;
 
 use crate::out::csv::Table;
 use crate::out::plot::{Figure, PlotError, Series};
@@ -83,11 +83,11 @@ use crate::step::summary::LoopSummary;
 use summary::{CosimSummary, Speed};
 
 /// The directory of the simulator's own waveform (`--hdl-trace`) in DIR.
-pub const HDL_DIR: &str = "hdl";
+pub(crate) const HDL_DIR: &str = "hdl";
 
 /// `trace.csv`: the step columns, then the raw ones
 /// ([`RegTrace::CSV_NAMES`], declared with the register trace).
-pub fn trace_table<'a>(
+pub(crate) fn trace_table<'a>(
     tr: &'a Trace,
     regs: &'a RegTrace,
 ) -> Result<Table<'a>, crate::out::csv::CsvError> {
@@ -105,7 +105,7 @@ pub fn trace_table<'a>(
 }
 
 /// `dac.png`: the code written, the DAC output and `drv_enable`, per sample.
-pub fn dac_plot(tr: &Trace, regs: &RegTrace) -> Result<Vec<u8>, PlotError> {
+pub(crate) fn dac_plot(tr: &Trace, regs: &RegTrace) -> Result<Vec<u8>, PlotError> {
     let code: Vec<f64> = regs.dac_code.iter().map(|&c| f64::from(c)).collect();
     let drv: Vec<f64> = regs.drv_enable.iter().map(|&d| f64::from(d)).collect();
     let t = &tr.t;
@@ -129,7 +129,7 @@ pub fn dac_plot(tr: &Trace, regs: &RegTrace) -> Result<Vec<u8>, PlotError> {
 }
 
 /// Runs `jcservo cosim`.
-pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
+pub(crate) fn run_cosim(a: &CosimArgs) -> Result<(), String> {
     let setup = args::build_setup(a)?;
     let io = |e: &dyn std::fmt::Display| format!("--out {}: {e}", a.out.display());
     let clock = f64::from(setup.cfg.core.clk_hz);
@@ -167,7 +167,7 @@ pub fn run_cosim(a: &CosimArgs) -> Result<(), String> {
 /// The summary of the run `a` describes, with no files, no waveform, no
 /// progress bar and nothing printed (`jcservo sweep`'s runs). An HDL that
 /// differs from the model is an error naming the first cycle and port.
-pub fn summarise(a: &CosimArgs) -> Result<CosimSummary, String> {
+pub(crate) fn summarise(a: &CosimArgs) -> Result<CosimSummary, String> {
     let mut setup = args::build_setup(a)?;
     setup.vcd = None;
     if setup.hdl_trace {

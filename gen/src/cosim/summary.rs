@@ -38,7 +38,7 @@ use crate::step::summary::LoopSummary;
 
 /// An EMIF access shape, cycles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct EmifOut {
+pub(crate) struct EmifOut {
     /// Setup cycles.
     pub setup: u32,
     /// Strobe cycles.
@@ -59,7 +59,7 @@ impl From<EmifTiming> for EmifOut {
 
 /// The DSP timing used.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct DspTimingOut {
+pub(crate) struct DspTimingOut {
     /// Interrupt latency, s (rounded to the clock).
     pub irq_latency_s: f64,
     /// … cycles.
@@ -82,7 +82,7 @@ pub struct DspTimingOut {
 
 /// Fault events of the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FaultsOut {
+pub(crate) struct FaultsOut {
     /// First time STATUS.FAULT was read, s.
     pub core_fault_at: Option<f64>,
     /// STATUS then.
@@ -99,7 +99,7 @@ pub struct FaultsOut {
 
 /// The waveform written.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct VcdOut {
+pub(crate) struct VcdOut {
     /// File in the output directory (`null`: not written).
     pub path: Option<String>,
     /// Its size, bytes.
@@ -112,7 +112,7 @@ pub struct VcdOut {
 
 /// `summary.json` of `jcservo cosim`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CosimSummary {
+pub(crate) struct CosimSummary {
     /// The keys of `jcservo step`.
     #[serde(flatten)]
     pub run: LoopSummary,
@@ -160,7 +160,7 @@ pub struct CosimSummary {
 
 /// The HDL backend's check against the model.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct HdlOut {
+pub(crate) struct HdlOut {
     /// `verilator`, `icarus` or `ghdl`.
     pub simulator: String,
     /// Cycles checked against the model (Verilator: the whole run;
@@ -180,7 +180,7 @@ pub struct HdlOut {
 
 /// The `hdl` entry of `check`; with a `trace_dir` (DIR/hdl while staged)
 /// its waveform is named relative to DIR.
-pub fn hdl(check: &HdlCheck, trace_dir: Option<&Path>) -> HdlOut {
+pub(crate) fn hdl(check: &HdlCheck, trace_dir: Option<&Path>) -> HdlOut {
     let waves = check
         .waves
         .as_ref()
@@ -199,7 +199,7 @@ pub fn hdl(check: &HdlCheck, trace_dir: Option<&Path>) -> HdlOut {
 }
 
 /// The line printed after an HDL check.
-pub fn hdl_line(h: &HdlOut) -> String {
+pub(crate) fn hdl_line(h: &HdlOut) -> String {
     let verdict = if h.passed {
         "bit-identical to the model".to_string()
     } else {
@@ -221,7 +221,7 @@ pub fn hdl_line(h: &HdlOut) -> String {
 
 /// Wall-clock figures of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Speed {
+pub(crate) struct Speed {
     /// Wall-clock time, s.
     pub wall_s: f64,
     /// Cycles per wall-clock second.
@@ -232,7 +232,7 @@ pub struct Speed {
 
 impl Speed {
     /// The figures of `cycles` cycles at `clock_hz` run in `wall_s`.
-    pub fn of(cycles: u64, clock_hz: f64, wall_s: f64) -> Speed {
+    pub(crate) fn of(cycles: u64, clock_hz: f64, wall_s: f64) -> Speed {
         let wall = wall_s.max(1e-9);
         Speed {
             wall_s,
@@ -242,7 +242,7 @@ impl Speed {
     }
 
     /// The line printed after the run.
-    pub fn line(&self, cycles: u64) -> String {
+    pub(crate) fn line(&self, cycles: u64) -> String {
         format!(
             "co-simulated {cycles} cycles in {:.2} s wall: {:.2} M cycles/s, real-time factor {:.3}",
             self.wall_s,
@@ -253,7 +253,7 @@ impl Speed {
 }
 
 /// The DSP timing of `cfg`.
-pub fn dsp_timing(cfg: &CosimConfig) -> DspTimingOut {
+pub(crate) fn dsp_timing(cfg: &CosimConfig) -> DspTimingOut {
     let clock = f64::from(cfg.core.clk_hz);
     let t = cfg.timing;
     DspTimingOut {
@@ -270,7 +270,7 @@ pub fn dsp_timing(cfg: &CosimConfig) -> DspTimingOut {
 }
 
 /// The fault events of `s`.
-pub fn faults(s: &CosimStats) -> FaultsOut {
+pub(crate) fn faults(s: &CosimStats) -> FaultsOut {
     FaultsOut {
         core_fault_at: s.core_fault_at,
         core_fault_status: s.core_fault_status,
@@ -282,7 +282,7 @@ pub fn faults(s: &CosimStats) -> FaultsOut {
 }
 
 /// The `vcd` entry: `win` and what was written (`bytes` None: nothing).
-pub fn vcd(win: &VcdWindow, bytes: Option<u64>) -> VcdOut {
+pub(crate) fn vcd(win: &VcdWindow, bytes: Option<u64>) -> VcdOut {
     VcdOut {
         path: bytes.map(|_| super::vcd::VCD_FILE.to_string()),
         bytes,

@@ -26,10 +26,10 @@ use jcservo_testbench::cosim::world::CycleHook;
 use super::args::VcdWindow;
 
 /// Name of the VCD in the output directory.
-pub const VCD_FILE: &str = "cosim.vcd";
+pub(crate) const VCD_FILE: &str = "cosim.vcd";
 
 /// A waveform recorder for one run.
-pub struct Recorder {
+pub(crate) struct Recorder {
     /// The hook the rig calls every cycle.
     pub hook: Box<dyn CycleHook>,
     /// Closes the files after the run, giving the VCD's size in bytes.
@@ -39,7 +39,7 @@ pub struct Recorder {
 /// A recorder writing `path` (a `.vcd` in the staged directory) for the
 /// cycles of `win` at `clock_hz`, with the core's internals when `probe`;
 /// the `.gtkw` names `dest`, where the VCD is once the directory is in place.
-pub fn recorder(
+pub(crate) fn recorder(
     path: &Path,
     dest: &Path,
     win: &VcdWindow,
@@ -55,17 +55,17 @@ pub fn recorder(
 }
 
 /// The expected VCD size for `win`, bytes.
-pub fn estimate_bytes(win: &VcdWindow, probe: bool) -> Option<u64> {
+pub(crate) fn estimate_bytes(win: &VcdWindow, probe: bool) -> Option<u64> {
     Some(waves::estimate_bytes(win.c1 - win.c0, probe))
 }
 
 /// `12.3 MB`: bytes in decimal megabytes.
-pub fn megabytes(bytes: u64) -> String {
+pub(crate) fn megabytes(bytes: u64) -> String {
     format!("{:.1} MB", bytes as f64 / 1e6)
 }
 
 /// The line printed before the run: `VCD window T0..T1 s: ≈ N MB`.
-pub fn estimate_line(win: &VcdWindow, estimate: Option<u64>) -> String {
+pub(crate) fn estimate_line(win: &VcdWindow, estimate: Option<u64>) -> String {
     match estimate {
         Some(b) => format!("VCD window {}..{} s: ≈ {}", win.t0, win.t1, megabytes(b)),
         None => format!("VCD window {}..{} s: size unknown", win.t0, win.t1),

@@ -23,10 +23,10 @@ use crate::out::plot::{Figure, PlotError, Series};
 use crate::out::xy::{XyFigure, XySeries};
 
 /// Width of every figure, px.
-pub const PLOT_WIDTH: u32 = 1100;
+pub(crate) const PLOT_WIDTH: u32 = 1100;
 
 /// One rendered figure.
-pub struct Png {
+pub(crate) struct Png {
     /// File name in the experiment's directory.
     pub name: &'static str,
     /// What it shows.
@@ -36,7 +36,7 @@ pub struct Png {
 }
 
 /// The figures of `e`, with `traces[i]` the co-simulated trace of `e.runs[i]`.
-pub fn figures(e: &Experiment, traces: &[&Trace]) -> Result<Vec<Png>, PlotError> {
+pub(crate) fn figures(e: &Experiment, traces: &[&Trace]) -> Result<Vec<Png>, PlotError> {
     let mut out = Vec::new();
     for p in &e.plots {
         let (name, caption, bytes) = match p {

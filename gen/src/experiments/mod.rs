@@ -28,9 +28,9 @@
 //!   which), and then the command exits non-zero.
 //! * A progress bar over the runs is drawn on a terminal.
 
-pub mod figures;
-pub mod report;
-pub mod results;
+pub(crate) mod figures;
+pub(crate) mod report;
+pub(crate) mod results;
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -48,13 +48,13 @@ use crate::out::{json, StagedDir};
 use results::{cosim_info, evaluate, ExperimentResult, Report, RunResult, VcdOut};
 
 /// Most parallel jobs accepted.
-pub const MAX_JOBS: usize = 256;
+pub(crate) const MAX_JOBS: usize = 256;
 /// Length of the waveform window, sample periods.
-pub const VCD_PERIODS: u64 = 4;
+pub(crate) const VCD_PERIODS: u64 = 4;
 
 /// Core backends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FpgaArg {
+pub(crate) enum FpgaArg {
     /// The bit-exact cycle model.
     Model,
     /// The emitted Verilog through Verilator.
@@ -63,7 +63,7 @@ pub enum FpgaArg {
 
 /// `jcservo experiments` options.
 #[derive(clap::Args, Debug, Clone)]
-pub struct ExperimentsArgs {
+pub(crate) struct ExperimentsArgs {
     /// Only these experiments (comma-separated: 2-1, 3-0, T3-1, 3-1, 3-2,
     /// 3-3, 3-4, 3-6, 4-1, 4-2, 4-3, 4-4); default all.
     #[arg(long, value_delimiter = ',', value_name = "ID,…")]
@@ -124,7 +124,7 @@ fn plan(exps: &[Experiment], core: &CoreConfig) -> (Vec<Job>, Vec<Vec<usize>>) {
 }
 
 /// Checks the options; the experiments selected and the backend.
-pub fn check(a: &ExperimentsArgs) -> Result<(Vec<Experiment>, Backend, usize), String> {
+pub(crate) fn check(a: &ExperimentsArgs) -> Result<(Vec<Experiment>, Backend, usize), String> {
     let exps = by_ids(&a.only)?;
     for e in &exps {
         e.validate()?;
@@ -148,7 +148,7 @@ pub fn check(a: &ExperimentsArgs) -> Result<(Vec<Experiment>, Backend, usize), S
 }
 
 /// Runs `jcservo experiments`.
-pub fn run_experiments(a: &ExperimentsArgs) -> Result<(), String> {
+pub(crate) fn run_experiments(a: &ExperimentsArgs) -> Result<(), String> {
     let (exps, backend, n_jobs) = check(a)?;
     let io = |e: &dyn std::fmt::Display| format!("--out {}: {e}", a.out.display());
     let stage = StagedDir::new(&a.out, "experiments", a.force.force).map_err(|e| io(&e))?;

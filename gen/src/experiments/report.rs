@@ -23,7 +23,7 @@ use super::figures::Png;
 use super::results::{ExperimentResult, Report};
 
 /// `x` with 4 significant digits.
-pub fn sig(x: f64) -> String {
+pub(crate) fn sig(x: f64) -> String {
     if x == 0.0 {
         return "0".into();
     }
@@ -92,7 +92,7 @@ fn headline(r: &Report) -> String {
 }
 
 /// `report.md`.
-pub fn markdown(r: &Report) -> String {
+pub(crate) fn markdown(r: &Report) -> String {
     let mut s = String::from("# The thesis's experiments, reproduced\n\n");
     let _ = writeln!(s, "{}\n", headline(r));
     s.push_str("| experiment | numbers within band | relations reproduced | differ | failed |\n|---|---|---|---|---|\n");
@@ -161,7 +161,7 @@ pub fn markdown(r: &Report) -> String {
 }
 
 /// HTML-escaped `t`.
-pub fn esc(t: &str) -> String {
+pub(crate) fn esc(t: &str) -> String {
     t.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -213,7 +213,7 @@ fn relations_html(s: &mut String, rs: &[RelationResult]) {
 }
 
 /// `report.html`; `pngs[i]` are the figures of `r.experiments[i]`.
-pub fn html(r: &Report, pngs: &[Vec<Png>]) -> String {
+pub(crate) fn html(r: &Report, pngs: &[Vec<Png>]) -> String {
     let b64 = base64::engine::general_purpose::STANDARD;
     let mut s = String::from("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>jcservo: the thesis's experiments</title>\n");
     let _ = writeln!(

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 /// The co-simulation's counts of one run.
 #[derive(Debug, Clone, Serialize)]
-pub struct CosimInfo {
+pub(crate) struct CosimInfo {
     /// Core backend.
     pub backend: String,
     /// Clock cycles.
@@ -39,7 +39,7 @@ pub struct CosimInfo {
 
 /// One run of an experiment.
 #[derive(Debug, Clone, Serialize)]
-pub struct RunResult {
+pub(crate) struct RunResult {
     /// Name.
     pub name: &'static str,
     /// Legend label.
@@ -56,7 +56,7 @@ pub struct RunResult {
 
 /// The waveform of the experiment's first run.
 #[derive(Debug, Clone, Serialize)]
-pub struct VcdOut {
+pub(crate) struct VcdOut {
     /// VCD file in the experiment's directory.
     pub file: String,
     /// GTKWave save file beside it.
@@ -73,7 +73,7 @@ pub struct VcdOut {
 
 /// One experiment, evaluated.
 #[derive(Debug, Clone, Serialize)]
-pub struct ExperimentResult {
+pub(crate) struct ExperimentResult {
     /// Id.
     pub id: &'static str,
     /// Title.
@@ -96,7 +96,7 @@ pub struct ExperimentResult {
 
 /// The whole report (`DIR/summary.json`).
 #[derive(Debug, Clone, Serialize)]
-pub struct Report {
+pub(crate) struct Report {
     /// Core backend of the co-simulation.
     pub backend: &'static str,
     /// Experiments, in catalogue order.
@@ -115,7 +115,7 @@ pub struct Report {
 
 impl Report {
     /// Collects the counts of `experiments`.
-    pub fn new(backend: &'static str, experiments: Vec<ExperimentResult>) -> Report {
+    pub(crate) fn new(backend: &'static str, experiments: Vec<ExperimentResult>) -> Report {
         let mut r = Report {
             backend,
             experiments: Vec::new(),
@@ -144,7 +144,7 @@ impl Report {
 }
 
 /// The counts of a co-simulated run.
-pub fn cosim_info(c: &CosimRun) -> CosimInfo {
+pub(crate) fn cosim_info(c: &CosimRun) -> CosimInfo {
     let s = &c.stats;
     CosimInfo {
         backend: s.backend.clone(),
@@ -160,7 +160,7 @@ pub fn cosim_info(c: &CosimRun) -> CosimInfo {
 
 /// Evaluates `e`'s numbers and relations on the traces of its runs
 /// (`floating[i]`, `cosim[i]` for `e.runs[i]`).
-pub fn evaluate(
+pub(crate) fn evaluate(
     e: &Experiment,
     floating: &[&Trace],
     cosim: &[&Trace],

@@ -27,7 +27,7 @@ use std::io;
 
 /// Why a CSV could not be made or written.
 #[derive(Debug, thiserror::Error)]
-pub enum CsvError {
+pub(crate) enum CsvError {
     /// A table without columns.
     #[error("a CSV table needs at least one column")]
     NoColumns,
@@ -66,7 +66,7 @@ pub enum CsvError {
 
 /// One value of a row.
 #[derive(Copy, Clone, Debug, PartialEq)]
-pub enum Cell {
+pub(crate) enum Cell {
     /// A measurement, written in shortest round-trip form.
     F64(f64),
     /// A raw unsigned register value, written exactly.
@@ -90,7 +90,7 @@ impl fmt::Display for Cell {
 
 /// One column of a [`Table`]: borrowed values of one type.
 #[derive(Copy, Clone, Debug, PartialEq)]
-pub enum Column<'a> {
+pub(crate) enum Column<'a> {
     /// Measurements.
     F64(&'a [f64]),
     /// Raw unsigned register values.
@@ -103,7 +103,7 @@ pub enum Column<'a> {
 
 impl Column<'_> {
     /// Number of values.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         match self {
             Column::F64(v) => v.len(),
             Column::U32(v) => v.len(),
@@ -189,14 +189,14 @@ impl<W: io::Write> IoFmt<W> {
 
 /// A checked table of equally long named columns.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Table<'a> {
+pub(crate) struct Table<'a> {
     cols: Vec<(&'a str, Column<'a>)>,
 }
 
 impl<'a> Table<'a> {
     /// A table of the given columns, in order; checks the names and that
     /// all columns have the first one's length.
-    pub fn from_columns<I, C>(cols: I) -> Result<Table<'a>, CsvError>
+    pub(crate) fn from_columns<I, C>(cols: I) -> Result<Table<'a>, CsvError>
     where
         I: IntoIterator<Item = (&'a str, C)>,
         C: Into<Column<'a>>,
@@ -212,7 +212,11 @@ impl<'a> Table<'a> {
     }
 
     /// Appends one column (same rules as [`Table::from_columns`]).
-    pub fn push(&mut self, name: &'a str, col: impl Into<Column<'a>>) -> Result<(), CsvError> {
+    pub(crate) fn push(
+        &mut self,
+        name: &'a str,
+        col: impl Into<Column<'a>>,
+    ) -> Result<(), CsvError> {
         let col = col.into();
         let names: Vec<&str> = self.cols.iter().map(|(n, _)| *n).collect();
         check_name(name, &names)?;
@@ -231,12 +235,12 @@ impl<'a> Table<'a> {
     }
 
     /// Number of rows (0 for a table without columns).
-    pub fn rows(&self) -> usize {
+    pub(crate) fn rows(&self) -> usize {
         self.cols.first().map_or(0, |(_, c)| c.len())
     }
 
     /// Streams the CSV to `w` (buffered here; `w` is flushed at the end).
-    pub fn write<W: io::Write>(&self, w: W) -> Result<(), CsvError> {
+    pub(crate) fn write<W: io::Write>(&self, w: W) -> Result<(), CsvError> {
         let names: Vec<&str> = self.cols.iter().map(|(n, _)| *n).collect();
         let mut rw = RowWriter::new(io::BufWriter::new(w), &names)?;
         let mut row = Vec::with_capacity(self.cols.len());
@@ -266,7 +270,7 @@ impl fmt::Display for Table<'_> {
 }
 
 /// Streams a CSV row by row: the header on creation, then [`RowWriter::row`].
-pub struct RowWriter<W: io::Write> {
+pub(crate) struct RowWriter<W: io::Write> {
     out: IoFmt<W>,
     width: usize,
     rows: usize,
@@ -275,7 +279,7 @@ pub struct RowWriter<W: io::Write> {
 impl<W: io::Write> RowWriter<W> {
     /// Checks the names and writes the header line to `w` (not buffered
     /// here: give a `BufWriter` for a file).
-    pub fn new(w: W, names: &[&str]) -> Result<RowWriter<W>, CsvError> {
+    pub(crate) fn new(w: W, names: &[&str]) -> Result<RowWriter<W>, CsvError> {
         if names.is_empty() {
             return Err(CsvError::NoColumns);
         }
@@ -292,7 +296,7 @@ impl<W: io::Write> RowWriter<W> {
     }
 
     /// Writes one row; it must have one value per header column.
-    pub fn row(&mut self, cells: &[Cell]) -> Result<(), CsvError> {
+    pub(crate) fn row(&mut self, cells: &[Cell]) -> Result<(), CsvError> {
         if cells.len() != self.width {
             return Err(CsvError::RowWidth {
                 row: self.rows,
@@ -306,7 +310,7 @@ impl<W: io::Write> RowWriter<W> {
     }
 
     /// Flushes and gives the writer back.
-    pub fn finish(mut self) -> Result<W, CsvError> {
+    pub(crate) fn finish(mut self) -> Result<W, CsvError> {
         self.out.w.flush()?;
         Ok(self.out.w)
     }

@@ -30,13 +30,13 @@ use std::io;
 use std::path::{Component, Path, PathBuf};
 
 /// The marker file every jcservo output directory carries.
-pub const MARKER: &str = ".jcservo-out";
+pub(crate) const MARKER: &str = ".jcservo-out";
 
 /// The first line of [`MARKER`].
-pub const MARKER_SIGNATURE: &str = "# jcservo output directory";
+pub(crate) const MARKER_SIGNATURE: &str = "# jcservo output directory";
 
 /// The marker's contents for `command`: the signature, then what made it.
-pub fn marker_text(command: &str) -> String {
+pub(crate) fn marker_text(command: &str) -> String {
     format!(
         "{MARKER_SIGNATURE}: the next jcservo run with --out here replaces it whole.\n\
          command = \"{command}\"\n\
@@ -47,7 +47,7 @@ pub fn marker_text(command: &str) -> String {
 
 /// An accepted output directory.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Accepted {
+pub(crate) struct Accepted {
     /// The real path that will be replaced (absolute, symlinks resolved).
     pub dir: PathBuf,
     /// It exists (and so will be exchanged rather than created).
@@ -61,7 +61,7 @@ fn refused(kind: io::ErrorKind, msg: String) -> io::Error {
 /// Checks `given` against the rules and returns the directory to replace.
 /// The errors name what `given` resolves to and why it is refused; they
 /// do not repeat `given` itself (the caller prefixes `--out GIVEN: `).
-pub fn accept(given: &Path, force: bool) -> io::Result<Accepted> {
+pub(crate) fn accept(given: &Path, force: bool) -> io::Result<Accepted> {
     let (dir, via) = resolve(given)?;
     let shown = |what: &str| match &via {
         Some(_) => format!("is a symlink to {}, which {what}", dir.display()),
@@ -105,7 +105,7 @@ pub fn accept(given: &Path, force: bool) -> io::Result<Accepted> {
 }
 
 /// `dir` is empty or carries the marker (it is an existing directory).
-pub fn is_ours_or_empty(dir: &Path) -> io::Result<bool> {
+pub(crate) fn is_ours_or_empty(dir: &Path) -> io::Result<bool> {
     let mut it = fs::read_dir(dir)?;
     if it.next().is_none() {
         return Ok(true);
@@ -114,7 +114,7 @@ pub fn is_ours_or_empty(dir: &Path) -> io::Result<bool> {
 }
 
 /// `dir/.jcservo-out` is a regular file that starts with the signature.
-pub fn has_marker(dir: &Path) -> bool {
+pub(crate) fn has_marker(dir: &Path) -> bool {
     let p = dir.join(MARKER);
     match fs::symlink_metadata(&p) {
         Ok(m) if m.is_file() => fs::read_to_string(&p)
@@ -126,7 +126,7 @@ pub fn has_marker(dir: &Path) -> bool {
 
 /// "3 entries, e.g. main.rs, src/": the count and the first two names in
 /// sorted order, directories with a trailing `/`.
-pub fn describe_entries(dir: &Path) -> io::Result<String> {
+pub(crate) fn describe_entries(dir: &Path) -> io::Result<String> {
     let mut names = Vec::new();
     for e in fs::read_dir(dir)? {
         let e = e?;

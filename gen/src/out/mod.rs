@@ -19,19 +19,19 @@
 //! * Each writer checks its own inputs (column lengths, figure sizes, …) and
 //!   says which one is wrong; none of them panics on bad data.
 
-pub mod csv;
-pub mod guard;
-pub mod json;
-pub mod plot;
-pub mod progress;
-pub mod staged;
-pub mod xy;
+pub(crate) mod csv;
+pub(crate) mod guard;
+pub(crate) mod json;
+pub(crate) mod plot;
+pub(crate) mod progress;
+pub(crate) mod staged;
+pub(crate) mod xy;
 
-pub use staged::StagedDir;
+pub(crate) use staged::StagedDir;
 
 /// `--force`, the one override of the output-directory rules ([`guard`]).
 #[derive(clap::Args, Debug, Clone, Copy, Default)]
-pub struct Force {
+pub(crate) struct Force {
     /// Replace DIR even though jcservo did not write it (it has no
     /// .jcservo-out). Never the current directory, its ancestors, the home
     /// directory or /: those are refused whatever the flags.

@@ -36,19 +36,19 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// Height of one panel, px.
-pub const PANEL_HEIGHT: u32 = 260;
+pub(crate) const PANEL_HEIGHT: u32 = 260;
 /// Extra height of a figure below its panels, px.
-pub const MARGIN_HEIGHT: u32 = 20;
+pub(crate) const MARGIN_HEIGHT: u32 = 20;
 /// Height of a spectrum plot, px.
-pub const SPECTRUM_HEIGHT: u32 = 360;
+pub(crate) const SPECTRUM_HEIGHT: u32 = 360;
 /// Narrowest figure, px.
-pub const MIN_WIDTH: u32 = 200;
+pub(crate) const MIN_WIDTH: u32 = 200;
 /// Widest figure, px.
-pub const MAX_WIDTH: u32 = 8000;
+pub(crate) const MAX_WIDTH: u32 = 8000;
 /// Most panels in one figure.
-pub const MAX_PANELS: usize = 16;
+pub(crate) const MAX_PANELS: usize = 16;
 /// Buckets of the min/max decimation (about 1.4 per pixel at 1100 px).
-pub const DECIMATION_BUCKETS: usize = 1500;
+pub(crate) const DECIMATION_BUCKETS: usize = 1500;
 
 pub(crate) const PALETTE: [RGBColor; 4] = [
     RGBColor(0, 90, 181),
@@ -59,7 +59,7 @@ pub(crate) const PALETTE: [RGBColor; 4] = [
 
 /// Why a figure could not be made.
 #[derive(Debug, thiserror::Error)]
-pub enum PlotError {
+pub(crate) enum PlotError {
     /// A bad argument (the message names it and its rule).
     #[error("{0}")]
     Invalid(String),
@@ -77,7 +77,7 @@ fn draw_err(e: impl std::fmt::Display) -> PlotError {
 
 /// How a series joins its samples.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum Style {
+pub(crate) enum Style {
     /// Straight lines between samples.
     Line,
     /// Each value held until the next sample.
@@ -86,7 +86,7 @@ pub enum Style {
 
 /// One named signal y(t) of a panel.
 #[derive(Clone, Debug)]
-pub struct Series<'a> {
+pub(crate) struct Series<'a> {
     name: String,
     t: &'a [f64],
     y: &'a [f64],
@@ -95,7 +95,7 @@ pub struct Series<'a> {
 
 impl<'a> Series<'a> {
     /// `y` against `t`, joined by straight lines.
-    pub fn line(name: impl Into<String>, t: &'a [f64], y: &'a [f64]) -> Series<'a> {
+    pub(crate) fn line(name: impl Into<String>, t: &'a [f64], y: &'a [f64]) -> Series<'a> {
         Series {
             name: name.into(),
             t,
@@ -105,7 +105,7 @@ impl<'a> Series<'a> {
     }
 
     /// `y` against `t`, each value held until the next sample.
-    pub fn steps(name: impl Into<String>, t: &'a [f64], y: &'a [f64]) -> Series<'a> {
+    pub(crate) fn steps(name: impl Into<String>, t: &'a [f64], y: &'a [f64]) -> Series<'a> {
         Series {
             style: Style::Steps,
             ..Series::line(name, t, y)
@@ -132,7 +132,7 @@ impl<'a> Series<'a> {
 }
 
 /// Min/max decimation to about `buckets` buckets, keeping spikes visible.
-pub fn decimate(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
+pub(crate) fn decimate(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     let n = t.len().min(y.len());
     if n <= 2 * buckets {
         return (0..n).map(|k| (t[k], y[k])).collect();
@@ -203,14 +203,14 @@ struct Panel<'a> {
 }
 
 /// A figure of stacked panels over time, rendered to PNG.
-pub struct Figure<'a> {
+pub(crate) struct Figure<'a> {
     width: u32,
     panels: Vec<Panel<'a>>,
 }
 
 impl<'a> Figure<'a> {
     /// An empty figure `width` px wide.
-    pub fn new(width: u32) -> Figure<'a> {
+    pub(crate) fn new(width: u32) -> Figure<'a> {
         Figure {
             width,
             panels: Vec::new(),
@@ -219,7 +219,7 @@ impl<'a> Figure<'a> {
 
     /// Adds a panel below the others, on the shared time axis; `ylabel` is
     /// the quantity and unit of its y axis.
-    pub fn panel(
+    pub(crate) fn panel(
         mut self,
         title: impl Into<String>,
         ylabel: impl Into<String>,
@@ -236,7 +236,7 @@ impl<'a> Figure<'a> {
 
     /// Gives the panel added last its own time range (a close-up of part of
     /// the run) instead of the shared one.
-    pub fn zoomed(mut self) -> Figure<'a> {
+    pub(crate) fn zoomed(mut self) -> Figure<'a> {
         if let Some(p) = self.panels.last_mut() {
             p.own_axis = true;
         }
@@ -244,7 +244,7 @@ impl<'a> Figure<'a> {
     }
 
     /// Height of the rendered image, px.
-    pub fn height(&self) -> u32 {
+    pub(crate) fn height(&self) -> u32 {
         PANEL_HEIGHT * self.panels.len() as u32 + MARGIN_HEIGHT
     }
 
@@ -279,7 +279,7 @@ impl<'a> Figure<'a> {
     }
 
     /// Draws the figure and encodes it as PNG.
-    pub fn render(&self) -> Result<Vec<u8>, PlotError> {
+    pub(crate) fn render(&self) -> Result<Vec<u8>, PlotError> {
         self.check()?;
         let pts: Vec<Vec<Vec<(f64, f64)>>> = self
             .panels
@@ -417,7 +417,7 @@ fn draw_panel(
 /// An amplitude spectrum as PNG (`width` × [`SPECTRUM_HEIGHT`]): amplitude
 /// against frequency for 0 ≤ f ≤ `f_max` Hz, y from 0; `ylabel` is the
 /// amplitude's quantity and unit.
-pub fn spectrum(
+pub(crate) fn spectrum(
     width: u32,
     title: &str,
     ylabel: &str,

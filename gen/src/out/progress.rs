@@ -24,25 +24,25 @@ use std::io::IsTerminal;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Runs of at most this many steps get no bar.
-pub const MIN_STEPS: usize = 20_000;
+pub(crate) const MIN_STEPS: usize = 20_000;
 
 /// Resolution of the bar: positions per full run.
 const TICKS: u64 = 1000;
 
 /// Whether a run of `steps` steps gets a bar when stderr `is_terminal`.
-pub fn shown(is_terminal: bool, steps: usize) -> bool {
+pub(crate) fn shown(is_terminal: bool, steps: usize) -> bool {
     is_terminal && steps > MIN_STEPS
 }
 
 /// A progress bar labelled with what is running, or a no-op.
-pub struct Progress {
+pub(crate) struct Progress {
     bar: Option<ProgressBar>,
 }
 
 impl Progress {
     /// A bar labelled `label` for a run of `steps` steps, drawn on stderr
     /// when [`shown`] says so.
-    pub fn new(label: &str, steps: usize) -> Progress {
+    pub(crate) fn new(label: &str, steps: usize) -> Progress {
         if shown(std::io::stderr().is_terminal(), steps) {
             Progress::on(label, ProgressDrawTarget::stderr())
         } else {
@@ -51,13 +51,13 @@ impl Progress {
     }
 
     /// No bar at all.
-    pub fn hidden() -> Progress {
+    pub(crate) fn hidden() -> Progress {
         Progress { bar: None }
     }
 
     /// A bar over `n` items (experiments, runs) labelled `label`, drawn on
     /// stderr when it is a terminal and `n` ≥ 1; [`Progress::inc`] moves it.
-    pub fn items(label: &str, n: usize) -> Progress {
+    pub(crate) fn items(label: &str, n: usize) -> Progress {
         if !(std::io::stderr().is_terminal() && n >= 1) {
             return Progress { bar: None };
         }
@@ -73,7 +73,7 @@ impl Progress {
 
     /// One more item done (a bar from [`Progress::items`]), with `what`
     /// shown as its message.
-    pub fn inc(&self, what: &str) {
+    pub(crate) fn inc(&self, what: &str) {
         if let Some(pb) = &self.bar {
             pb.set_message(what.to_string());
             pb.inc(1);
@@ -93,14 +93,14 @@ impl Progress {
     }
 
     /// Moves the bar to `fraction` of the run (clamped to [0, 1]).
-    pub fn set_fraction(&self, fraction: f64) {
+    pub(crate) fn set_fraction(&self, fraction: f64) {
         if let (Some(pb), false) = (&self.bar, fraction.is_nan()) {
             pb.set_position((fraction.clamp(0.0, 1.0) * TICKS as f64) as u64);
         }
     }
 
     /// Clears the bar (the same as dropping it).
-    pub fn finish(self) {}
+    pub(crate) fn finish(self) {}
 }
 
 impl Drop for Progress {

@@ -45,7 +45,7 @@ const OLD_TAG: &str = ".jcservo-old-";
 
 /// A temporary directory that becomes `dest` on [`StagedDir::commit`] and is
 /// removed if dropped uncommitted.
-pub struct StagedDir {
+pub(crate) struct StagedDir {
     tmp: PathBuf,
     dest: PathBuf,
     force: bool,
@@ -57,14 +57,14 @@ impl StagedDir {
     /// lets a foreign directory be replaced), removes stale temporaries a
     /// killed run left beside it, and creates the staging directory with the
     /// marker naming `command`. Refused: nothing is written.
-    pub fn new(dest: &Path, command: &str, force: bool) -> io::Result<StagedDir> {
+    pub(crate) fn new(dest: &Path, command: &str, force: bool) -> io::Result<StagedDir> {
         Ok(StagedDir::open(dest, command, force, false)?.0)
     }
 
     /// As [`StagedDir::new`], but a stage that a killed run of the same
     /// `command` left for DIR is taken over with its files (the newest, if
     /// several; the others are removed); the flag says whether one was.
-    pub fn resume(dest: &Path, command: &str, force: bool) -> io::Result<(StagedDir, bool)> {
+    pub(crate) fn resume(dest: &Path, command: &str, force: bool) -> io::Result<(StagedDir, bool)> {
         StagedDir::open(dest, command, force, true)
     }
 
@@ -93,24 +93,24 @@ impl StagedDir {
     }
 
     /// The directory this stage will replace (absolute, symlinks resolved).
-    pub fn dest(&self) -> &Path {
+    pub(crate) fn dest(&self) -> &Path {
         &self.dest
     }
 
     /// Writes one file into the staging directory (creating subdirectories).
-    pub fn write(&self, rel: &str, contents: impl AsRef<[u8]>) -> io::Result<()> {
+    pub(crate) fn write(&self, rel: &str, contents: impl AsRef<[u8]>) -> io::Result<()> {
         fs::write(self.path_of(rel)?, contents)
     }
 
     /// Creates one file in the staging directory for streamed writing (wrap
     /// it in a `BufWriter`); subdirectories are created as needed.
-    pub fn create(&self, rel: &str) -> io::Result<fs::File> {
+    pub(crate) fn create(&self, rel: &str) -> io::Result<fs::File> {
         fs::File::create(self.path_of(rel)?)
     }
 
     /// The staged path of `rel` (subdirectories created), for a writer that
     /// opens the file itself; it moves to DIR/`rel` on [`StagedDir::commit`].
-    pub fn path(&self, rel: &str) -> io::Result<PathBuf> {
+    pub(crate) fn path(&self, rel: &str) -> io::Result<PathBuf> {
         self.path_of(rel)
     }
 
@@ -143,7 +143,7 @@ impl StagedDir {
     }
 
     /// Replaces `dest` with the staged directory and returns `dest`.
-    pub fn commit(mut self) -> io::Result<PathBuf> {
+    pub(crate) fn commit(mut self) -> io::Result<PathBuf> {
         match fs::symlink_metadata(&self.dest) {
             Err(e) if e.kind() == io::ErrorKind::NotFound => fs::rename(&self.tmp, &self.dest)?,
             Err(e) => return Err(e),

@@ -28,14 +28,14 @@ use super::plot::{self, PlotError, MARGIN_HEIGHT, MAX_PANELS, PANEL_HEIGHT};
 
 /// One named curve of points (x, y).
 #[derive(Clone, Debug)]
-pub struct XySeries {
+pub(crate) struct XySeries {
     name: String,
     pts: Vec<(f64, f64)>,
 }
 
 impl XySeries {
     /// The curve `pts`, drawn in order.
-    pub fn new(name: impl Into<String>, pts: Vec<(f64, f64)>) -> XySeries {
+    pub(crate) fn new(name: impl Into<String>, pts: Vec<(f64, f64)>) -> XySeries {
         XySeries {
             name: name.into(),
             pts,
@@ -50,7 +50,7 @@ struct XyPanel {
 }
 
 /// Stacked panels over one x axis.
-pub struct XyFigure {
+pub(crate) struct XyFigure {
     width: u32,
     xlabel: String,
     log_x: bool,
@@ -59,7 +59,7 @@ pub struct XyFigure {
 
 impl XyFigure {
     /// An empty figure `width` px wide whose x axis is `xlabel`.
-    pub fn new(width: u32, xlabel: impl Into<String>) -> XyFigure {
+    pub(crate) fn new(width: u32, xlabel: impl Into<String>) -> XyFigure {
         XyFigure {
             width,
             xlabel: xlabel.into(),
@@ -69,13 +69,13 @@ impl XyFigure {
     }
 
     /// x on a logarithmic scale.
-    pub fn log_x(mut self) -> XyFigure {
+    pub(crate) fn log_x(mut self) -> XyFigure {
         self.log_x = true;
         self
     }
 
     /// Adds a panel below the others.
-    pub fn panel(
+    pub(crate) fn panel(
         mut self,
         title: impl Into<String>,
         ylabel: impl Into<String>,
@@ -90,7 +90,7 @@ impl XyFigure {
     }
 
     /// Height of the image, px.
-    pub fn height(&self) -> u32 {
+    pub(crate) fn height(&self) -> u32 {
         PANEL_HEIGHT * self.panels.len() as u32 + MARGIN_HEIGHT
     }
 
@@ -99,7 +99,7 @@ impl XyFigure {
     }
 
     /// Draws the figure and encodes it as PNG.
-    pub fn render(&self) -> Result<Vec<u8>, PlotError> {
+    pub(crate) fn render(&self) -> Result<Vec<u8>, PlotError> {
         plot::check_width(self.width)?;
         if self.panels.is_empty() || self.panels.len() > MAX_PANELS {
             return Err(PlotError::Invalid(format!(

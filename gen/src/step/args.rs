@@ -24,19 +24,19 @@ use jcservo_testbench::closed_loop::LoopError;
 
 /// Longest run accepted, s (one hour is 39.6 M samples; the trace then keeps
 /// every N-th row, see [`MAX_ROWS`]).
-pub const MAX_DURATION: f64 = 3600.0;
+pub(crate) const MAX_DURATION: f64 = 3600.0;
 /// Most rows a trace keeps; longer runs record every ⌈samples/MAX_ROWS⌉-th.
-pub const MAX_ROWS: usize = 1 << 21;
+pub(crate) const MAX_ROWS: usize = 1 << 21;
 /// Default JCTOC admissible jerk, rad/s³.
-pub const DEFAULT_K: f64 = 1024.0;
+pub(crate) const DEFAULT_K: f64 = 1024.0;
 /// Default second-order TOC acceleration k_SO, rad/s².
-pub const DEFAULT_K_SO: f64 = 100.0;
+pub(crate) const DEFAULT_K_SO: f64 = 100.0;
 /// Default PD bandwidth ω_pd, rad/s (thesis Exp 3-1).
-pub const DEFAULT_WPD: f64 = 18.5;
+pub(crate) const DEFAULT_WPD: f64 = 18.5;
 
 /// The `--dob` and `--disturbance` syntax, for the `after_help` of every
 /// command that flattens [`LoopArgs`].
-pub const LOOP_SYNTAX_HELP: &str = "\
+pub(crate) const LOOP_SYNTAX_HELP: &str = "\
 OBSERVER (--dob):
   none | idob:WN | t1o1:WN | t1o2:WN | t1o3:WN | t2o2:WN | t2o3:WN | t3o3:WN
   | imp:WN:W | mimp:WN:W | general:B0,B1,..:D0,D1,..
@@ -73,7 +73,7 @@ not exist), DIR/error.png, effort.png, switching.png, spectrum.png.";
 
 /// The name of an option value as the command line spells it (and as
 /// `summary.json` records it): `jctoc`, `quantised-raw`, …
-pub fn value_name<E: ValueEnum>(v: E) -> String {
+pub(crate) fn value_name<E: ValueEnum>(v: E) -> String {
     v.to_possible_value()
         .map(|p| p.get_name().to_string())
         .unwrap_or_default()
@@ -81,7 +81,7 @@ pub fn value_name<E: ValueEnum>(v: E) -> String {
 
 /// Nominal control law.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ControllerKind {
+pub(crate) enum ControllerKind {
     /// Jerk-constrained time-optimal control.
     Jctoc,
     /// JCTOC time-optimal under jerk, acceleration and velocity bounds
@@ -95,7 +95,7 @@ pub enum ControllerKind {
 
 /// What the DSP sees.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum SensorKind {
+pub(crate) enum SensorKind {
     /// θ and θ̇ exactly (rounded to f32).
     Ideal,
     /// 2¹⁸ counts/rev through the DSP-side state estimator (plant-model
@@ -109,7 +109,7 @@ pub enum SensorKind {
 /// The options of one closed-loop run, shared by every command that
 /// simulates the loop (flatten it with `#[command(flatten)]`).
 #[derive(Args, Debug, Clone)]
-pub struct LoopArgs {
+pub(crate) struct LoopArgs {
     /// Nominal control law (default jctoc, the thesis's JCTOC).
     #[arg(long, value_enum, default_value_t = ControllerKind::Jctoc)]
     pub controller: ControllerKind,
@@ -173,7 +173,7 @@ pub struct LoopArgs {
 /// `jcservo step` arguments.
 #[derive(Args, Debug, Clone)]
 #[command(after_help = format!("{LOOP_SYNTAX_HELP}\n\n{STEP_OUTPUT_HELP}"))]
-pub struct StepArgs {
+pub(crate) struct StepArgs {
     /// The closed-loop run.
     #[command(flatten)]
     pub run: LoopArgs,
@@ -188,7 +188,7 @@ pub struct StepArgs {
 
 /// Why `jcservo step` failed.
 #[derive(Debug, thiserror::Error)]
-pub enum StepError {
+pub(crate) enum StepError {
     /// A bad argument (the message names it).
     #[error("{0}")]
     Arg(String),

@@ -20,7 +20,7 @@ use serde::Serialize;
 /// figures of [`Summary`] (t_s1, t_s2, t_f, settling_2pct, max_abs_u_star,
 /// overshoot, max_abs_jerk) flattened beside the indices.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Figures {
+pub(crate) struct Figures {
     /// Motion figures.
     #[serde(flatten)]
     pub motion: Summary,
@@ -43,7 +43,7 @@ fn finite(v: Option<f64>) -> Option<f64> {
 }
 
 /// Computes every figure of a trace; a non-finite figure becomes `None`.
-pub fn figures(tr: &Trace) -> Figures {
+pub(crate) fn figures(tr: &Trace) -> Figures {
     let s = Summary::of(tr);
     let nonempty = tr.len() >= 2;
     let ci = |w: f64| finite(indices::chattering_index(&tr.t, &tr.u, w, tr.ts));

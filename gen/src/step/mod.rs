@@ -41,11 +41,11 @@
 //! | `switching.png` | JCTOC: ρ, ν, e1 − E1, e2 − E2, S; TOC2: U, e1 − E* (not for PD) |
 //! | `spectrum.png` | Gaussian-window spectrum of e1 for t ≥ 1.2 s (when the run is that long) |
 
-pub mod args;
-pub mod figures;
-pub mod plots;
-pub mod summary;
-pub mod syntax;
+pub(crate) mod args;
+pub(crate) mod figures;
+pub(crate) mod plots;
+pub(crate) mod summary;
+pub(crate) mod syntax;
 
 use jcservo_dsp::jctoc_lim::JctocLimParams;
 use jcservo_dsp::params::{JctocParams, Model};
@@ -58,13 +58,13 @@ use crate::out::csv::Table;
 use crate::out::progress::Progress;
 use crate::out::{json, StagedDir};
 
-pub use args::{
+pub(crate) use args::{
     ControllerKind, LoopArgs, SensorKind, StepArgs, StepError, DEFAULT_K, DEFAULT_K_SO,
     DEFAULT_WPD, MAX_DURATION, MAX_ROWS,
 };
-pub use plots::plots;
-pub use summary::LoopSummary;
-pub use syntax::{parse_disturbance, parse_dob, parse_reference};
+pub(crate) use plots::plots;
+pub(crate) use summary::LoopSummary;
+pub(crate) use syntax::{parse_disturbance, parse_dob, parse_reference};
 
 use args::arg;
 
@@ -84,7 +84,7 @@ fn finite_pos(name: &str, v: f64, unit: &str) -> Result<f64, StepError> {
 
 /// Builds the closed-loop configuration from the arguments (all checks of
 /// the CLI; the closed loop and the DSP parameters check the rest).
-pub fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
+pub(crate) fn build_config(a: &LoopArgs) -> Result<LoopConfig, StepError> {
     if !a.rf.is_finite() || a.rf == 0.0 {
         return Err(arg(format!(
             "--rf (step size) must be finite and non-zero rad, got {}",
@@ -303,7 +303,7 @@ fn run_duration(
 /// 1.5 × the ideal settling time (JCTOC 4·(r/2k)^⅓, PD ≈ 5.8/ω_pd for 2 %
 /// of a critically damped pair, TOC2 2·√(r/k_SO)), at least 0.6 s; at least
 /// 2 s when disturbed so that the t ≥ 1.2 s figures exist.
-pub fn default_duration(law: &LawConfig, r: f64, disturbed: bool) -> f64 {
+pub(crate) fn default_duration(law: &LawConfig, r: f64, disturbed: bool) -> f64 {
     let ideal = match *law {
         LawConfig::Jctoc { k, .. } => 4.0 * (r / (2.0 * k)).cbrt(),
         // the 7-segment time: never shorter than the unbounded JCTOC's, and
@@ -327,7 +327,7 @@ pub fn default_duration(law: &LawConfig, r: f64, disturbed: bool) -> f64 {
 // ---------------------------------------------------------------------------
 
 /// Runs `jcservo step`.
-pub fn run_step(args: &StepArgs) -> Result<(), StepError> {
+pub(crate) fn run_step(args: &StepArgs) -> Result<(), StepError> {
     let run = &args.run;
     let cfg = build_config(run)?;
     let io = |e: &dyn std::fmt::Display| StepError::Io {

@@ -15,12 +15,12 @@ use super::args::ControllerKind;
 use crate::out::plot::{self, Figure, Series};
 
 /// Width of every plot, px.
-pub const PLOT_WIDTH: u32 = 1100;
+pub(crate) const PLOT_WIDTH: u32 = 1100;
 
 /// Renders the PNG plots of a trace: (file name, PNG bytes); `switching.png`
 /// only for JCTOC and TOC2, `spectrum.png` only when the run reaches
 /// [`indices::STEADY_STATE_FROM`].
-pub fn plots(
+pub(crate) fn plots(
     tr: &Trace,
     kind: ControllerKind,
 ) -> Result<Vec<(&'static str, Vec<u8>)>, plot::PlotError> {

@@ -22,7 +22,7 @@ use super::figures::{figures, Figures};
 
 /// The keys every closed-loop `summary.json` has.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LoopSummary {
+pub(crate) struct LoopSummary {
     /// The figures of the trace.
     #[serde(flatten)]
     pub figures: Figures,
@@ -76,7 +76,7 @@ pub struct LoopSummary {
 
 impl LoopSummary {
     /// The summary of the run of `cfg` (built from `args`) that gave `tr`.
-    pub fn new(args: &LoopArgs, cfg: &LoopConfig, tr: &Trace) -> LoopSummary {
+    pub(crate) fn new(args: &LoopArgs, cfg: &LoopConfig, tr: &Trace) -> LoopSummary {
         let (k, lambda, wpd) = match cfg.law {
             LawConfig::Jctoc { k, lambda, .. } | LawConfig::JctocLim { k, lambda, .. } => {
                 (Some(k), Some(lambda), None)

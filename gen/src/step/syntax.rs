@@ -26,7 +26,7 @@ use super::args::{arg, StepError};
 
 /// A parsed `--disturbance`: the signal d(t) and plant friction.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct DisturbanceArg {
+pub(crate) struct DisturbanceArg {
     /// Matched disturbance.
     pub d: Disturbance,
     /// Coulomb friction, V.
@@ -36,7 +36,7 @@ pub struct DisturbanceArg {
 }
 
 /// An f64 with an optional `pi` suffix (`20pi` = 20π, `pi` = π).
-pub fn parse_f64_pi(text: &str) -> Option<f64> {
+pub(crate) fn parse_f64_pi(text: &str) -> Option<f64> {
     let t = text.trim();
     let lower = t.to_ascii_lowercase();
     let v = match lower.strip_suffix("pi") {
@@ -73,7 +73,7 @@ fn non_negative(what: &'static str, text: &str, unit: &str) -> Result<f64, StepE
 }
 
 /// Parses the `--disturbance` syntax (see the command's help).
-pub fn parse_disturbance(text: &str) -> Result<DisturbanceArg, StepError> {
+pub(crate) fn parse_disturbance(text: &str) -> Result<DisturbanceArg, StepError> {
     let mut out = DisturbanceArg::default();
     let mut parts = Vec::new();
     let t = text.trim();
@@ -171,7 +171,7 @@ fn triangle_term(f: &[&str]) -> Result<Disturbance, StepError> {
 }
 
 /// Parses `--dob`: `none` or a [`DobSpec`].
-pub fn parse_dob(text: &str) -> Result<Option<DobSpec>, StepError> {
+pub(crate) fn parse_dob(text: &str) -> Result<Option<DobSpec>, StepError> {
     if text.trim().eq_ignore_ascii_case("none") {
         return Ok(None);
     }
@@ -263,7 +263,7 @@ mod tests {
 }
 
 /// Parses `--reference`: `step`, `backforth:PERIOD[:DWELL]` or `sine:PERIOD`.
-pub fn parse_reference(text: &str) -> Result<RefKind, StepError> {
+pub(crate) fn parse_reference(text: &str) -> Result<RefKind, StepError> {
     let t = text.trim();
     let f: Vec<&str> = t.split(':').collect();
     let kind = match f[0].to_ascii_lowercase().as_str() {

@@ -12,11 +12,11 @@
 use super::spec::bad;
 
 /// 2π / 2¹⁸: one encoder count in rad.
-pub const RAD_PER_COUNT: f64 = std::f64::consts::TAU / 262_144.0;
+pub(crate) const RAD_PER_COUNT: f64 = std::f64::consts::TAU / 262_144.0;
 
 /// A comparison of a criterion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Op {
+pub(crate) enum Op {
     /// `<`
     Lt,
     /// `<=`
@@ -33,7 +33,7 @@ pub enum Op {
 
 impl Op {
     /// `x OP bound`.
-    pub fn holds(self, x: f64, bound: f64) -> bool {
+    pub(crate) fn holds(self, x: f64, bound: f64) -> bool {
         match self {
             Op::Lt => x < bound,
             Op::Le => x <= bound,
@@ -45,14 +45,14 @@ impl Op {
     }
 
     /// Larger values are worse (a `<`/`<=` bound), else smaller ones.
-    pub fn larger_is_worse(self) -> bool {
+    pub(crate) fn larger_is_worse(self) -> bool {
         matches!(self, Op::Lt | Op::Le | Op::Eq | Op::Ne)
     }
 }
 
 /// A pass criterion on one summary key.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Criterion {
+pub(crate) struct Criterion {
     /// The summary key (flattened: `latency.max_us`).
     pub key: String,
     /// The comparison.
@@ -64,7 +64,7 @@ pub struct Criterion {
 }
 
 /// `key = "OP NUMBER [UNIT]"`.
-pub fn criterion(key: &str, v: &toml::Value) -> Result<Criterion, String> {
+pub(crate) fn criterion(key: &str, v: &toml::Value) -> Result<Criterion, String> {
     let form = "expected \"OP NUMBER [UNIT]\" with OP one of < <= > >= == !=";
     let text = v.as_str().ok_or_else(|| bad("criteria", key, form))?.trim();
     let ops = [

@@ -26,7 +26,7 @@ td.n{text-align:right}.fail{color:#b00}.ok{color:#070}code{font-size:90%}\
 figure{display:inline-block;margin:4px}svg{background:#fafafa}";
 
 /// The figures of a sweep: the criteria's keys, then the usual ones.
-pub fn figures(spec: &Spec, keys: &[String]) -> Vec<String> {
+pub(crate) fn figures(spec: &Spec, keys: &[String]) -> Vec<String> {
     let mut f: Vec<String> = spec.criteria.iter().map(|c| c.key.clone()).collect();
     for k in ["t_f", "overshoot", "max_ss_error"] {
         if keys.iter().any(|x| x == k) && !f.iter().any(|x| x == k) {
@@ -37,7 +37,7 @@ pub fn figures(spec: &Spec, keys: &[String]) -> Vec<String> {
 }
 
 /// `sweep.html`.
-pub fn page(spec: &Spec, rows: &[Row], keys: &[String], s: &Summary) -> String {
+pub(crate) fn page(spec: &Spec, rows: &[Row], keys: &[String], s: &Summary) -> String {
     let mut h = format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <title>jcservo sweep</title>\n<style>{STYLE}</style>\n</head>\n<body>\n\

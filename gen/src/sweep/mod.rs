@@ -30,11 +30,11 @@
 //!   (a run's summary becomes one journal line), except for the runs
 //!   `[keep] runs` names, whose whole output goes to `DIR/runs/run-<i>/`.
 
-pub mod criteria;
-pub mod html;
-pub mod results;
-pub mod runs;
-pub mod spec;
+pub(crate) mod criteria;
+pub(crate) mod html;
+pub(crate) mod results;
+pub(crate) mod runs;
+pub(crate) mod spec;
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -58,7 +58,7 @@ const RUNS_DIR: &str = "runs";
 /// `jcservo sweep` arguments.
 #[derive(clap::Args, Debug)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
-pub struct SweepArgs {
+pub(crate) struct SweepArgs {
     /// `merge`: join the shards' directories.
     #[command(subcommand)]
     pub merge: Option<SweepCmd>,
@@ -82,7 +82,7 @@ pub struct SweepArgs {
 
 /// `jcservo sweep merge`.
 #[derive(clap::Subcommand, Debug)]
-pub enum SweepCmd {
+pub(crate) enum SweepCmd {
     /// Join the directories of a sharded sweep into one, byte-identical to
     /// the sweep run whole.
     Merge(MergeArgs),
@@ -90,7 +90,7 @@ pub enum SweepCmd {
 
 /// `jcservo sweep merge` arguments.
 #[derive(clap::Args, Debug)]
-pub struct MergeArgs {
+pub(crate) struct MergeArgs {
     /// The shards' output directories.
     #[arg(value_name = "DIR", required = true)]
     pub dirs: Vec<PathBuf>,
@@ -103,7 +103,7 @@ pub struct MergeArgs {
 }
 
 /// `I/N`, checked.
-pub fn parse_shard(text: &str, what: &str) -> Result<(usize, usize), String> {
+pub(crate) fn parse_shard(text: &str, what: &str) -> Result<(usize, usize), String> {
     let form = || format!("{what}: expected I/N with 0 <= I < N, got `{text}`");
     let (i, n) = text.split_once('/').ok_or_else(form)?;
     let (i, n): (usize, usize) = (
@@ -117,7 +117,7 @@ pub fn parse_shard(text: &str, what: &str) -> Result<(usize, usize), String> {
 }
 
 /// The shard: `--shard`, else Slurm's or Kubernetes' variables, else 0/1.
-pub fn shard_of(
+pub(crate) fn shard_of(
     arg: Option<&str>,
     env: &dyn Fn(&str) -> Option<String>,
 ) -> Result<(usize, usize), String> {
@@ -166,7 +166,7 @@ fn load(path: &Path) -> Result<(String, Spec), String> {
 }
 
 /// Runs `jcservo sweep` (or `sweep merge`).
-pub fn run_sweep(a: &SweepArgs) -> Result<(), String> {
+pub(crate) fn run_sweep(a: &SweepArgs) -> Result<(), String> {
     if let Some(SweepCmd::Merge(m)) = &a.merge {
         return merge(m);
     }

@@ -23,11 +23,11 @@ use super::runs::{numeric, Row};
 use super::spec::Spec;
 
 /// The journal's name in a sweep's directory.
-pub const JOURNAL: &str = "runs.jsonl";
+pub(crate) const JOURNAL: &str = "runs.jsonl";
 
 /// Reads the rows of a journal; a last line cut short (a killed run) is
 /// dropped, as is any run a later line repeats.
-pub fn read_journal(text: &str) -> Vec<Row> {
+pub(crate) fn read_journal(text: &str) -> Vec<Row> {
     let mut rows: Vec<Row> = text
         .as_bytes()
         .lines()
@@ -40,14 +40,14 @@ pub fn read_journal(text: &str) -> Vec<Row> {
 }
 
 /// One journal line.
-pub fn journal_line(r: &Row) -> String {
+pub(crate) fn journal_line(r: &Row) -> String {
     let mut s = serde_json::to_string(r).expect("a row serialises");
     s.push('\n');
     s
 }
 
 /// The summary keys of `rows`, in the order they first appear.
-pub fn keys(rows: &[Row]) -> Vec<String> {
+pub(crate) fn keys(rows: &[Row]) -> Vec<String> {
     let mut seen = BTreeSet::new();
     let mut out = Vec::new();
     for r in rows {
@@ -70,7 +70,7 @@ fn csv_cell(s: &str) -> String {
 
 /// The summary keys that get a column of their own: those that do not
 /// repeat a swept parameter (`plant_b` beside `plant-b`).
-pub fn own_keys(spec: &Spec, keys: &[String]) -> Vec<String> {
+pub(crate) fn own_keys(spec: &Spec, keys: &[String]) -> Vec<String> {
     let swept = spec.swept();
     keys.iter()
         .filter(|k| !swept.iter().any(|p| p == *k || p.replace('-', "_") == **k))
@@ -79,7 +79,7 @@ pub fn own_keys(spec: &Spec, keys: &[String]) -> Vec<String> {
 }
 
 /// `results.csv`.
-pub fn csv(spec: &Spec, rows: &[Row], keys: &[String]) -> String {
+pub(crate) fn csv(spec: &Spec, rows: &[Row], keys: &[String]) -> String {
     let swept = spec.swept();
     let keys = &own_keys(spec, keys);
     let mut head = vec!["run".to_string()];
@@ -119,7 +119,7 @@ pub fn csv(spec: &Spec, rows: &[Row], keys: &[String]) -> String {
 
 /// A run and its value of a key.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct At {
+pub(crate) struct At {
     /// The run.
     pub run: usize,
     /// Its value.
@@ -128,7 +128,7 @@ pub struct At {
 
 /// One criterion's outcome over the sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CriterionYield {
+pub(crate) struct CriterionYield {
     /// As written.
     pub criterion: String,
     /// Runs that met it.
@@ -142,7 +142,7 @@ pub struct CriterionYield {
 
 /// A numeric key's extremes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Extremes {
+pub(crate) struct Extremes {
     /// The key.
     pub key: String,
     /// The smallest value and its run.
@@ -153,7 +153,7 @@ pub struct Extremes {
 
 /// `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Summary {
+pub(crate) struct Summary {
     /// `cosim` or `step`.
     pub command: String,
     /// Runs in the sweep.
@@ -175,7 +175,7 @@ pub struct Summary {
 
 /// The runs of one grid value.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Group {
+pub(crate) struct Group {
     /// The grid parameter.
     pub param: String,
     /// Its value.
@@ -189,7 +189,7 @@ pub struct Group {
 }
 
 /// The values of `key` over `rows`, with their runs.
-pub fn values(rows: &[Row], key: &str) -> Vec<At> {
+pub(crate) fn values(rows: &[Row], key: &str) -> Vec<At> {
     rows.iter()
         .filter_map(|r| {
             let v = numeric(r.get(key)?)?;
@@ -199,7 +199,7 @@ pub fn values(rows: &[Row], key: &str) -> Vec<At> {
 }
 
 /// The summary of `rows` against `spec`.
-pub fn summary(spec: &Spec, rows: &[Row], keys: &[String]) -> Summary {
+pub(crate) fn summary(spec: &Spec, rows: &[Row], keys: &[String]) -> Summary {
     let n = rows.len();
     let ratio = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
     let passed = rows.iter().filter(|r| r.pass).count();
@@ -280,7 +280,7 @@ fn yields(spec: &Spec, rows: &[Row]) -> Vec<CriterionYield> {
 }
 
 /// Appends `line` to the journal and flushes it to the disk's cache.
-pub fn append(journal: &mut std::fs::File, line: &str) -> std::io::Result<()> {
+pub(crate) fn append(journal: &mut std::fs::File, line: &str) -> std::io::Result<()> {
     journal.write_all(line.as_bytes())?;
     journal.flush()
 }

@@ -51,7 +51,7 @@ struct StepCli {
 
 /// One finished run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Row {
+pub(crate) struct Row {
     /// The run's index.
     pub i: usize,
     /// The swept parameters' values.
@@ -68,7 +68,7 @@ pub struct Row {
 
 impl Row {
     /// The cell of `key`, if the run has it.
-    pub fn get(&self, key: &str) -> Option<&str> {
+    pub(crate) fn get(&self, key: &str) -> Option<&str> {
         self.cells
             .iter()
             .find(|(k, _)| k == key)
@@ -77,7 +77,7 @@ impl Row {
 }
 
 /// The long option names of `command`.
-pub fn option_names(command: Command) -> Vec<String> {
+pub(crate) fn option_names(command: Command) -> Vec<String> {
     let cmd = match command {
         Command::Cosim => CosimCli::command(),
         Command::Step => StepCli::command(),
@@ -88,7 +88,7 @@ pub fn option_names(command: Command) -> Vec<String> {
 }
 
 /// Checks that every option the spec names is one of the command's.
-pub fn check_options(spec: &Spec) -> Result<(), String> {
+pub(crate) fn check_options(spec: &Spec) -> Result<(), String> {
     let known = option_names(spec.command);
     let tables = [
         ("base", spec.base.iter().map(|(n, _)| n).collect::<Vec<_>>()),
@@ -108,7 +108,7 @@ pub fn check_options(spec: &Spec) -> Result<(), String> {
 }
 
 /// The argv of run i (without the binary's name), its output at `out`.
-pub fn argv(spec: &Spec, params: &[(String, Value)], out: &Path) -> Vec<String> {
+pub(crate) fn argv(spec: &Spec, params: &[(String, Value)], out: &Path) -> Vec<String> {
     let mut v = vec![spec.command.name().to_string()];
     for (name, val) in spec.base.iter().chain(params) {
         match val {
@@ -124,7 +124,7 @@ pub fn argv(spec: &Spec, params: &[(String, Value)], out: &Path) -> Vec<String> 
 
 /// `argv` as a shell command line (`jcservo …`, arguments quoted where
 /// they need it).
-pub fn command_line(argv: &[String]) -> String {
+pub(crate) fn command_line(argv: &[String]) -> String {
     let quote = |a: &String| {
         let plain = a
             .chars()
@@ -149,7 +149,7 @@ fn clap_line(e: clap::Error) -> String {
 }
 
 /// Runs `argv` in-process and returns its summary as JSON.
-pub fn execute(command: Command, argv: &[String]) -> Result<Json, String> {
+pub(crate) fn execute(command: Command, argv: &[String]) -> Result<Json, String> {
     match command {
         Command::Cosim => {
             let a = CosimCli::try_parse_from(&argv[1..]).map_err(clap_line)?.a;
@@ -167,7 +167,7 @@ pub fn execute(command: Command, argv: &[String]) -> Result<Json, String> {
 }
 
 /// `v` flattened into (key, text) cells, speed keys dropped, `faults` added.
-pub fn flatten(v: &Json) -> Vec<(String, String)> {
+pub(crate) fn flatten(v: &Json) -> Vec<(String, String)> {
     let mut out = Vec::new();
     walk("", v, &mut out);
     out.retain(|(k, _)| !SPEED_KEYS.contains(&k.as_str()));
@@ -209,7 +209,7 @@ fn walk(prefix: &str, v: &Json, out: &mut Vec<(String, String)>) {
 }
 
 /// A cell as a number: a number, or a boolean as 0/1.
-pub fn numeric(cell: &str) -> Option<f64> {
+pub(crate) fn numeric(cell: &str) -> Option<f64> {
     match cell {
         "true" => Some(1.0),
         "false" => Some(0.0),
@@ -218,7 +218,7 @@ pub fn numeric(cell: &str) -> Option<f64> {
 }
 
 /// Whether `cells` pass `criteria`, and why not.
-pub fn judge(cells: &[(String, String)], criteria: &[Criterion]) -> (bool, String) {
+pub(crate) fn judge(cells: &[(String, String)], criteria: &[Criterion]) -> (bool, String) {
     let mut why = Vec::new();
     for c in criteria {
         let cell = cells
@@ -242,7 +242,7 @@ pub fn judge(cells: &[(String, String)], criteria: &[Criterion]) -> (bool, Strin
 
 /// Runs run i of `spec`; a kept run writes its whole output (as the
 /// command would) into `kept_dir`, and its row is read from that.
-pub fn run_one(spec: &Spec, i: usize, kept_dir: &Path) -> Row {
+pub(crate) fn run_one(spec: &Spec, i: usize, kept_dir: &Path) -> Row {
     let params = spec.params(i);
     // the command line repeats the run with its files in ./run-i
     let command = command_line(&argv(spec, &params, Path::new(&format!("run-{i}"))));
@@ -296,7 +296,7 @@ fn execute_kept(command: Command, argv: &[String], out: &Path) -> Result<Json, S
 
 /// The summary keys of the spec's base run (a 2 ms run of it on the model),
 /// to check the criteria against before the sweep starts.
-pub fn probe_keys(spec: &Spec) -> Result<Vec<String>, String> {
+pub(crate) fn probe_keys(spec: &Spec) -> Result<Vec<String>, String> {
     let mut p = spec.clone();
     p.base.retain(|(n, _)| n != "duration" && n != "fpga");
     p.base
@@ -310,7 +310,7 @@ pub fn probe_keys(spec: &Spec) -> Result<Vec<String>, String> {
 }
 
 /// Criteria on keys the summary does not have are errors naming them.
-pub fn check_criteria(spec: &Spec, keys: &[String]) -> Result<(), String> {
+pub(crate) fn check_criteria(spec: &Spec, keys: &[String]) -> Result<(), String> {
     match spec.criteria.iter().find(|c| !keys.contains(&c.key)) {
         Some(c) => Err(format!(
             "[criteria] {}: no such summary key (jcservo {}'s summary.json has e.g. {})",

@@ -39,11 +39,11 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 use super::criteria::criterion;
-pub use super::criteria::Criterion;
+pub(crate) use super::criteria::Criterion;
 
 /// The command a sweep runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Command {
+pub(crate) enum Command {
     /// `jcservo cosim` (the default).
     Cosim,
     /// `jcservo step`.
@@ -52,7 +52,7 @@ pub enum Command {
 
 impl Command {
     /// The subcommand's name.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Command::Cosim => "cosim",
             Command::Step => "step",
@@ -62,7 +62,7 @@ impl Command {
 
 /// One option value in argv form.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Value {
+pub(crate) enum Value {
     /// `--name=text`.
     Text(String),
     /// `--name` when true, nothing when false.
@@ -73,7 +73,7 @@ pub enum Value {
 
 impl Value {
     /// The value as a CSV cell and in a command line.
-    pub fn cell(&self) -> String {
+    pub(crate) fn cell(&self) -> String {
         match self {
             Value::Text(t) => t.clone(),
             Value::Flag(b) => b.to_string(),
@@ -84,7 +84,7 @@ impl Value {
 
 /// A Monte Carlo distribution.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Dist {
+pub(crate) enum Dist {
     /// Uniform on [lo, hi].
     Uniform(f64, f64),
     /// Normal (mean, standard deviation).
@@ -95,7 +95,7 @@ pub enum Dist {
 
 /// A parsed, checked sweep spec.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Spec {
+pub(crate) struct Spec {
     /// The command each run is.
     pub command: Command,
     /// The base options.
@@ -136,12 +136,12 @@ struct Keep {
 }
 
 /// The error of an entry: `[table] key: why`.
-pub fn bad(table: &str, key: &str, why: impl std::fmt::Display) -> String {
+pub(crate) fn bad(table: &str, key: &str, why: impl std::fmt::Display) -> String {
     format!("[{table}] {key}: {why}")
 }
 
 /// An option name as the command spells it.
-pub fn option_name(key: &str) -> String {
+pub(crate) fn option_name(key: &str) -> String {
     key.replace('_', "-")
 }
 
@@ -149,7 +149,7 @@ impl Spec {
     /// Parses and checks `text` (what the TOML itself can tell: the
     /// options' names and values are checked by the command, see
     /// [`super::runs`]).
-    pub fn parse(text: &str) -> Result<Spec, String> {
+    pub(crate) fn parse(text: &str) -> Result<Spec, String> {
         let raw: Raw = toml::from_str(text).map_err(|e| e.to_string())?;
         let command = match raw.command.as_deref() {
             None | Some("cosim") => Command::Cosim,
@@ -220,12 +220,12 @@ impl Spec {
     }
 
     /// Number of runs: grid points × draws.
-    pub fn runs(&self) -> usize {
+    pub(crate) fn runs(&self) -> usize {
         self.grid.iter().map(|(_, v)| v.len()).product::<usize>() * self.draws
     }
 
     /// The names of the swept parameters, grid first.
-    pub fn swept(&self) -> Vec<String> {
+    pub(crate) fn swept(&self) -> Vec<String> {
         self.grid
             .iter()
             .map(|(n, _)| n.clone())
@@ -234,7 +234,7 @@ impl Spec {
     }
 
     /// Run i's swept values, in [`Spec::swept`]'s order.
-    pub fn params(&self, i: usize) -> Vec<(String, Value)> {
+    pub(crate) fn params(&self, i: usize) -> Vec<(String, Value)> {
         let mut point = i / self.draws;
         let mut grid: Vec<(String, Value)> = Vec::new();
         for (name, vals) in self.grid.iter().rev() {
@@ -252,7 +252,7 @@ impl Spec {
 }
 
 /// Run i's generator seed: SplitMix64 of the spec's seed and i.
-pub fn run_seed(seed: u64, i: u64) -> u64 {
+pub(crate) fn run_seed(seed: u64, i: u64) -> u64 {
     let mut z = seed
         ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15)
             .wrapping_add(0x6A09_E667_F3BC_C909);
