@@ -142,6 +142,16 @@ impl CoreConfig {
 
     /// Checks every parameter and the relations between them.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.check_clock()?;
+        self.check_sclk()?;
+        self.check_dac_ctrl_word()?;
+        self.check_max_speed()?;
+        self.check_vel_count_bits()?;
+        self.check_timeouts()
+    }
+
+    /// `clk_hz`, `sample_div` and `filter_len`, each in its range.
+    fn check_clock(&self) -> Result<(), ConfigError> {
         if !(1_000_000..=400_000_000).contains(&self.clk_hz) {
             return Err(out_of_range(
                 "clk_hz",
@@ -159,6 +169,11 @@ impl CoreConfig {
         if self.filter_len > 15 {
             return Err(out_of_range("filter_len", "in 0..=15", self.filter_len));
         }
+        Ok(())
+    }
+
+    /// `sclk_div`: in range, and slow enough for the DAC at `clk_hz`.
+    fn check_sclk(&self) -> Result<(), ConfigError> {
         if !self.sclk_div.is_multiple_of(2) || !(2..=254).contains(&self.sclk_div) {
             return Err(out_of_range(
                 "sclk_div",
@@ -177,6 +192,11 @@ impl CoreConfig {
                 self.sclk_div,
             ));
         }
+        Ok(())
+    }
+
+    /// `dac_ctrl_word`: defined bits only, the ±10 V range, offset binary.
+    fn check_dac_ctrl_word(&self) -> Result<(), ConfigError> {
         let w = self.dac_ctrl_word;
         if w & !DAC_CTRL_DEFINED != 0 {
             return Err(out_of_range(
@@ -199,6 +219,11 @@ impl CoreConfig {
                 format!("{w:#06x}"),
             ));
         }
+        Ok(())
+    }
+
+    /// `max_speed_rad_s`: positive, and slow enough for the edge filter.
+    fn check_max_speed(&self) -> Result<(), ConfigError> {
         if !(self.max_speed_rad_s.is_finite() && self.max_speed_rad_s > 0.0) {
             return Err(out_of_range(
                 "max_speed_rad_s",
@@ -224,6 +249,12 @@ impl CoreConfig {
                 self.max_speed_rad_s,
             ));
         }
+        Ok(())
+    }
+
+    /// `vel_count_bits`: in range, and wide enough for twice the counts of a
+    /// period at the maximum speed.
+    fn check_vel_count_bits(&self) -> Result<(), ConfigError> {
         if !(2..=16).contains(&self.vel_count_bits) {
             return Err(out_of_range(
                 "vel_count_bits",
@@ -253,6 +284,11 @@ impl CoreConfig {
                 self.vel_count_bits,
             ));
         }
+        Ok(())
+    }
+
+    /// `standstill_periods` and `irq_cycles`: in their ranges for `sample_div`.
+    fn check_timeouts(&self) -> Result<(), ConfigError> {
         let max_standstill = (1u64 << 31) / u64::from(self.sample_div);
         if self.standstill_periods == 0 || u64::from(self.standstill_periods) > max_standstill {
             return Err(out_of_range(
