@@ -111,7 +111,7 @@
 
 use fixed::types::I16F16;
 
-use crate::divider::{Divider, DividerIn};
+use crate::divider::{Divider, DividerIn, DividerOut};
 use crate::params::{check_standstill_periods, check_vel_count_bits, SamplerParamError};
 use crate::timer::SampleTimer;
 
@@ -330,38 +330,54 @@ impl VelocityEstimator {
         }
         // M/T state update (dn2), from the result stages
         if self.dn2 {
-            if self.had_edge {
-                self.idle = 0;
-                if self.ref_valid {
-                    self.vmt_neg = self.dp_neg;
-                    self.vmt_mag = self.mag;
-                    self.vmt_sig = pick(self.dp_neg, self.mag, self.neg_mag);
-                } else {
-                    self.vmt_neg = false;
-                    self.vmt_mag = 0;
-                    self.vmt_sig = I16F16::ZERO;
-                }
-                self.ref_valid = true;
-            } else if self.idle_hit {
-                self.idle = self.standstill;
-                self.ref_valid = false;
-                self.vmt_neg = false;
-                self.vmt_mag = 0;
-                self.vmt_sig = I16F16::ZERO;
-            } else {
-                self.idle += 1;
-                if self.lt {
-                    self.vmt_sig = pick(self.vmt_neg, self.vmt_mag, self.neg_vmt);
-                } else {
-                    self.vmt_mag = self.mag;
-                    self.vmt_sig = pick(self.vmt_neg, self.mag, self.neg_mag);
-                }
-            }
+            self.update_mt();
         }
         self.lt = lt;
         self.idle_hit = idle_hit;
         self.neg_mag = neg_mag;
         self.neg_vmt = neg_vmt;
+        self.advance(i, &d);
+        out
+    }
+
+    /// The M/T state update at `dn2`, from the present result stages: an
+    /// edge window takes the new magnitude (or re-arms the reference), a
+    /// no-edge window decays it or hits the standstill timeout.
+    #[inline]
+    fn update_mt(&mut self) {
+        if self.had_edge {
+            self.idle = 0;
+            if self.ref_valid {
+                self.vmt_neg = self.dp_neg;
+                self.vmt_mag = self.mag;
+                self.vmt_sig = pick(self.dp_neg, self.mag, self.neg_mag);
+            } else {
+                self.vmt_neg = false;
+                self.vmt_mag = 0;
+                self.vmt_sig = I16F16::ZERO;
+            }
+            self.ref_valid = true;
+        } else if self.idle_hit {
+            self.idle = self.standstill;
+            self.ref_valid = false;
+            self.vmt_neg = false;
+            self.vmt_mag = 0;
+            self.vmt_sig = I16F16::ZERO;
+        } else {
+            self.idle += 1;
+            if self.lt {
+                self.vmt_sig = pick(self.vmt_neg, self.vmt_mag, self.neg_vmt);
+            } else {
+                self.vmt_mag = self.mag;
+                self.vmt_sig = pick(self.vmt_neg, self.mag, self.neg_mag);
+            }
+        }
+    }
+
+    /// Result stage R1, the operand stages, the capture and the strobes: the
+    /// pipeline registers below the M/T state, each from the present values.
+    #[inline]
+    fn advance(&mut self, i: &VelocityIn, d: &DividerOut) {
         // result stage R1: saturation (a mux)
         let sat = d.overflow || d.quotient > VEL_SAT || self.edge_ovf;
         self.mag = if sat { VEL_SAT } else { d.quotient };
@@ -394,7 +410,6 @@ impl VelocityEstimator {
         self.st3 = self.st2;
         self.st2 = self.st1;
         self.st1 = i.capture;
-        out
     }
 
     /// The M velocity of a count change (saturating Q16.16).
