@@ -175,6 +175,31 @@ impl Trace {
         len: usize,
         val: impl Fn(usize) -> Val,
     ) -> io::Result<()> {
+        self.check_values(len, &val)?;
+        let first = self.first_unwritten(cycle)?;
+        let clock = self.clock;
+        let edge = |n: u64| (clock.rise_ps(n).unwrap(), clock.fall_ps(n).unwrap());
+        // held cycles: clock edges only
+        for n in first..cycle {
+            let (r, f) = edge(n);
+            let s = format!("#{r}\n1{}\n#{f}\n0{}\n", self.clk, self.clk);
+            self.put(&s)?;
+        }
+        let (r, f) = edge(cycle);
+        let mut line = std::mem::take(&mut self.line);
+        line.clear();
+        let _ = write!(line, "#{r}\n1{}\n", self.clk);
+        self.write_changes(&mut line, len, &val);
+        let _ = write!(line, "#{f}\n0{}\n", self.clk);
+        let res = self.put(&line);
+        self.line = line;
+        res?;
+        self.next = Some(cycle + 1);
+        Ok(())
+    }
+
+    /// One value per declared signal, each of its signal's kind.
+    fn check_values(&self, len: usize, val: &impl Fn(usize) -> Val) -> io::Result<()> {
         if len != self.sigs.len() {
             return Err(invalid(format!(
                 "trace sample has {len} values for {} signals",
@@ -198,6 +223,13 @@ impl Trace {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The first cycle not yet written when sampling `cycle` (`cycle` itself
+    /// on the first sample), once `cycle` is checked to be after the last
+    /// sampled one and to have edges that fit the VCD timestamp.
+    fn first_unwritten(&self, cycle: u64) -> io::Result<u64> {
         let first = match self.next {
             Some(next) if cycle < next => {
                 return Err(invalid(format!(
@@ -214,18 +246,12 @@ impl Trace {
                 self.clock.hz()
             )));
         };
-        let clock = self.clock;
-        let edge = |n: u64| (clock.rise_ps(n).unwrap(), clock.fall_ps(n).unwrap());
-        // held cycles: clock edges only
-        for n in first..cycle {
-            let (r, f) = edge(n);
-            let s = format!("#{r}\n1{}\n#{f}\n0{}\n", self.clk, self.clk);
-            self.put(&s)?;
-        }
-        let (r, f) = edge(cycle);
-        let mut line = std::mem::take(&mut self.line);
-        line.clear();
-        let _ = write!(line, "#{r}\n1{}\n", self.clk);
+        Ok(first)
+    }
+
+    /// Appends to `line` the value of every signal that changed since its
+    /// last written value (wires masked to their width), and records it.
+    fn write_changes(&mut self, line: &mut String, len: usize, val: &impl Fn(usize) -> Val) {
         for k in 0..len {
             let (bits, text) = match (self.sigs[k].kind, val(k)) {
                 (SigKind::Wire(w), Val::Bits(v)) => {
@@ -233,7 +259,7 @@ impl Trace {
                     (v, w)
                 }
                 (_, Val::Real(x)) => (x.to_bits(), 0),
-                _ => unreachable!("kinds checked above"),
+                _ => unreachable!("kinds checked by check_values"),
             };
             if self.last[k] == Some(bits) {
                 continue;
@@ -252,12 +278,6 @@ impl Trace {
                 }
             }
         }
-        let _ = write!(line, "#{f}\n0{}\n", self.clk);
-        let res = self.put(&line);
-        self.line = line;
-        res?;
-        self.next = Some(cycle + 1);
-        Ok(())
     }
 
     fn put(&mut self, s: &str) -> io::Result<()> {
