@@ -70,10 +70,11 @@ use std::f64::consts::TAU;
 use jcservo_model::config::COUNTS_PER_REV;
 
 use super::plant::{EventPlant, Piece};
-use super::round::{ceil_f64, floor_i64};
+use super::round::floor_i64;
 
 mod edge_proof;
 mod faults;
+mod newton;
 
 use faults::check_phase_error;
 pub use faults::{Channel, EncoderConfig, GlitchBurst, IllegalBurst, StuckChannel, StuckLevel};
@@ -249,108 +250,6 @@ impl Tracker {
             Some((c, s, m)) => (c, Some(s), m),
             None => (none, None, 0.0),
         }
-    }
-
-    /// First c in [lo, hi] with count ≠ n, its state and the margin (see
-    /// [`Tracker::margin`]), given
-    /// count(lo − 1) = n (with its state `start`, if known) and the count
-    /// monotone on [lo − 1, hi].
-    ///
-    /// Newton on the cycle grid: from the last cycle evaluated, the tangent
-    /// gives the first cycle at or after the boundary ahead; that cycle is
-    /// evaluated and narrows the bracket (l: count n, r: count ≠ n) until
-    /// r = l + 1. A guess at or past r probes r − 1, one before l probes
-    /// l + 1; a guess past `hi` checks `hi` first (no change there: none in
-    /// the stretch). At the speeds of a servo the tangent from the last
-    /// change lands on the cycle or next to it: two evaluations. After 16
-    /// guesses (or at θ̇ = 0) it bisects.
-    fn first_change(
-        &self,
-        plant: &EventPlant,
-        dt: f64,
-        lo: u64,
-        hi: u64,
-        start: Option<State>,
-    ) -> Option<(u64, State, f64)> {
-        let state = |c: u64| {
-            let t = c as f64 * dt;
-            plant.piece_at(t).state_at(t)
-        };
-        // the same expression as `count` (state_at's θ is theta_at's)
-        let x_of = |s: State| s.0 * CPR / TAU - self.offset;
-        let moved = |s: State| floor_i64(x_of(s)) != self.n;
-        // distance of both sides from the boundary between them
-        let margin = |sl: State, sr: State| {
-            let (xl, xr) = (x_of(sl), x_of(sr));
-            let b = if xr > xl { self.n + 1 } else { self.n } as f64;
-            (xl - b).abs().min((xr - b).abs())
-        };
-        let mut l = lo - 1;
-        let mut r: Option<(u64, State)> = None;
-        let (mut at, mut s) = (l, start.unwrap_or_else(|| state(l)));
-        let mut sl = s;
-        for _ in 0..16 {
-            if let Some((rc, rs)) = r {
-                if rc - l == 1 {
-                    return Some((rc, rs, margin(sl, rs)));
-                }
-            }
-            let (th, w) = s;
-            if w == 0.0 || !w.is_finite() {
-                break;
-            }
-            let k = if w > 0.0 { self.n + 1 } else { self.n } as f64;
-            let target = (k + self.offset) * TAU / CPR;
-            let guess = ceil_f64((at as f64 * dt + (target - th) / w) / dt);
-            let upper = r.map_or(hi, |(rc, _)| rc - 1);
-            let g = if guess.is_nan() || guess <= l as f64 {
-                l + 1
-            } else if guess > upper as f64 {
-                if r.is_none() {
-                    let sh = state(hi);
-                    if !moved(sh) {
-                        return None;
-                    }
-                    r = Some((hi, sh));
-                    continue;
-                }
-                upper
-            } else {
-                guess as u64
-            };
-            let sg = state(g);
-            if moved(sg) {
-                if g > l + 1 {
-                    if let Some(m) = self.first_at(plant, dt, g, sg) {
-                        return Some((g, sg, m));
-                    }
-                }
-                r = Some((g, sg));
-            } else {
-                (l, sl) = (g, sg);
-            }
-            (at, s) = (g, sg);
-        }
-        let (mut rc, mut rs) = match r {
-            Some(x) => x,
-            None => {
-                let sh = state(hi);
-                if !moved(sh) {
-                    return None;
-                }
-                (hi, sh)
-            }
-        };
-        while rc - l > 1 {
-            let m = l + (rc - l) / 2;
-            let sm = state(m);
-            if moved(sm) {
-                (rc, rs) = (m, sm);
-            } else {
-                (l, sl) = (m, sm);
-            }
-        }
-        Some((rc, rs, margin(sl, rs)))
     }
 }
 
