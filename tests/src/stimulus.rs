@@ -189,87 +189,105 @@ impl Stimulus {
     }
 
     fn pick_op(&mut self) -> Option<Op> {
-        let sample = self.cfg.sample_div as u64;
         let dac_due = self.mode == BusMode::Servo && self.cycle >= self.next_dac;
         if dac_due || (self.mode == BusMode::Storm && self.rng.chance(1, 5)) {
-            self.next_dac = self.cycle + sample / 4 + self.rng.below(sample);
-            let data = if self.rng.chance(1, 8) {
-                self.rng.next_u32()
-            } else {
-                self.rng.next_u32() & 0xffff
-            };
-            if self.rng.chance(1, 80) {
-                self.rst_after_dac = Some(20 + self.rng.below(80) as u32);
-            }
-            return Some(Op::Write {
-                addr: regs::ADDR_DAC_CODE,
-                data,
-                low: 1 + self.rng.below(4) as u32,
-            });
+            return Some(self.dac_write());
         }
         let r = self.rng.below(100);
         let low = 1 + self.rng.below(4) as u32;
         Some(match r {
-            0..=54 => {
-                let addr = if self.rng.chance(1, 10) {
-                    self.rng.below(32) as u8
-                } else {
-                    self.rng.below(13) as u8
-                };
-                Op::Read {
-                    addr,
-                    len: 4 + self.rng.below(5) as u32,
-                }
-            }
-            55..=74 => {
-                let mut data =
-                    self.rng.next_u32() & (regs::CONTROL_STORED_MASK | regs::CONTROL_CLEAR);
-                if self.mode != BusMode::Storm {
-                    data |= regs::CONTROL_OUT_EN;
-                }
-                if self.rng.chance(1, 3) {
-                    data |= regs::CONTROL_CLEAR;
-                }
-                if self.rng.chance(1, 10) {
-                    data |= self.rng.next_u32();
-                }
-                Op::Write {
-                    addr: regs::ADDR_CONTROL,
-                    data,
-                    low,
-                }
-            }
-            75..=84 => {
-                let data = match self.rng.below(4) {
-                    0 => 0,
-                    1 => regs::WATCHDOG_RESET,
-                    2 => 1 + self.rng.below(4) as u32,
-                    _ => self.rng.next_u32(),
-                };
-                Op::Write {
-                    addr: regs::ADDR_WATCHDOG,
-                    data,
-                    low,
-                }
-            }
-            85..=91 => {
-                let data = if self.rng.chance(1, 2) {
-                    self.rng.below(40_000) as u32
-                } else {
-                    self.rng.next_u32()
-                };
-                Op::Write {
-                    addr: regs::ADDR_DAC_LIMIT,
-                    data,
-                    low,
-                }
-            }
+            0..=54 => self.random_read(),
+            55..=74 => self.control_write(low),
+            75..=84 => self.watchdog_write(low),
+            85..=91 => self.limit_write(low),
             _ => Op::Write {
                 addr: self.rng.below(32) as u8,
                 data: self.rng.next_u32(),
                 low,
             },
         })
+    }
+
+    /// A DAC code write (mostly 16-bit codes), sometimes followed by a reset;
+    /// schedules the next one of the servo rhythm.
+    fn dac_write(&mut self) -> Op {
+        let sample = self.cfg.sample_div as u64;
+        self.next_dac = self.cycle + sample / 4 + self.rng.below(sample);
+        let data = if self.rng.chance(1, 8) {
+            self.rng.next_u32()
+        } else {
+            self.rng.next_u32() & 0xffff
+        };
+        if self.rng.chance(1, 80) {
+            self.rst_after_dac = Some(20 + self.rng.below(80) as u32);
+        }
+        Op::Write {
+            addr: regs::ADDR_DAC_CODE,
+            data,
+            low: 1 + self.rng.below(4) as u32,
+        }
+    }
+
+    /// A read of a register (sometimes of an unmapped address).
+    fn random_read(&mut self) -> Op {
+        let addr = if self.rng.chance(1, 10) {
+            self.rng.below(32) as u8
+        } else {
+            self.rng.below(13) as u8
+        };
+        Op::Read {
+            addr,
+            len: 4 + self.rng.below(5) as u32,
+        }
+    }
+
+    /// A CONTROL write: output enabled outside a storm, often a CLEAR,
+    /// sometimes reserved bits set.
+    fn control_write(&mut self, low: u32) -> Op {
+        let mut data = self.rng.next_u32() & (regs::CONTROL_STORED_MASK | regs::CONTROL_CLEAR);
+        if self.mode != BusMode::Storm {
+            data |= regs::CONTROL_OUT_EN;
+        }
+        if self.rng.chance(1, 3) {
+            data |= regs::CONTROL_CLEAR;
+        }
+        if self.rng.chance(1, 10) {
+            data |= self.rng.next_u32();
+        }
+        Op::Write {
+            addr: regs::ADDR_CONTROL,
+            data,
+            low,
+        }
+    }
+
+    /// A WATCHDOG write: off, a kick, a short timeout or any word.
+    fn watchdog_write(&mut self, low: u32) -> Op {
+        let data = match self.rng.below(4) {
+            0 => 0,
+            1 => regs::WATCHDOG_RESET,
+            2 => 1 + self.rng.below(4) as u32,
+            _ => self.rng.next_u32(),
+        };
+        Op::Write {
+            addr: regs::ADDR_WATCHDOG,
+            data,
+            low,
+        }
+    }
+
+    /// A DAC_LIMIT write: a plausible limit or any word.
+    fn limit_write(&mut self, low: u32) -> Op {
+        let data = if self.rng.chance(1, 2) {
+            self.rng.below(40_000) as u32
+        } else {
+            self.rng.next_u32()
+        };
+        Op::Write {
+            addr: regs::ADDR_DAC_LIMIT,
+            data,
+            low,
+        }
     }
 
     fn bus(&mut self) -> (bool, bool, bool, bool, u8, u32) {
