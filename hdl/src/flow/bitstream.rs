@@ -74,98 +74,107 @@ pub fn build_ice40(
     job: &Ice40Build<'_>,
     progress: &mut dyn FnMut(&str),
 ) -> Result<BitstreamReport, FlowError> {
-    let Ice40Build {
-        files,
-        top,
-        pcf,
-        device,
-        package,
-        target_mhz,
-        out_dir,
-    } = *job;
+    let out_dir = job.out_dir;
     std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
     let dir = out_dir.canonicalize().map_err(io_err(out_dir))?;
     for t in ["yosys", "nextpnr-ice40", "icepack", "icetime"] {
         super::require_tool(t)?;
     }
-    let files = super::abs_paths(files)?;
-    let pcf = pcf.canonicalize().map_err(io_err(pcf))?;
+    let files = super::abs_paths(job.files)?;
+    let pcf = job.pcf.canonicalize().map_err(io_err(job.pcf))?;
     let pcf_s = pcf.to_string_lossy().into_owned();
-    let mut seconds = vec![];
-    let mut step = |n: usize,
-                    tool: &str,
-                    log: &str,
-                    args: Vec<String>,
-                    progress: &mut dyn FnMut(&str)|
-     -> Result<ToolRun, FlowError> {
-        progress(&format!("[{n}/4] {tool} ..."));
-        let run = run_tool(&dir, log, tool, &args)?.check()?;
-        progress(&format!("[{n}/4] {tool} done in {:.1} s", run.seconds));
-        seconds.push((tool.to_string(), run.seconds));
-        Ok(run)
-    };
     let script = format!(
-        "read_verilog -noautowire {}\nsynth_ice40 -top {top} -json jcservo.json\n",
-        files.join(" ")
+        "read_verilog -noautowire {}\nsynth_ice40 -top {} -json jcservo.json\n",
+        files.join(" "),
+        job.top
     );
     let ys = dir.join("synth.ys");
     std::fs::write(&ys, script).map_err(io_err(&ys))?;
-    step(
-        1,
-        "yosys",
-        "yosys.log",
-        vec!["-q".into(), "-s".into(), ys.to_string_lossy().into_owned()],
+    let mut steps = Steps {
+        dir: &dir,
+        seconds: vec![],
         progress,
-    )?;
-    let pnr = step(
-        2,
-        "nextpnr-ice40",
-        "nextpnr.log",
-        vec![
-            format!("--{device}"),
-            "--package".into(),
-            package.into(),
-            "--json".into(),
-            "jcservo.json".into(),
-            "--pcf".into(),
-            pcf_s.clone(),
-            "--asc".into(),
-            "jcservo.asc".into(),
-            "--freq".into(),
-            format!("{target_mhz}"),
-            "--seed".into(),
-            "1".into(),
-            // a missed clock is judged below, on icetime's figure, with the
-            // packed design and its report in hand
-            "--timing-allow-fail".into(),
-        ],
-        progress,
-    )?;
-    step(
-        3,
-        "icepack",
-        "icepack.log",
-        vec!["jcservo.asc".into(), "jcservo.bin".into()],
-        progress,
-    )?;
-    let it = step(
-        4,
-        "icetime",
-        "icetime.log",
-        vec![
-            "-d".into(),
-            device.into(),
-            "-P".into(),
-            package.into(),
-            "-p".into(),
-            pcf_s,
-            "-t".into(),
-            "-r".into(),
-            "timing.rpt".into(),
-            "jcservo.asc".into(),
-        ],
-        progress,
-    )?;
+    };
+    let ys = ys.to_string_lossy().into_owned();
+    steps.run(1, "yosys", "yosys.log", vec!["-q".into(), "-s".into(), ys])?;
+    let pnr = steps.run(2, "nextpnr-ice40", "nextpnr.log", nextpnr_args(job, &pcf_s))?;
+    let pack = vec!["jcservo.asc".into(), "jcservo.bin".into()];
+    steps.run(3, "icepack", "icepack.log", pack)?;
+    let it = steps.run(4, "icetime", "icetime.log", icetime_args(job, pcf_s))?;
+    report(&dir, job.target_mhz, &pnr, &it, steps.seconds)
+}
+
+/// The four tool runs of a build, in `dir`: each announced to `progress`
+/// before and after, its time recorded.
+struct Steps<'a> {
+    dir: &'a Path,
+    seconds: Vec<(String, f64)>,
+    progress: &'a mut dyn FnMut(&str),
+}
+
+impl Steps<'_> {
+    /// Runs step `n` of 4 and checks that the tool succeeded.
+    fn run(
+        &mut self,
+        n: usize,
+        tool: &str,
+        log: &str,
+        args: Vec<String>,
+    ) -> Result<ToolRun, FlowError> {
+        (self.progress)(&format!("[{n}/4] {tool} ..."));
+        let run = run_tool(self.dir, log, tool, &args)?.check()?;
+        (self.progress)(&format!("[{n}/4] {tool} done in {:.1} s", run.seconds));
+        self.seconds.push((tool.to_string(), run.seconds));
+        Ok(run)
+    }
+}
+
+/// nextpnr's arguments: place and route `jcservo.json` into `jcservo.asc`.
+fn nextpnr_args(job: &Ice40Build<'_>, pcf: &str) -> Vec<String> {
+    vec![
+        format!("--{}", job.device),
+        "--package".into(),
+        job.package.into(),
+        "--json".into(),
+        "jcservo.json".into(),
+        "--pcf".into(),
+        pcf.into(),
+        "--asc".into(),
+        "jcservo.asc".into(),
+        "--freq".into(),
+        format!("{}", job.target_mhz),
+        "--seed".into(),
+        "1".into(),
+        // a missed clock is judged by the caller, on icetime's figure, with
+        // the packed design and its report in hand
+        "--timing-allow-fail".into(),
+    ]
+}
+
+/// icetime's arguments: the timing of `jcservo.asc` into `timing.rpt`.
+fn icetime_args(job: &Ice40Build<'_>, pcf: String) -> Vec<String> {
+    vec![
+        "-d".into(),
+        job.device.into(),
+        "-P".into(),
+        job.package.into(),
+        "-p".into(),
+        pcf,
+        "-t".into(),
+        "-r".into(),
+        "timing.rpt".into(),
+        "jcservo.asc".into(),
+    ]
+}
+
+/// The report of a finished build from the nextpnr and icetime runs.
+fn report(
+    dir: &Path,
+    target_mhz: f64,
+    pnr: &ToolRun,
+    it: &ToolRun,
+    seconds: Vec<(String, f64)>,
+) -> Result<BitstreamReport, FlowError> {
     let (icetime_ns, icetime_mhz) = parse_icetime(&it.output).ok_or(FlowError::Parse {
         what: "icetime's `Total path delay`".into(),
         log: it.log.clone(),

@@ -33,9 +33,9 @@
 //! - GHDL lower-cases VHDL names: the VHDL entity `TOP` is the module
 //!   `top.to_lowercase()` in `gate.v`.
 
-use super::{abs_paths, check_ident, run_tool, tail_lines, FlowError, WorkDir};
+use super::{abs_paths, check_ident, run_tool, tail_lines, FlowError, ToolRun, WorkDir};
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A successful equivalence proof.
 #[derive(Clone, Debug)]
@@ -69,69 +69,15 @@ pub fn prove_equivalent(
     check_ident("top", top)?;
     let wd = WorkDir::new(&format!("formal-{top}"))?;
     let mut seconds = 0.0;
-    // ── VHDL → Verilog netlist with GHDL's synthesiser
-    let mut a: Vec<String> = vec!["-a".into(), "--std=08".into()];
-    a.extend(abs_paths(vhdl)?);
-    let run = run_tool(wd.path(), "ghdl-analyse.log", "ghdl", &a)?;
-    seconds += run.seconds;
-    if let Err(e) = run.check() {
-        wd.keep();
-        return Err(e);
-    }
-    let run = run_tool(
-        wd.path(),
-        "ghdl-synth.log",
-        "ghdl",
-        &[
-            "--synth".into(),
-            "--std=08".into(),
-            "--out=verilog".into(),
-            top.into(),
-        ],
-    )?;
-    seconds += run.seconds;
-    let run = match run.check() {
-        Ok(r) => r,
-        Err(e) => {
-            wd.keep();
-            return Err(e);
-        }
-    };
-    let gate = wd.write("gate.v", &run.stdout)?;
-    let gold = abs_paths(verilog)?.join(" ");
-    let gate_top = top.to_ascii_lowercase();
-    let prep = |files: &str, t: &str, name: &str| {
-        format!(
-            "read_verilog -noautowire {files}\nhierarchy -check -top {t}\nproc\nmemory\nflatten\nopt_clean\nrename {t} {name}\ndesign -stash {name}\n"
-        )
-    };
-    let load = format!(
-        "{}{}design -copy-from gold -as gold gold\ndesign -copy-from gate -as gate gate\n",
-        prep(&gold, top, "gold"),
-        prep(&gate.to_string_lossy(), &gate_top, "gate")
-    );
+    let (wd, gate) = ghdl_netlist(wd, vhdl, top, &mut seconds)?;
+    let load = yosys_load(verilog, &gate, top)?;
     // ── strategy 1: equiv_make / equiv_simple / equiv_induct
     let s1 = format!(
         "{load}equiv_make gold gate equiv\nhierarchy -top equiv\nselect -count t:$equiv\nequiv_simple -seq 8\nequiv_induct -seq 8\nequiv_status -assert\n"
     );
-    let ys = wd.write("equiv.ys", &s1)?;
-    let run = run_tool(
-        wd.path(),
-        "equiv.log",
-        "yosys",
-        &["-s".into(), ys.to_string_lossy().into_owned()],
-    )?;
+    let run = run_yosys(&wd, "equiv.ys", "equiv.log", &s1)?;
     seconds += run.seconds;
-    // `select -count` prints "<n> objects."
-    let equiv_cells = run
-        .output
-        .lines()
-        .find_map(|l| {
-            l.trim()
-                .strip_suffix(" objects.")
-                .and_then(|n| n.trim().parse().ok())
-        })
-        .unwrap_or(0);
+    let equiv_cells = equiv_cell_count(&run.output);
     if run.success {
         return Ok(EquivReport {
             top: top.to_string(),
@@ -140,28 +86,13 @@ pub fn prove_equivalent(
             seconds,
         });
     }
-    let unproven = run
-        .output
-        .lines()
-        .find_map(|l| {
-            l.trim()
-                .strip_prefix("Found ")
-                .and_then(|r| r.strip_suffix(" unproven $equiv cells in 'equiv_status -assert'."))
-        })
-        .and_then(|n| n.trim().parse().ok())
-        .unwrap_or(usize::MAX);
+    let unproven = unproven_count(&run.output);
     // ── strategy 2: miter + temporal induction from the all-zero state
     let s2 = format!(
         "{load}miter -equiv -flatten -make_assert gold gate miter\nhierarchy -top miter\n\
          sat -verify -tempinduct -prove-asserts -set-init-zero -maxsteps 10 miter\n"
     );
-    let ys = wd.write("miter.ys", &s2)?;
-    let run2 = run_tool(
-        wd.path(),
-        "miter.log",
-        "yosys",
-        &["-s".into(), ys.to_string_lossy().into_owned()],
-    )?;
+    let run2 = run_yosys(&wd, "miter.ys", "miter.log", &s2)?;
     seconds += run2.seconds;
     if run2.success {
         return Ok(EquivReport {
@@ -182,4 +113,98 @@ pub fn prove_equivalent(
             tail_lines(&run2.output, 30)
         ),
     })
+}
+
+/// VHDL → Verilog netlist with GHDL's synthesiser: `gate.v` in the work
+/// directory, the tools' time added to `seconds`. The work directory is
+/// kept when GHDL fails.
+fn ghdl_netlist(
+    wd: WorkDir,
+    vhdl: &[PathBuf],
+    top: &str,
+    seconds: &mut f64,
+) -> Result<(WorkDir, PathBuf), FlowError> {
+    let mut a: Vec<String> = vec!["-a".into(), "--std=08".into()];
+    a.extend(abs_paths(vhdl)?);
+    let run = run_tool(wd.path(), "ghdl-analyse.log", "ghdl", &a)?;
+    *seconds += run.seconds;
+    if let Err(e) = run.check() {
+        wd.keep();
+        return Err(e);
+    }
+    let run = run_tool(
+        wd.path(),
+        "ghdl-synth.log",
+        "ghdl",
+        &[
+            "--synth".into(),
+            "--std=08".into(),
+            "--out=verilog".into(),
+            top.into(),
+        ],
+    )?;
+    *seconds += run.seconds;
+    let run = match run.check() {
+        Ok(r) => r,
+        Err(e) => {
+            wd.keep();
+            return Err(e);
+        }
+    };
+    let gate = wd.write("gate.v", &run.stdout)?;
+    Ok((wd, gate))
+}
+
+/// The yosys script that loads both designs, each prepared separately, as
+/// the modules `gold` (the Verilog) and `gate` (GHDL's netlist).
+fn yosys_load(verilog: &[PathBuf], gate: &Path, top: &str) -> Result<String, FlowError> {
+    let gold = abs_paths(verilog)?.join(" ");
+    let gate_top = top.to_ascii_lowercase();
+    let prep = |files: &str, t: &str, name: &str| {
+        format!(
+            "read_verilog -noautowire {files}\nhierarchy -check -top {t}\nproc\nmemory\nflatten\nopt_clean\nrename {t} {name}\ndesign -stash {name}\n"
+        )
+    };
+    Ok(format!(
+        "{}{}design -copy-from gold -as gold gold\ndesign -copy-from gate -as gate gate\n",
+        prep(&gold, top, "gold"),
+        prep(&gate.to_string_lossy(), &gate_top, "gate")
+    ))
+}
+
+/// Runs the yosys script `text`, written as `script`, logging to `log`.
+fn run_yosys(wd: &WorkDir, script: &str, log: &str, text: &str) -> Result<ToolRun, FlowError> {
+    let ys = wd.write(script, text)?;
+    run_tool(
+        wd.path(),
+        log,
+        "yosys",
+        &["-s".into(), ys.to_string_lossy().into_owned()],
+    )
+}
+
+/// The `$equiv` cells counted by `select -count` ("<n> objects."; 0 if none).
+fn equiv_cell_count(output: &str) -> usize {
+    output
+        .lines()
+        .find_map(|l| {
+            l.trim()
+                .strip_suffix(" objects.")
+                .and_then(|n| n.trim().parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// The unproven `$equiv` cells `equiv_status -assert` reports (`usize::MAX`
+/// if it reports none).
+fn unproven_count(output: &str) -> usize {
+    output
+        .lines()
+        .find_map(|l| {
+            l.trim()
+                .strip_prefix("Found ")
+                .and_then(|r| r.strip_suffix(" unproven $equiv cells in 'equiv_status -assert'."))
+        })
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or(usize::MAX)
 }
