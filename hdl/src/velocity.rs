@@ -130,9 +130,23 @@ impl VelocityEstimator {
         check_sample_div(sample_div)?;
         check_standstill_periods(sample_div, standstill_periods)?;
         check_vel_count_bits(sample_div, vel_count_bits)?;
+        Ok(VelocityEstimator::with_constants(
+            sample_div,
+            standstill_periods,
+            vel_count_bits,
+        ))
+    }
+
+    /// The block for checked parameters: its constants from them, every
+    /// signal and the divider at power-up.
+    fn with_constants(
+        sample_div: u32,
+        standstill_periods: u32,
+        vel_count_bits: u32,
+    ) -> VelocityEstimator {
         // |Δp| must fit vel_count_bits − 1 magnitude bits
         let mask = (1u64 << (vel_count_bits - 1)) - 1;
-        Ok(VelocityEstimator {
+        VelocityEstimator {
             clock: Default::default(),
             rst: Default::default(),
             capture: Default::default(),
@@ -203,7 +217,7 @@ impl VelocityEstimator {
             dp_in_range: Default::default(),
             mag_hi: Default::default(),
             sat: Default::default(),
-        })
+        }
     }
 }
 
