@@ -17,7 +17,8 @@ use crate::experiments::report::{esc, sig};
 
 const W: f64 = 360.0;
 const H: f64 = 200.0;
-const PAD: f64 = 36.0;
+/// Left margin (the y labels), and the other margins.
+const PAD: f64 = 56.0;
 const BINS: usize = 20;
 
 const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:80em}\
@@ -27,7 +28,12 @@ figure{display:inline-block;margin:4px}svg{background:#fafafa}";
 
 /// The figures of a sweep: the criteria's keys, then the usual ones.
 pub(crate) fn figures(spec: &Spec, keys: &[String]) -> Vec<String> {
-    let mut f: Vec<String> = spec.criteria.iter().map(|c| c.key.clone()).collect();
+    let mut f: Vec<String> = Vec::new();
+    for c in &spec.criteria {
+        if !f.contains(&c.key) {
+            f.push(c.key.clone());
+        }
+    }
     for k in ["t_f", "overshoot", "max_ss_error"] {
         if keys.iter().any(|x| x == k) && !f.iter().any(|x| x == k) {
             f.push(k.to_string());
