@@ -25,8 +25,10 @@
 //! # Rules
 //! * Tables are read in the order of their keys' names. Run i is grid point
 //!   ⌊i / draws⌋ (the last grid key varies fastest) with
-//!   draw i mod draws; its random draws come from a generator seeded by
-//!   (seed, i) alone, so a run's parameters depend only on the spec and i.
+//!   draw d = i mod draws; its random draws come from a generator seeded by
+//!   (seed, d) alone, so a run's parameters depend only on the spec and i,
+//!   and every grid point sees the same draws (common random numbers: the
+//!   grid's values are compared under the same tolerances).
 //! * Option names are the command's long options (`plant-b`, `irq-latency`;
 //!   `_` is read as `-`). An unknown name, a parameter in both tables or in
 //!   the base, an empty or impossible range (lo > hi, n = 0, log-uniform
@@ -242,7 +244,8 @@ impl Spec {
             point /= vals.len();
         }
         grid.reverse();
-        let mut rng = fastrand::Rng::with_seed(run_seed(self.seed, i as u64));
+        // draw d is the same at every grid point (common random numbers)
+        let mut rng = fastrand::Rng::with_seed(run_seed(self.seed, (i % self.draws) as u64));
         let random = self
             .random
             .iter()
@@ -457,6 +460,8 @@ mod tests {
         // the same i, the same draw; another i, another
         assert_eq!(s.params(5), Spec::parse(SPEC).unwrap().params(5));
         assert_ne!(s.params(5)[2], s.params(6)[2]);
+        // draw d is the same at every grid point
+        assert_eq!(s.params(1)[2..], s.params(1 + 4 * 5)[2..]);
         for i in 0..s.runs() {
             let b: f64 = s.params(i)[3].1.cell().parse().unwrap();
             assert!((144.4..=216.6).contains(&b), "{b}");
