@@ -191,10 +191,9 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         (0.0, 1.0)
     } else if lo == hi {
-        (
-            lo - 0.5 * lo.abs().max(1e-12),
-            hi + 0.5 * hi.abs().max(1e-12),
-        )
+        // one value: a unit-wide range around it (or ±half of it)
+        let w = if lo == 0.0 { 0.5 } else { 0.5 * lo.abs() };
+        (lo - w, hi + w)
     } else {
         (lo, hi)
     }
