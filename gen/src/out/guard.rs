@@ -45,23 +45,15 @@ pub(crate) fn marker_text(command: &str) -> String {
     )
 }
 
-/// An accepted output directory.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) struct Accepted {
-    /// The real path that will be replaced (absolute, symlinks resolved).
-    pub dir: PathBuf,
-    /// It exists (and so will be exchanged rather than created).
-    pub exists: bool,
-}
-
 fn refused(kind: io::ErrorKind, msg: String) -> io::Error {
     io::Error::new(kind, msg)
 }
 
-/// Checks `given` against the rules and returns the directory to replace.
+/// Checks `given` against the rules and returns the directory to replace
+/// (its real path: absolute, symlinks resolved).
 /// The errors name what `given` resolves to and why it is refused; they
 /// do not repeat `given` itself (the caller prefixes `--out GIVEN: `).
-pub(crate) fn accept(given: &Path, force: bool) -> io::Result<Accepted> {
+pub(crate) fn accept(given: &Path, force: bool) -> io::Result<PathBuf> {
     let (dir, via) = resolve(given)?;
     let shown = |what: &str| match &via {
         Some(_) => format!("is a symlink to {}, which {what}", dir.display()),
@@ -79,9 +71,7 @@ pub(crate) fn accept(given: &Path, force: bool) -> io::Result<Accepted> {
     }
     let meta = match fs::symlink_metadata(&dir) {
         Ok(m) => m,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => {
-            return Ok(Accepted { dir, exists: false })
-        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(dir),
         Err(e) => return Err(e),
     };
     if !meta.is_dir() {
@@ -91,7 +81,7 @@ pub(crate) fn accept(given: &Path, force: bool) -> io::Result<Accepted> {
         ));
     }
     if force || is_ours_or_empty(&dir)? {
-        return Ok(Accepted { dir, exists: true });
+        return Ok(dir);
     }
     Err(refused(
         io::ErrorKind::AlreadyExists,

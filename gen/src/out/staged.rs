@@ -69,8 +69,7 @@ impl StagedDir {
     }
 
     fn open(dest: &Path, command: &str, force: bool, adopt: bool) -> io::Result<(StagedDir, bool)> {
-        let ok = guard::accept(dest, force)?;
-        let dest = ok.dir;
+        let dest = guard::accept(dest, force)?;
         let (parent, name) = split(&dest)?;
         fs::create_dir_all(&parent)?;
         let tmp = parent.join(format!(".{name}{TMP_TAG}{}", std::process::id()));

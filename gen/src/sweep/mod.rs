@@ -157,11 +157,12 @@ pub(crate) fn shard_of(
 /// Reads and checks a spec file, including what only the command knows
 /// (option names, the criteria's keys).
 fn load(path: &Path) -> Result<(String, Spec), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let spec = Spec::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    runs::check_options(&spec).map_err(|e| format!("{}: {e}", path.display()))?;
-    let keys = runs::probe_keys(&spec).map_err(|e| format!("{}: {e}", path.display()))?;
-    runs::check_criteria(&spec, &keys).map_err(|e| format!("{}: {e}", path.display()))?;
+    let at = |e: String| format!("{}: {e}", path.display());
+    let text = std::fs::read_to_string(path).map_err(|e| at(e.to_string()))?;
+    let spec = Spec::parse(&text).map_err(at)?;
+    runs::check_options(&spec).map_err(at)?;
+    let keys = runs::probe_keys(&spec).map_err(at)?;
+    runs::check_criteria(&spec, &keys).map_err(at)?;
     Ok((text, spec))
 }
 

@@ -189,8 +189,8 @@ pub(crate) struct Group {
 }
 
 /// The values of `key` over `rows`, with their runs.
-pub(crate) fn values(rows: &[Row], key: &str) -> Vec<At> {
-    rows.iter()
+pub(crate) fn values<'a>(rows: impl IntoIterator<Item = &'a Row>, key: &str) -> Vec<At> {
+    rows.into_iter()
         .filter_map(|r| {
             let v = numeric(r.get(key)?)?;
             v.is_finite().then_some(At { run: r.i, value: v })
@@ -203,16 +203,15 @@ pub(crate) fn summary(spec: &Spec, rows: &[Row], keys: &[String]) -> Summary {
     let n = rows.len();
     let ratio = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
     let passed = rows.iter().filter(|r| r.pass).count();
-    let criteria = yields(spec, rows);
+    let criteria = yields(spec, &rows.iter().collect::<Vec<_>>());
     let groups = spec
         .grid
         .iter()
         .flat_map(|(p, vals)| vals.iter().map(move |v| (p, v.cell())))
         .map(|(p, v)| {
-            let mine: Vec<Row> = rows
+            let mine: Vec<&Row> = rows
                 .iter()
                 .filter(|r| r.params.iter().any(|(n, x)| n == p && *x == v))
-                .cloned()
                 .collect();
             Group {
                 param: p.clone(),
@@ -249,7 +248,7 @@ pub(crate) fn summary(spec: &Spec, rows: &[Row], keys: &[String]) -> Summary {
 }
 
 /// Each criterion's yield and worst run over `rows`.
-fn yields(spec: &Spec, rows: &[Row]) -> Vec<CriterionYield> {
+fn yields(spec: &Spec, rows: &[&Row]) -> Vec<CriterionYield> {
     let n = rows.len();
     spec.criteria
         .iter()
@@ -262,7 +261,7 @@ fn yields(spec: &Spec, rows: &[Row]) -> Vec<CriterionYield> {
                         .is_some_and(|x| c.op.holds(x, c.bound))
                 })
                 .count();
-            let vals = values(rows, &c.key);
+            let vals = values(rows.iter().copied(), &c.key);
             let pick = |a: &&At, b: &&At| a.value.total_cmp(&b.value).then(b.run.cmp(&a.run));
             let worst = if c.op.larger_is_worse() {
                 vals.iter().max_by(pick)
