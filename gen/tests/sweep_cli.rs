@@ -275,3 +275,30 @@ faults = "== 0"
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn a_kept_run_writes_the_commands_whole_output() {
+    let d = scratch("keep");
+    let spec = "[base]\ncontroller = \"jctoc\"\nduration = 0.15\n[grid]\nk = { values = [1024, 2048] }\n[keep]\nruns = [1]\n";
+    std::fs::write(d.join("k.toml"), spec).unwrap();
+    ok(&sweep(&d, &["k.toml", "--out", "out", "--jobs", "1"], &[]));
+    let run1 = d.join("out/runs/run-1");
+    for f in ["summary.json", "trace.csv", "dac.png", ".jcservo-out"] {
+        assert!(run1.join(f).is_file(), "{f}");
+    }
+    assert!(!d.join("out/runs/run-0").exists(), "only the kept run");
+    // its row is its summary: k = 2048 switches earlier than k = 1024
+    let s: serde_json::Value = serde_json::from_str(&read(&run1.join("summary.json"))).unwrap();
+    assert_eq!(s["k"].as_f64(), Some(2048.0));
+    let csv = read(&d.join("out/results.csv"));
+    let lines: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    let col = lines[0].iter().position(|h| *h == "t_s1").unwrap();
+    let t1: f64 = lines[2][col].parse().unwrap();
+    assert!(
+        (t1 - s["t_s1"].as_f64().unwrap()).abs() < 1e-12,
+        "{t1} vs {}",
+        s["t_s1"]
+    );
+    assert!(t1 < lines[1][col].parse::<f64>().unwrap());
+    std::fs::remove_dir_all(&d).unwrap();
+}

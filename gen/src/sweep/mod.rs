@@ -21,7 +21,8 @@
 //!   journal lacks (a different spec or shard starts afresh).
 //! * Every run's row depends only on (spec, i); the files are written from
 //!   the journal sorted by run, so `sweep merge` of the shards is
-//!   byte-identical to the whole sweep. A shard's directory also holds
+//!   byte-identical to the whole sweep (but for the kept runs' own files,
+//!   whose `summary.json` carries the run's speed). A shard's directory also holds
 //!   `shard.txt` (`I/N`), which merge reads and does not write.
 //! * `--shard` defaults to Slurm's `SLURM_ARRAY_TASK_ID` (less
 //!   `SLURM_ARRAY_TASK_MIN`) of `SLURM_ARRAY_TASK_COUNT`, else to
