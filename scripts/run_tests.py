@@ -24,7 +24,7 @@ import time
 # kind); any other binary runs after these, in name order
 LONG_FIRST = [
     "core_hdl", "cosim_hdl_loop", "blocks_formal", "board_contract", "build_cli",
-    "core_equiv", "core_wrap", "board_bitstream", "cosim_replay", "cosim_fault_injection",
+    "core_equiv", "core_wrap", "cosim_replay", "cosim_fault_injection",
     "cosim_hdl_cli", "board_lint", "sampler_equiv", "flow_fixtures", "encoder_equiv",
     "floating_soak", "cosim_fast_forward", "core_power_on", "emit_blocks", "emit_t0",
     "emit_sim_blocks",

@@ -1,6 +1,8 @@
-//! `jcservo build --board hx8k-breakout` end to end: a bitstream
-//! at the core clock, and a clock the design cannot make rejected by
-//! icetime's figure with no `jcservo.bin` left behind.
+//! `jcservo build --board hx8k-breakout` end to end (Yosys → nextpnr-ice40
+//! → icepack → icetime): a bitstream at the core clock with the board's
+//! pads and PLL, and a clock the design cannot make rejected by icetime's
+//! figure with no `jcservo.bin` left behind. One nextpnr run each (seed
+//! 1). Missing tools (package fpga-icestorm) fail the tests loudly.
 
 mod common;
 use common::{bin, scratch};
@@ -51,6 +53,13 @@ fn build_writes_a_bitstream_that_meets_the_90_mhz_core_clock() {
     assert!(marker.contains("command = \"build\""), "{marker}");
     let bits = std::fs::read(b.join("jcservo.bin")).unwrap();
     assert!(has_sync_word(&bits), "no iCE40 sync word in jcservo.bin");
+    // an HX8K bitstream is 135100 bytes (CRAM of the 8k device + header)
+    assert!(bits.len() > 100_000, "bitstream only {} bytes", bits.len());
+    let util = std::fs::read_to_string(b.join("utilisation.txt")).unwrap();
+    assert!(util.contains("ICESTORM_PLL:     1/"), "{util}");
+    // 53 pads: clock, 41 EMIF, 2 encoder, 7 outputs (SPEC §2, §2.1), enc_z
+    // and probe (SPEC §2.2)
+    assert!(util.contains("SB_IO:    53/"), "{util}");
     assert!(b.join("timing.rpt").is_file());
     assert!(!b.join("jcservo.timing-failed.bin").exists());
     assert!(so.contains("target 90.00 MHz"), "{so}");

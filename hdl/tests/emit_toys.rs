@@ -239,17 +239,17 @@ fn counter_lints_and_matches_rust_hdl() {
     // The stimulus must exercise wrap-around: the counter passes 255.
     assert!(vec.rows.iter().any(|r| r.1[0] == 255));
     simulate_both(&v, &h, &vec);
-    // An off-by-one width (7-bit next-state register) must be caught.
+    // An off-by-one width (a 7-bit count register) must be caught.
     let mut m = v.clone();
     let top = m.files.last_mut().unwrap();
     assert!(
-        top.contents.contains("wire [7:0] cnt_d;"),
+        top.contents.contains("reg [7:0] cnt_q = 8'h0;"),
         "{}",
         top.contents
     );
     top.contents = top
         .contents
-        .replace("wire [7:0] cnt_d;", "wire [6:0] cnt_d;");
+        .replace("reg [7:0] cnt_q = 8'h0;", "reg [6:0] cnt_q = 7'h0;");
     let m = first_mismatch(&m, &vec);
     assert_eq!(m.port, "count", "{m:?}");
 }

@@ -308,14 +308,14 @@ fn cosim_window_replays_bit_identical_on_ghdl() {
     passes_on(Simulator::Ghdl, "replay-ghdl");
 }
 
-/// The register bank's `assign oe_r_d = ((~rst) & drive);` becomes
+/// The register bank's `oe_r_q <= ((~rst) & drive);` becomes
 /// `(rst | drive)`: the read-data enable's value under reset is 1 instead
 /// of 0, so the core drives the data bus right after a reset edge.
 fn wrong_reset_value(text: &str) -> Option<String> {
-    let needle = "assign oe_r_d = ((~rst) & drive);";
+    let needle = "oe_r_q <= ((~rst) & drive);";
     let k = text.find(needle)?;
     Some(format!(
-        "{}assign oe_r_d = (rst | drive);{}",
+        "{}oe_r_q <= (rst | drive);{}",
         &text[..k],
         &text[k + needle.len()..]
     ))
