@@ -157,7 +157,7 @@ fn no_function_body_or_assignment_appears_twice() {
 }
 
 #[test]
-fn the_core_is_all_continuous_assignments() {
+fn the_combinational_logic_is_continuous_assignments() {
     for (name, text) in all_files().iter().filter(|f| f.0.ends_with(".v")) {
         let code = code(name, text);
         assert!(!code.contains("function"), "{name}: a function");

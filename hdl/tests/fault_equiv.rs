@@ -129,5 +129,5 @@ fn drv_enable_comes_straight_from_a_flip_flop() {
     let top = &v.files.last().unwrap().contents;
     assert!(top.contains("assign drv_enable = armed_r_q;"), "{top}");
     assert!(top.contains("reg armed_r_q = 1'b0;"), "{top}");
-    assert!(top.contains("armed_r_q <= ((~rst) & armed_nx);"), "{top}");
+    assert!(top.contains("armed_r_q <= armed_r_d;"), "{top}");
 }

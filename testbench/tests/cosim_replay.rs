@@ -308,14 +308,14 @@ fn cosim_window_replays_bit_identical_on_ghdl() {
     passes_on(Simulator::Ghdl, "replay-ghdl");
 }
 
-/// The register bank's `oe_r_q <= ((~rst) & drive);` becomes
-/// `(rst | drive)`: the read-data enable's value under reset is 1 instead
-/// of 0, so the core drives the data bus right after a reset edge.
+/// The register bank's reset load `oe_r_q <= 1'b0;` becomes `1'b1`: the
+/// read-data enable's value under reset is 1 instead of 0, so the core
+/// drives the data bus right after a reset edge.
 fn wrong_reset_value(text: &str) -> Option<String> {
-    let needle = "oe_r_q <= ((~rst) & drive);";
+    let needle = "oe_r_q <= 1'b0;";
     let k = text.find(needle)?;
     Some(format!(
-        "{}oe_r_q <= (rst | drive);{}",
+        "{}oe_r_q <= 1'b1;{}",
         &text[..k],
         &text[k + needle.len()..]
     ))

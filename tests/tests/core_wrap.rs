@@ -146,12 +146,8 @@ fn with_forces(e: &mut Emitted, forces: &[(usize, u32)]) {
         .find(|f| f.module.ends_with("_encoder"))
         .expect("the encoder module");
     let t = &mut f.contents;
-    // the register's load, `now_r_q <= <next value>;` (the next value is an
-    // expression in Verilog's clocked block, the `now_r_d` signal in VHDL)
-    let load = "now_r_q <= ";
+    let load = "now_r_q <= now_r_d;";
     assert_eq!(t.matches(load).count(), 1, "one `{load}` in {}", f.module);
-    let at = t.find(load).unwrap() + load.len();
-    let next = t[at..at + t[at..].find(';').unwrap()].to_string();
     let (decl, call, anchor) = match e.lang {
         Lang::Verilog => {
             let arms: String = forces
@@ -164,7 +160,7 @@ fn with_forces(e: &mut Emitted, forces: &[(usize, u32)]) {
                      function [31:0] force_now_d;\n        input integer c;\n        input [31:0] d;\n    begin\n        \
                      case (c)\n{arms}            default: force_now_d = d;\n        endcase\n    end\n    endfunction\n\n"
                 ),
-                "\n        force_cycle <= force_cycle + 1;",
+                "now_r_q <= force_now_d(force_cycle, now_r_d);\n        force_cycle <= force_cycle + 1;",
                 "    always @(posedge clock) begin",
             )
         }
@@ -184,16 +180,12 @@ fn with_forces(e: &mut Emitted, forces: &[(usize, u32)]) {
                      function force_now_d(c : natural; d : unsigned(31 downto 0)) return unsigned is\n    begin\n        \
                      case c is\n{arms}            when others => return d;\n        end case;\n    end function;\n"
                 ),
-                "\n            force_cycle <= force_cycle + 1;",
+                "now_r_q <= force_now_d(force_cycle, now_r_d);\n            force_cycle <= force_cycle + 1;",
                 "begin\n",
             )
         }
     };
-    *t = t.replacen(
-        &format!("{load}{next};"),
-        &format!("{load}force_now_d(force_cycle, {next});{call}"),
-        1,
-    );
+    *t = t.replace(load, call);
     let at = match e.lang {
         Lang::Verilog => t.find(anchor).expect("the register block"),
         // the architecture's declarative part ends at its first `begin` line

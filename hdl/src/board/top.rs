@@ -71,7 +71,13 @@ impl B {
     fn reg(&mut self, name: &str, width: usize, init: u128, clock: usize, sync: bool) -> usize {
         let d = self.sym(&format!("{name}_d"), width, SymKind::RegD);
         let q = self.sym(&format!("{name}_q"), width, SymKind::RegQ(init));
-        self.regs.push(Reg { d, q, clock, sync });
+        self.regs.push(Reg {
+            d,
+            q,
+            clock,
+            sync,
+            reset: None,
+        });
         q
     }
     fn assign(&mut self, t: usize, e: TEx) {

@@ -21,6 +21,9 @@
 //!                        driven signal whose value is a node takes that
 //!                        node's assignment; pass-through wires become
 //!                        plain port connections
+//!   reset (reset.rs)     a register's synchronous reset (`rst ? INIT :
+//!                        next`) is taken out of its next value, for the
+//!                        printers' `if (rst)` in the clocked block
 //! ```
 //!
 //! The value of each driven signal (output port, register input, sub-block
@@ -34,6 +37,7 @@ use super::ir::{mask, CmpOp, Ex, Module, Stmt, Sym, SymKind, TEx, Ty};
 use super::Lang;
 
 mod finish;
+mod reset;
 mod simplify;
 
 /// Symbol → current value (always a leaf: a name, a part of one, a literal).
@@ -45,7 +49,9 @@ pub(crate) fn flatten(m: &Module, lang: Lang) -> Module {
     let mut f = Flat::new(m);
     let mut env = Env::new();
     f.block(&m.body, &mut env);
-    f.finish(&env, lang)
+    let mut m = f.finish(&env, lang);
+    reset::split(&mut m);
+    m
 }
 
 /// Is `k` a signal the body drives that is seen outside it?

@@ -3,32 +3,27 @@
 //! ```text
 //! module <name> (ANSI ports: input wire / output wire / inout wire);
 //!     localparam   constants (only those read)
-//!     reg <r>_q = <power-up>                    -- registers
+//!     wire <r>_d;  reg <r>_q = <power-up>       -- registers
 //!     wire         sub-block ports (<inst>_<port>), named values they connect to
 //!     <child> [#(.P(v), ...)] <inst> (.port(signal), .pin(bus[i]), ...);
 //!     wire [..] <value> = <expr>;               -- a value two signals share
 //!     assign <x> = <expr>;                      -- each driven signal x, once
 //!     always @(posedge <clock>) begin
-//!         <r>_q <= <expr>;                      -- each register's next value
+//!         q <= d;                               -- a register without reset
+//!         if (rst) begin q <= <init>; … end     -- the synchronously reset ones
+//!         else begin q <= d; … end
 //!     end
 //!     wire jc_unused = &{1'b0, ..., 1'b0};      -- bits never read (lint idiom)
 //! endmodule
 //! ```
 //!
 //! Time 0: the body is the flattened update (`emit/flat.rs`): every value
-//! the logic drives (output port, sub-block input) and every shared
-//! intermediate is a `wire` driven by one continuous assignment, in
-//! dependency order. Continuous assignments are evaluated at time 0 by
-//! every simulator, so all outputs hold their power-up values before the
-//! first clock edge; an `always @(*)` runs at time 0 only if something
-//! wakes it, which differs between simulators and versions.
-//!
-//! A register's next value that nothing but the register reads is written
-//! in the clocked block itself (`q <= <expr>;`), as a designer would: it
-//! is evaluated once per clock edge instead of whenever an input changes,
-//! which is most of a cycle-based simulator's work (Verilator evaluates an
-//! input-dependent `assign` on every `eval()`). A next value that other
-//! logic also reads stays a `wire <r>_d`.
+//! the logic drives (output port, register input, sub-block input) and
+//! every shared intermediate is a `wire` driven by one continuous
+//! assignment, in dependency order. Continuous assignments are evaluated at
+//! time 0 by every simulator, so all outputs hold their power-up values
+//! before the first clock edge; an `always @(*)` runs at time 0 only if
+//! something wakes it, which differs between simulators and versions.
 //! Signal-level dependencies are exactly those of the update (no false
 //! combinational loop through a sub-block). A long mux chain is printed one
 //! `cond ? value :` per line, a long and/or chain one operand per line.
@@ -39,9 +34,9 @@
 //! sized (`8'h05`, signed `8'shfb`); extension is an explicit concatenation;
 //! part-selects of signed values are wrapped in `$signed(...)`.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
-use super::ir::{mask, Module, Param, Stmt, SymKind, TEx, Ty, Usage};
+use super::ir::{mask, Module, Param, SymKind, Ty, Usage};
 
 mod expr;
 mod logic;
@@ -115,52 +110,12 @@ fn unread_runs(read: u128, w: usize) -> Vec<(usize, usize)> {
     runs
 }
 
-/// The register inputs (`d` symbols) that only their register reads, with
-/// their one assignment and the source comments before it: printed in the
-/// clocked block as `q <= <expr>;`.
-fn clocked_next<'a>(m: &'a Module, usage: &Usage) -> BTreeMap<usize, Next<'a>> {
-    let connected = |s: usize| m.instances.iter().any(|i| i.conns.iter().any(|c| c.sym == s));
-    let regd: BTreeSet<usize> = m
-        .regs
-        .iter()
-        .map(|r| r.d)
-        .filter(|&d| m.syms[d].kind == SymKind::RegD && !usage.is_read(d) && !connected(d))
-        .collect();
-    let mut next = BTreeMap::new();
-    let mut comments = vec![];
-    for s in &m.body {
-        match s {
-            Stmt::Comment(c) => comments.push(c.as_str()),
-            Stmt::Assign(t, e) if regd.contains(t) => {
-                let n = Next {
-                    comments: std::mem::take(&mut comments),
-                    e,
-                };
-                if next.insert(*t, n).is_some() {
-                    // assigned twice: keep the wire
-                    next.remove(t);
-                }
-            }
-            _ => comments.clear(),
-        }
-    }
-    next
-}
-
-/// A register's next value written in its clocked block.
-struct Next<'a> {
-    comments: Vec<&'a str>,
-    e: &'a TEx,
-}
-
 /// Prints one module.
 pub(crate) fn print(m: &Module) -> String {
     let usage = Usage::of(m);
-    let next = clocked_next(m, &usage);
     let mut p = P {
         m,
         out: String::new(),
-        next,
     };
     p.ports();
     p.constants(&usage);
@@ -180,8 +135,6 @@ pub(crate) fn print(m: &Module) -> String {
 struct P<'a> {
     m: &'a Module,
     out: String,
-    /// Register next values printed in the clocked block ([`clocked_next`]).
-    next: BTreeMap<usize, Next<'a>>,
 }
 
 impl P<'_> {
@@ -245,26 +198,25 @@ impl P<'_> {
         }
     }
 
-    /// `reg <r>_q = <power-up>;` per register, after `wire <r>_d;` where
-    /// other logic reads the next value; the first synchroniser stage is
-    /// preceded by a comment.
+    /// `wire <r>_d; reg <r>_q = <power-up>;` per register; the first
+    /// synchroniser stage is preceded by a comment.
     fn registers(&mut self) {
         let m = self.m;
         if m.regs.is_empty() {
             return;
         }
         self.out.push('\n');
-        self.line(1, "// Registers (rust-hdl DFF: q = value, power-up = type default;");
-        self.line(1, "// the next value is assigned in the clocked block below)");
+        self.line(
+            1,
+            "// Registers (rust-hdl DFF: d = next value out of reset, q = value; power-up = type default)",
+        );
         let first_sync = m.regs.iter().position(|r| r.sync);
         for (i, r) in m.regs.iter().enumerate() {
             let q = &m.syms[r.q];
             let SymKind::RegQ(init) = q.kind else {
                 unreachable!()
             };
-            if !self.next.contains_key(&r.d) {
-                self.line(1, &decl_line(m, "wire", r.d));
-            }
+            self.line(1, &decl_line(m, "wire", r.d));
             if first_sync == Some(i) {
                 self.line(
                     1,
@@ -341,8 +293,9 @@ impl P<'_> {
         }
     }
 
-    /// `always @(posedge <clock>)` per clock: each register's `q <= <expr>;`
-    /// (or `q <= d;` where the next value is a wire).
+    /// `always @(posedge <clock>)` per clock: `q <= d` for the registers
+    /// without a reset, then `if (rst) … else …` per reset input for the
+    /// others (`flat/reset.rs`).
     fn clocked_blocks(&mut self) {
         let m = self.m;
         let mut clocks: Vec<usize> = m.regs.iter().map(|r| r.clock).collect();
@@ -351,18 +304,27 @@ impl P<'_> {
         for ck in clocks {
             self.out.push('\n');
             self.line(1, &format!("always @(posedge {}) begin", m.syms[ck].name));
-            for r in m.regs.iter().filter(|r| r.clock == ck) {
-                let q = &m.syms[r.q].name;
-                match self.next.get(&r.d) {
-                    Some(n) => {
-                        let (comments, e) = (n.comments.clone(), n.e);
-                        for c in comments {
-                            self.line(2, &format!("// {c}"));
-                        }
-                        logic::assignment(self, 2, q, "<=", e);
-                    }
-                    None => self.line(2, &format!("{q} <= {};", m.syms[r.d].name)),
+            let regs: Vec<_> = m.regs.iter().filter(|r| r.clock == ck).collect();
+            for r in regs.iter().filter(|r| r.reset.is_none()) {
+                self.line(2, &format!("{} <= {};", m.syms[r.q].name, m.syms[r.d].name));
+            }
+            let mut rsts: Vec<usize> = regs.iter().filter_map(|r| r.reset.map(|x| x.0)).collect();
+            rsts.dedup();
+            for rst in rsts {
+                let reset: Vec<_> = regs
+                    .iter()
+                    .filter_map(|r| r.reset.filter(|x| x.0 == rst).map(|x| (r, x.1)))
+                    .collect();
+                self.line(2, &format!("if ({}) begin", m.syms[rst].name));
+                for (r, init) in &reset {
+                    let q = &m.syms[r.q];
+                    self.line(3, &format!("{} <= {};", q.name, lit(*init, q.ty)));
                 }
+                self.line(2, "end else begin");
+                for (r, _) in &reset {
+                    self.line(3, &format!("{} <= {};", m.syms[r.q].name, m.syms[r.d].name));
+                }
+                self.line(2, "end");
             }
             self.line(1, "end");
         }

@@ -197,7 +197,7 @@ impl P<'_> {
         }
         self.line(
             1,
-            "-- Registers (rust-hdl DFF: d = next value, q = value; power-up = type default)",
+            "-- Registers (rust-hdl DFF: d = next value out of reset, q = value; power-up = type default)",
         );
         for r in &m.regs {
             let d = &m.syms[r.d];
@@ -304,8 +304,27 @@ impl P<'_> {
             self.line(1, &format!("{label} : process ({})", m.syms[*ck].name));
             self.line(1, "begin");
             self.line(2, &format!("if rising_edge({}) then", m.syms[*ck].name));
-            for r in m.regs.iter().filter(|r| r.clock == *ck) {
+            let regs: Vec<_> = m.regs.iter().filter(|r| r.clock == *ck).collect();
+            for r in regs.iter().filter(|r| r.reset.is_none()) {
                 self.line(3, &format!("{} <= {};", m.syms[r.q].name, m.syms[r.d].name));
+            }
+            let mut rsts: Vec<usize> = regs.iter().filter_map(|r| r.reset.map(|x| x.0)).collect();
+            rsts.dedup();
+            for rst in rsts {
+                let reset: Vec<_> = regs
+                    .iter()
+                    .filter_map(|r| r.reset.filter(|x| x.0 == rst).map(|x| (r, x.1)))
+                    .collect();
+                self.line(3, &format!("if {} = '1' then", m.syms[rst].name));
+                for (r, init) in &reset {
+                    let q = &m.syms[r.q];
+                    self.line(4, &format!("{} <= {};", q.name, lit(*init, q.ty)));
+                }
+                self.line(3, "else");
+                for (r, _) in &reset {
+                    self.line(4, &format!("{} <= {};", m.syms[r.q].name, m.syms[r.d].name));
+                }
+                self.line(3, "end if;");
             }
             self.line(2, "end if;");
             self.line(1, &format!("end process {label};"));

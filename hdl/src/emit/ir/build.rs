@@ -356,6 +356,7 @@ impl Clocks<'_> {
                     q: r.q,
                     clock: self.of(r.clock_stub, "register")?,
                     sync: is_sync_field(&r.field),
+                    reset: None,
                 })
             })
             .collect()

@@ -212,6 +212,10 @@ pub(crate) struct Reg {
     /// the `ASYNC_REG` attribute in VHDL, so synthesis keeps the stages
     /// together and timing tools treat them as metastability flops.
     pub(crate) sync: bool,
+    /// Synchronous reset factored out of the next value (`flat/reset.rs`):
+    /// while this 1-bit input is high the register loads the literal, and
+    /// `d` holds the next value otherwise. `None`: `q` loads `d`.
+    pub(crate) reset: Option<(usize, u128)>,
 }
 
 /// A sub-block instance.

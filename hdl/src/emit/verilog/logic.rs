@@ -1,6 +1,5 @@
 //! The combinational logic: one continuous assignment per value of the
-//! flattened body (see [`crate::emit::flat`]) but the register next values
-//! the clocked block assigns ([`super::clocked_next`]).
+//! flattened body (see [`crate::emit::flat`]).
 
 use super::{range, sign, P};
 use crate::emit::ir::{BinOp, Ex, Stmt, SymKind, TEx};
@@ -26,16 +25,10 @@ pub(super) fn assignments(p: &mut P<'_>) {
         "// value: evaluated at time 0 by every simulator, so every output is defined",
     );
     p.line(1, "// before the first clock edge.");
-    let mut comments = vec![];
     for s in &m.body {
         match s {
-            Stmt::Comment(c) => comments.push(c),
-            // with its comments, in the clocked block
-            Stmt::Assign(t, _) if p.next.contains_key(t) => comments.clear(),
+            Stmt::Comment(c) => p.line(1, &format!("// {c}")),
             Stmt::Assign(t, e) => {
-                for c in comments.drain(..) {
-                    p.line(1, &format!("// {c}"));
-                }
                 let sym = &m.syms[*t];
                 let connected = m
                     .instances
@@ -46,47 +39,46 @@ pub(super) fn assignments(p: &mut P<'_>) {
                 } else {
                     format!("assign {}", sym.name)
                 };
-                assignment(p, 1, &lhs, "=", e);
+                assignment(p, &lhs, e);
             }
             _ => unreachable!("the flattened body has assignments only"),
         }
     }
 }
 
-/// `lhs op e;` (`op` is `=` or `<=`) at indent `ind`; a long one is
-/// broken: a mux chain one `cond ? value :` per line, an and/or chain one
-/// operand per line.
-pub(super) fn assignment(p: &mut P<'_>, ind: usize, lhs: &str, op: &str, e: &TEx) {
-    let one = format!("{lhs} {op} {};", p.ex(e));
-    if one.len() + 4 * ind <= WIDE {
-        p.line(ind, &one);
+/// `lhs = e;`; a long one is broken: a mux chain one `cond ? value :` per
+/// line, an and/or chain one operand per line.
+fn assignment(p: &mut P<'_>, lhs: &str, e: &TEx) {
+    let one = format!("{lhs} = {};", p.ex(e));
+    if one.len() + 4 <= WIDE {
+        p.line(1, &one);
         return;
     }
     match &e.ex {
         Ex::Mux(..) => {
-            p.line(ind, &format!("{lhs} {op}"));
+            p.line(1, &format!("{lhs} ="));
             let mut e = e;
             while let Ex::Mux(c, a, b) = &e.ex {
                 let l = format!("{} ? {} :", p.ex(c), p.ex(a));
-                p.line(ind + 1, &l);
+                p.line(2, &l);
                 e = b;
             }
             let l = format!("{};", p.ex(e));
-            p.line(ind + 1, &l);
+            p.line(2, &l);
         }
-        Ex::Bin(bop @ (BinOp::And | BinOp::Or), ..) => {
+        Ex::Bin(op @ (BinOp::And | BinOp::Or), ..) => {
             let mut terms = vec![];
-            chain(e, *bop, &mut terms);
-            let sym = if *bop == BinOp::And { "&" } else { "|" };
-            p.line(ind, &format!("{lhs} {op}"));
+            chain(e, *op, &mut terms);
+            let sym = if *op == BinOp::And { "&" } else { "|" };
+            p.line(1, &format!("{lhs} ="));
             for (i, t) in terms.iter().enumerate() {
                 let head = if i == 0 { "  " } else { sym };
                 let tail = if i + 1 == terms.len() { ";" } else { "" };
                 let l = format!("{head} {}{tail}", p.ex(t));
-                p.line(ind + 1, &l);
+                p.line(2, &l);
             }
         }
-        _ => p.line(ind, &one),
+        _ => p.line(1, &one),
     }
 }
 
