@@ -48,15 +48,24 @@ pub struct EncFilter {
     /// `rst`, `x`-independent: the D side of `y`'s register).
     pub y_next: Signal<Out, Bit>,
     // -- combinational locals --
+    /// N = 0 this cycle: the filter is bypassed (`y` follows `sync2`).
     bypass: Signal<Local, Bit>,
+    /// Last count of a qualifying run: max(N,1) − 1 (cycles).
     last: Signal<Local, Bits<4>>,
+    /// `cnt` ≥ `last`: a `sync2` ≠ `yr` difference has lasted long enough to pass.
     hit: Signal<Local, Bit>,
     // -- registers --
+    /// First metastability stage: the raw level `x`, one cycle late.
     sync1: DFF<Bit>,
+    /// Second metastability stage: the synchronised level (`sync1` one cycle late).
     sync2: DFF<Bit>,
+    /// Filtered level: takes `sync2` once it has differed for N cycles.
     yr: DFF<Bit>,
+    /// Cycles `sync2` has differed from `yr` in the current run (0 while equal).
     cnt: DFF<Bits<4>>,
-    // output select: y = sync2 (N was 0 in the last cycle), as the model's `byp`
+    /// Output select: `y` = `sync2` (N was 0 in the last cycle), else `y` = `yr`.
+    ///
+    /// As the model's `byp`.
     byp: DFF<Bit>,
 }
 

@@ -42,19 +42,32 @@ pub struct QuadDecoder {
     /// One-cycle pulse: a change closer than `overspeed_cycles` to the last.
     pub overspeed: Signal<Out, Bit>,
     // -- registers --
+    /// Channel A of the previous cycle (loaded also in reset).
     prev_a: DFF<Bit>,
+    /// Channel B of the previous cycle (loaded also in reset).
     prev_b: DFF<Bit>,
+    /// Cycles since the last level change, saturating at OC (OC in reset).
     since: DFF<Bits<5>>,
     // -- combinational locals --
+    /// Channel A changed this cycle (`a` ≠ `prev_a`).
     ca: Signal<Local, Bit>,
+    /// Channel B changed this cycle (`b` ≠ `prev_b`).
     cb: Signal<Local, Bit>,
+    /// Not in reset: the outputs may pulse.
     run: Signal<Local, Bit>,
+    /// A or B (or both) changed this cycle.
     any: Signal<Local, Bit>,
+    /// A level change out of reset (restarts `since`).
     change: Signal<Local, Bit>,
+    /// Exactly one channel changed this cycle.
     one: Signal<Local, Bit>,
+    /// A legal single-channel step out of reset (an `up` or `dn`).
     single: Signal<Local, Bit>,
+    /// The new levels differ (`a` ≠ `b`).
     ab: Signal<Local, Bit>,
+    /// Step direction is +1: A changed with `a` ≠ `b`, or B changed with `a` = `b`.
     fwd: Signal<Local, Bit>,
+    /// `since` < OC: a change now would be an OVERSPEED.
     slow: Signal<Local, Bit>,
 }
 

@@ -18,8 +18,11 @@ pub struct SampleTimer {
     pub rst: Signal<In, Bit>,
     /// One-cycle pulse closing a sample window.
     pub capture: Signal<Out, Bit>,
+    /// Cycles since the last `capture` (or reset), 0..=sample_div − 1.
     count: DFF<Bits<24>>,
+    /// The `capture` pulse, registered: set in the cycle `count` = sample_div − 2.
     cap_r: DFF<Bit>,
+    /// The count one cycle before the window closes (sample_div − 2).
     last_m1: Constant<Bits<24>>,
 }
 
