@@ -111,61 +111,108 @@ pub struct Encoder {
     /// One-cycle pulse: a probe event.
     pub probe_event: Signal<Out, Bit>,
     // -- parameters --
+    /// Reset value of `arm`: the arming window, filter length + 3 (cycles).
     arm_init: Constant<Bits<5>>,
     // -- sub-blocks --
+    /// Synchroniser and glitch filter of channel A.
     fa: EncFilter,
+    /// Synchroniser and glitch filter of channel B.
     fb: EncFilter,
+    /// Synchroniser and glitch filter of the index Z.
     fz: EncFilter,
+    /// Synchroniser and glitch filter of the probe input.
     fp: EncFilter,
+    /// The ×4 quadrature decoder (kept for OVERSPEED and its `since` counter).
     quad: QuadDecoder,
     // -- registers --
+    /// Arming countdown after reset: N + 3 down to 0; the decoder is held while ≠ 0.
     arm: DFF<Bits<5>>,
-    // arm ≠ 0, one edge ahead
+    /// `arm` ≠ 0, one edge ahead: holds the decoder and the event logic in reset.
     hold_r: DFF<Bit>,
-    // the decoder's up / dn / qerr one edge ahead, gated by !hold (module docs)
+    /// Registered +1 step decode, computed one edge ahead and gated by `hold_next`.
     up_nx: DFF<Bit>,
+    /// Registered −1 step decode, computed one edge ahead and gated by `hold_next`.
     dn_nx: DFF<Bit>,
+    /// Registered illegal-transition decode, one edge ahead and gated by `hold_next`.
     qerr_nx: DFF<Bit>,
-    // POSITION in two 16-bit halves: the high half steps when the low
-    // half wraps (all ones up, all zeros down), so no carry chain exceeds
-    // 16 bits; position = {pos_hi, pos_lo}; the count likewise
+    /// POSITION bits 15:0.
+    ///
+    /// POSITION is kept in two 16-bit halves: the high half steps when the low
+    /// half wraps (all ones up, all zeros down), so no carry chain exceeds 16 bits;
+    /// position = {pos_hi, pos_lo}; the count likewise.
     pos_lo: DFF<Bits<16>>,
+    /// POSITION bits 31:16 (steps when `pos_lo` wraps).
     pos_hi: DFF<Bits<16>>,
+    /// Velocity count bits 15:0 (like POSITION, but never zeroed by the index).
     cnt_lo: DFF<Bits<16>>,
+    /// Velocity count bits 31:16 (steps when `cnt_lo` wraps).
     cnt_hi: DFF<Bits<16>>,
+    /// Free-running cycle timestamp `now` (cycles since reset).
     now_r: DFF<Bits<32>>,
+    /// `now` of the last counted step (`edge_time`), in cycles.
     edge_time_r: DFF<Bits<32>>,
+    /// A step was counted this cycle (the `edge_pulse` output).
     edge_pulse_r: DFF<Bit>,
+    /// An illegal transition was decoded (the `qerr` output).
     qerr_r: DFF<Bit>,
+    /// The decoder flagged an overspeed change (the `overspeed` output).
     overspeed_r: DFF<Bit>,
+    /// Qualified index level `idx` of the previous cycle (for its rising edge).
     idx_prev: DFF<Bit>,
+    /// Filtered probe level of the previous cycle (for its edge detection).
     probe_prev: DFF<Bit>,
+    /// INDEX_POS: POSITION at the index event INDEX_ARM was waiting for.
     index_pos_r: DFF<Bits<32>>,
+    /// PROBE_POS: POSITION at the last probe event.
     probe_pos_r: DFF<Bits<32>>,
+    /// An index event (rising edge of `idx`) happened (the `index_event` output).
     index_ev_r: DFF<Bit>,
+    /// The armed index event was latched (the `index_latched` output).
     index_hit_r: DFF<Bit>,
+    /// A probe event happened (the `probe_event` output).
     probe_ev_r: DFF<Bit>,
     // -- combinational locals --
+    /// The next `hold_r`: `rst` or `arm` > 1.
     hold_next: Signal<Local, Bit>,
+    /// Count +1 this cycle: `up_nx`, or `dn_nx` with DIR_INVERT.
     up: Signal<Local, Bit>,
+    /// Count −1 this cycle: `dn_nx`, or `up_nx` with DIR_INVERT.
     dn: Signal<Local, Bit>,
+    /// Channel A changes at the next edge (`fa.y_next` ≠ `fa.y`).
     na: Signal<Local, Bit>,
+    /// Channel B changes at the next edge (`fb.y_next` ≠ `fb.y`).
     nb: Signal<Local, Bit>,
+    /// The next A and B levels differ (`fa.y_next` ≠ `fb.y_next`).
     nab: Signal<Local, Bit>,
+    /// Exactly one channel changes at the next edge (a legal step).
     none: Signal<Local, Bit>,
+    /// The next step is +1 (A changes with A ≠ B, or B changes with A = B).
     nfwd: Signal<Local, Bit>,
+    /// `now` + 1: the next timestamp, also loaded into `edge_time_r` on a step.
     now1: Signal<Local, Bits<32>>,
+    /// Next POSITION bits 15:0 after this cycle's step (before an index zero).
     lo_next: Signal<Local, Bits<16>>,
+    /// Next POSITION bits 31:16 after this cycle's step (carry from `pos_lo`).
     hi_next: Signal<Local, Bits<16>>,
+    /// Next POSITION {`hi_next`, `lo_next`}: what the index/probe latches take.
     pos_next: Signal<Local, Bits<32>>,
+    /// Next velocity count bits 15:0 after this cycle's step.
     clo_next: Signal<Local, Bits<16>>,
+    /// Next velocity count bits 31:16 (carry from `cnt_lo`).
     chi_next: Signal<Local, Bits<16>>,
+    /// Event detection enabled: not held (`!hold_r`; the `!rst` half is the reset branch).
     run: Signal<Local, Bit>,
+    /// Qualified index level: filtered Z, and A = B = 1 when INDEX_GATE is set.
     idx: Signal<Local, Bit>,
+    /// An index event this cycle: a rising edge of `idx` while `run`.
     index_ev: Signal<Local, Bit>,
+    /// An index event while INDEX_ARM is set: latch INDEX_POS (and zero if INDEX_ZERO).
     index_hit: Signal<Local, Bit>,
+    /// A probe event this cycle: a change of the filtered probe to the PROBE_EDGE level.
     probe_ev: Signal<Local, Bit>,
+    /// The filtered probe level changed (≠ `probe_prev`).
     p_chg: Signal<Local, Bit>,
+    /// The filtered probe is at the level PROBE_EDGE selects (high: rising, low: falling).
     p_sel: Signal<Local, Bit>,
 }
 
