@@ -58,31 +58,59 @@ pub struct Divider {
     pub quotient: Signal<Out, Bits<32>>,
     /// Quotient does not fit 32 bits, or divisor 0.
     pub overflow: Signal<Out, Bit>,
+    /// Partial remainder `r` of the last step, before the deferred `ge` selection.
+    ///
+    /// Holds `dividend[63:32]` after `start`.
     rp: DFF<Bits<33>>,
+    /// Low 16 bits of the last step's `r − dv` (selected as the remainder when `ge`).
     dlo: DFF<Bits<16>>,
+    /// High 17 bits of the last step's `r − dv` (low borrow already selected).
     dhi: DFF<Bits<17>>,
+    /// The last step had `r ≥ dv`: its quotient bit, and selects `r − dv` as remainder.
     ge: DFF<Bit>,
+    /// Dividend bits not yet shifted in; its bit 31 enters the remainder each step.
     lo: DFF<Bits<32>>,
+    /// Divisor latched at `start`.
     dv: DFF<Bits<32>>,
+    /// Quotient bits of the steps before the last (the quotient is {`quot[30:0]`, `ge`}).
     quot: DFF<Bits<32>>,
+    /// Step counter of the busy phase, 0..=31.
     count: DFF<Bits<5>>,
+    /// Division in progress (the `busy` output).
     busy_r: DFF<Bit>,
+    /// Result valid pulse (the `done` output), one cycle after the 32nd step.
     done_r: DFF<Bit>,
+    /// Quotient overflow or divisor 0, tested in the first busy cycle (`overflow`).
     ovf: DFF<Bit>,
+    /// High 32 bits of the dividend input (`dividend[63:32]`), loaded into `rp` at `start`.
     hi: Signal<Local, Bits<32>>,
+    /// The model's remainder: {`dhi`, `dlo`} when `ge`, else `rp`.
     rem: Signal<Local, Bits<33>>,
+    /// `rem` shifted left by one.
     rem_sh: Signal<Local, Bits<33>>,
+    /// This step's trial value: `rem << 1 | lo[31]` (33 bits).
     r: Signal<Local, Bits<33>>,
+    /// The divisor widened to 33 bits.
     dv33: Signal<Local, Bits<33>>,
+    /// `quot` shifted left by one.
     quot_sh: Signal<Local, Bits<32>>,
+    /// The present quotient {`quot[30:0]`, `ge`} (the `quotient` output).
     q_now: Signal<Local, Bits<32>>,
+    /// Low 16 bits of `r − dv`; bit 16 is the borrow into the high half.
     lo_d: Signal<Local, Bits<17>>,
+    /// High 17 bits of `r − dv` without a low borrow; bit 17 is the final borrow.
     hi0: Signal<Local, Bits<18>>,
+    /// High 17 bits of `r − dv` with a low borrow (r + !dv); bit 17 is the final borrow.
     hi1: Signal<Local, Bits<18>>,
+    /// High half of `r − dv`: `hi1` if the low half borrowed, else `hi0`.
     hi_d: Signal<Local, Bits<18>>,
+    /// The last step's difference {`dhi`, `dlo`} (33 bits).
     d_cat: Signal<Local, Bits<33>>,
+    /// Overflow test: `rp[31:16]` > `dv[31:16]`.
     o_hgt: Signal<Local, Bit>,
+    /// Overflow test: `rp[31:16]` = `dv[31:16]`.
     o_heq: Signal<Local, Bit>,
+    /// Overflow test: `rp[15:0]` ≥ `dv[15:0]`.
     o_lge: Signal<Local, Bit>,
 }
 
