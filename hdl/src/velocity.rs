@@ -52,71 +52,130 @@ pub struct VelocityEstimator {
     /// The divider.
     pub div: Divider,
     // parameters
+    /// Divider numerator shift: 16 + log2(sample_div) (Q16.16 counts per period).
     shift: Constant<Bits<8>>,
+    /// Standstill timeout, in sample periods without an edge (`idle` saturates here).
     standstill: Constant<Bits<32>>,
+    /// `standstill` − 1: the `idle` count at which a no-edge window times out.
     standstill_m1: Constant<Bits<32>>,
+    /// |Δp| magnitude mask: 2^(vel_count_bits−1) − 1 (the divider numerator bits).
     count_mask: Constant<Bits<32>>,
+    /// Complement of `count_mask`: |Δp| bits that saturate the M/T velocity.
     ovf_mask: Constant<Bits<32>>,
+    /// Saturation value `i32::MAX` (VEL_SAT), Q16.16.
     vel_max: Constant<Bits<32>>,
+    /// Negative M-method saturation value `i32::MIN` (0x8000_0000), Q16.16.
     vel_min: Constant<Bits<32>>,
     // capture registers
+    /// Position P_k latched at capture (`cap_position`), counts.
     cap_pos: DFF<Bits<32>>,
+    /// Last-edge timestamp E_k latched at capture (`cap_edge_time`), cycles.
     cap_edge: DFF<Bits<32>>,
+    /// Timestamp T_k (`now`) latched at capture (`cap_tick_time`), cycles.
     cap_tick: DFF<Bits<32>>,
+    /// VEL_MODE latched at capture: 0 publishes V_M, 1 publishes V_MT.
     cap_mode: DFF<Bit>,
+    /// Position P_{k−1} of the previous capture, counts.
     prev_pos: DFF<Bits<32>>,
+    /// Last-edge timestamp E_{k−1} of the previous capture, cycles.
     prev_edge: DFF<Bits<32>>,
     // strobes
+    /// Capture strobe delayed 1 cycle (operand stage 1 is loading).
     st1: DFF<Bit>,
+    /// Capture strobe delayed 2 cycles (operand stage 2 is loading).
     st2: DFF<Bit>,
+    /// Capture strobe delayed 3 cycles: the divider `start`.
     st3: DFF<Bit>,
+    /// Divider `done` delayed 1 cycle (result stage R1 holds the saturated quotient).
     dn1: DFF<Bit>,
+    /// Divider `done` delayed 2 cycles: update the M/T state (V_MT, `idle`, `ref_valid`).
     dn2: DFF<Bit>,
+    /// Divider `done` delayed 3 cycles: publish `velocity_r` (the `done` output).
     dn3: DFF<Bit>,
     // operand stages
+    /// Stage 1: Δp = P_k − P_{k−1} (i32 bits), counts per window.
     dp: DFF<Bits<32>>,
+    /// Stage 1: −Δp = P_{k−1} − P_k, so |Δp| is a mux in stage 2.
     ndp: DFF<Bits<32>>,
+    /// Stage 1: the window had an edge (E_k ≠ E_{k−1}).
     had_edge: DFF<Bit>,
+    /// Stage 1: E_k − E_{k−1}, cycles between the last edges of the two windows.
     de: DFF<Bits<32>>,
+    /// Stage 1: T_k − E_k, cycles since the last edge.
     dt: DFF<Bits<32>>,
+    /// Stage 2: |Δp|, counts.
     mag_dp: DFF<Bits<32>>,
+    /// Stage 2: Δp < 0 (the sign of the M/T value of an edge window).
     dp_neg: DFF<Bit>,
+    /// Stage 2: divider divisor, `de` in an edge window, else `dt` (cycles).
     divisor_r: DFF<Bits<32>>,
+    /// Stage 2: M-method velocity V_M = Δp · 2¹⁶, saturated to i32 (Q16.16).
     v_m: DFF<Bits<32>>,
+    /// Stage 3: an edge window whose |Δp| exceeds `count_mask` (saturates M/T).
     edge_ovf: DFF<Bit>,
     // result stages
+    /// Result R1: M/T magnitude m, the quotient or `vel_max` when saturated (Q16.16).
     mag: DFF<Bits<32>>,
+    /// Result R2: |V_MT| < m (the held value is below the decay bound).
     lt: DFF<Bit>,
+    /// Result R2: `idle` ≥ standstill − 1 (a no-edge window now times out).
     idle_hit: DFF<Bit>,
+    /// Result R2: −m (Q16.16).
     neg_mag: DFF<Bits<32>>,
+    /// Result R2: −|V_MT| (Q16.16).
     neg_vmt: DFF<Bits<32>>,
     // M/T state
+    /// Sign of V_MT, the last M/T velocity (1: negative).
     vmt_neg: DFF<Bit>,
+    /// |V_MT|, magnitude of the last M/T velocity (Q16.16).
     vmt_mag: DFF<Bits<32>>,
+    /// V_MT, the last M/T velocity, signed (Q16.16).
     vmt_sig: DFF<Bits<32>>,
+    /// Consecutive no-edge windows, saturating at `standstill` (periods).
     idle: DFF<Bits<32>>,
+    /// E_{k−1} is a real edge: the next edge window yields an M/T value (else 0).
     ref_valid: DFF<Bit>,
+    /// Published velocity (`velocity`), V_MT or V_M by `cap_mode`, Q16.16.
     velocity_r: DFF<Bits<32>>,
     // combinational
+    /// Divider numerator before the shift: |Δp| & `count_mask`, or 1 without an edge.
     num: Signal<Local, Bits<32>>,
+    /// `num` widened to 64 bits.
     num64: Signal<Local, Bits<64>>,
+    /// Δp bits 31:15 (all equal iff Δp fits i16, the V_M range).
     dp_hi: Signal<Local, Bits<17>>,
+    /// Δp fits i16 (`−32768..=32767`): V_M does not saturate.
     dp_in_range: Signal<Local, Bit>,
+    /// |Δp| bits above `count_mask` (any set: an M/T saturation).
     mag_hi: Signal<Local, Bits<32>>,
+    /// Saturate m: divider overflow, quotient ≥ 2³¹, or `edge_ovf`.
     sat: Signal<Local, Bit>,
-    // lt split in 16-bit halves: three short carry chains
+    /// `lt` part: high half of |V_MT| < high half of m (`vmt_mag[31:16] < mag[31:16]`).
+    ///
+    /// `lt` is split in 16-bit halves: three short carry chains.
     lt_hlt: Signal<Local, Bit>,
+    /// `lt` part: high half of |V_MT| ≤ high half of m (`vmt_mag[31:16] <= mag[31:16]`).
     lt_hle: Signal<Local, Bit>,
+    /// `lt` part: low half of |V_MT| < low half of m (`vmt_mag[15:0] < mag[15:0]`).
     lt_llt: Signal<Local, Bit>,
-    // −mag and −vmt_mag in 16-bit halves, the high half carry-selected
-    // −x = {lo_zero ? −x_hi : ~x_hi, −x_lo}, lo_zero = (x_lo = 0)
+    /// `neg_mag` operand: low half of m (`mag[15:0]`).
+    ///
+    /// −x in 16-bit halves, the high half carry-selected:
+    /// −x = {lo_zero ? −x_hi : ~x_hi, −x_lo}, lo_zero = (x_lo = 0).
     nm_x_lo: Signal<Local, Bits<16>>,
+    /// `neg_mag` operand: high half of m (`mag[31:16]`).
     nm_x_hi: Signal<Local, Bits<16>>,
+    /// Low half of −m: `~mag[15:0] + 1`.
     nm_lo: Signal<Local, Bits<16>>,
+    /// High half of −m: `-mag[31:16]` if `mag[15:0]` = 0, else `~mag[31:16]`.
     nm_hi: Signal<Local, Bits<16>>,
+    /// `neg_vmt` operand: low half of |V_MT| (`vmt_mag[15:0]`).
     nv_x_lo: Signal<Local, Bits<16>>,
+    /// `neg_vmt` operand: high half of |V_MT| (`vmt_mag[31:16]`).
     nv_x_hi: Signal<Local, Bits<16>>,
+    /// Low half of −|V_MT|: `~vmt_mag[15:0] + 1`.
     nv_lo: Signal<Local, Bits<16>>,
+    /// High half of −|V_MT|: `-vmt_mag[31:16]` if `vmt_mag[15:0]` = 0, else `~vmt_mag[31:16]`.
     nv_hi: Signal<Local, Bits<16>>,
 }
 
