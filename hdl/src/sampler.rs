@@ -63,24 +63,41 @@ pub struct Sampler {
     pub timer: SampleTimer,
     /// The velocity estimator.
     pub est: VelocityEstimator,
+    /// Cycles `dsp_irq` stays high from `tick` (reload value of `irq_cnt`).
     irq_cycles: Constant<Bits<24>>,
+    /// POSITION latched at capture, beside the estimator's capture of `count`.
     cap_pos: DFF<Bits<32>>,
+    /// POSITION snapshot (`snap_position`), loaded when the velocity is published.
     snap_pos: DFF<Bits<32>>,
+    /// SAMPLE_COUNT snapshot: published samples since reset (wrapping).
     snap_count: DFF<Bits<32>>,
+    /// EDGE_TIME snapshot: the last-edge timestamp of the capture, cycles.
     snap_edge: DFF<Bits<32>>,
+    /// TICK_TIME snapshot: the timestamp `now` of the capture, cycles.
     snap_tick: DFF<Bits<32>>,
+    /// First cycle with the new snapshots (the `tick` output).
     tick_r: DFF<Bit>,
+    /// Cycles of `dsp_irq` still to go, reloaded with `irq_cycles` at each tick.
     irq_cnt: DFF<Bits<24>>,
-    // irq_cnt ≠ 0, one edge ahead
+    /// `irq_cnt` ≠ 0, one edge ahead: drives `dsp_irq` and enables the decrement.
     irq_nz: DFF<Bit>,
-    // halves of the two counters (module docs)
+    /// `irq_cnt` bits 11:0.
+    ///
+    /// The two counters are stepped in halves (see the module docs).
     ic_lo: Signal<Local, Bits<12>>,
+    /// `irq_cnt` bits 23:12.
     ic_hi: Signal<Local, Bits<12>>,
+    /// Next `irq_cnt` bits 23:12: decremented when the low half is 0 (borrow).
     ic_hi_n: Signal<Local, Bits<12>>,
+    /// `irq_cnt` − 1, from the halves.
     ic_dec: Signal<Local, Bits<24>>,
+    /// `snap_count` bits 15:0.
     sc_lo: Signal<Local, Bits<16>>,
+    /// `snap_count` bits 31:16.
     sc_hi: Signal<Local, Bits<16>>,
+    /// Next `snap_count` bits 31:16: incremented when the low half is all ones.
     sc_hi_n: Signal<Local, Bits<16>>,
+    /// `snap_count` + 1, from the halves.
     sc_inc: Signal<Local, Bits<32>>,
 }
 
