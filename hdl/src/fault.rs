@@ -68,43 +68,71 @@ pub struct FaultUnit {
     /// DAC CLEAR, active low: low for 16 cycles from the cycle the drive disarms.
     pub dac_clr_n: Signal<Out, Bit>,
     // ---- registers ----
+    /// STATUS.FAULT: latched fault (watchdog trip, or QUAD_ERR with QERR_FAULT).
     fault_r: DFF<Bit>,
+    /// STATUS.QUAD_ERR: an illegal transition was seen (sticky until CLEAR).
     quad_err_r: DFF<Bit>,
+    /// STATUS.WDT_TRIP: the watchdog tripped (sticky until CLEAR).
     wdt_trip_r: DFF<Bit>,
+    /// STATUS.OVERSPEED: an overspeed change was seen (sticky until CLEAR).
     overspeed_r: DFF<Bit>,
+    /// QUAD_ERRORS: saturating count of illegal transitions (zeroed by CLEAR).
     quad_errors_r: DFF<Bits<32>>,
+    /// STATUS.ARMED: the drive is enabled (`drv_enable`) and DAC_CODE writes reach the DAC.
     armed_r: DFF<Bit>,
+    /// Silent watchdog periods so far + 1 (the model's `wd_count + 1`), in sample periods.
     wd_next_r: DFF<Bits<32>>,
+    /// WATCHDOG, registered: the trip threshold in sample periods.
     wd_q_r: DFF<Bits<32>>,
-    // the watchdog runs: armed & WATCHDOG ≠ 0 of the cycle before, one
-    // flip-flop so the 32 watchdog-counter flops do not load `armed_r`
+    /// The watchdog runs: ARMED and WATCHDOG ≠ 0 in the cycle before.
+    ///
+    /// One flip-flop so the 32 watchdog-counter flops do not load `armed_r`.
     wd_run_r: DFF<Bit>,
-    // the model's `wd_cmp`, as the three half comparisons
+    /// `wd_next_r[31:16]` > `wd_q_r[31:16]` (part of the model's `wd_cmp`).
+    ///
+    /// The model's `wd_cmp` is `cmp_hgt | cmp_hge & cmp_lge`: `wd_next ≥ WATCHDOG` in halves.
     cmp_hgt_r: DFF<Bit>,
+    /// `wd_next_r[31:16]` ≥ `wd_q_r[31:16]` (part of the model's `wd_cmp`).
     cmp_hge_r: DFF<Bit>,
+    /// `wd_next_r[15:0]` ≥ `wd_q_r[15:0]` (part of the model's `wd_cmp`).
     cmp_lge_r: DFF<Bit>,
-    // the model's `wd_due`
+    /// The model's `wd_due`: the silent count has reached WATCHDOG − 1; a silent tick trips.
     wd_due_r: DFF<Bit>,
+    /// A DAC_CODE write (or the arming) was seen in the current watchdog period.
     wd_seen_r: DFF<Bit>,
-    // armed cycles since the last drv_pump toggle, and drv_pump
+    /// Armed cycles since the last `drv_pump` toggle.
     pump_cnt: DFF<Bits<16>>,
+    /// The `drv_pump` level: toggles every `pump_half` armed cycles, 0 when disarmed.
     pump_r: DFF<Bit>,
-    // dac_clr_n is low, and its cycles so far
+    /// `dac_clr_n` is low (the DAC CLEAR pulse after a disarm is running).
     clr_on: DFF<Bit>,
+    /// Cycles of the DAC CLEAR pulse so far.
     clr_cnt: DFF<Bits<4>>,
     // ---- parameters ----
+    /// Last count of a `drv_pump` half period (pump_half_period − 1).
     pump_last: Constant<Bits<16>>,
+    /// Last count of the DAC CLEAR pulse (DAC_CLR_CYCLES − 1 = 15).
     clr_last: Constant<Bits<4>>,
     // ---- locals ----
+    /// The `drv_enable` level, straight from the ARMED flip-flop `armed_r`.
     en: Signal<Local, Bit>,
+    /// ARMED after this edge: cleared by reset, fault or !OUT_EN, set by a CONTROL write.
     armed_nx: Signal<Local, Bit>,
+    /// The watchdog trips at this tick: a whole period with no DAC_CODE write, count due.
     trip: Signal<Local, Bit>,
+    /// STATUS.FAULT after this edge: (FAULT & !CLEAR) | trip | (qerr & QERR_FAULT).
     fault_next: Signal<Local, Bit>,
+    /// QUAD_ERRORS before this cycle's increment: 0 on CLEAR, else the count.
     qe_base: Signal<Local, Bits<32>>,
+    /// WATCHDOG bits 31:16 (`wd_q_r`).
     w_hi: Signal<Local, Bits<16>>,
+    /// WATCHDOG bits 15:0 (`wd_q_r`).
     w_lo: Signal<Local, Bits<16>>,
+    /// Silent count + 1, bits 31:16 (`wd_next_r`).
     n_hi: Signal<Local, Bits<16>>,
+    /// Silent count + 1, bits 15:0 (`wd_next_r`).
     n_lo: Signal<Local, Bits<16>>,
+    /// `wd_due_r`: a silent tick now trips the watchdog.
     wd_due: Signal<Local, Bit>,
 }
 
