@@ -39,27 +39,41 @@ pub struct DacMaster {
     /// Frame or gap in progress.
     pub busy: Signal<Out, Bit>,
     // ---- registers ----
+    /// A frame or its gap is in progress (the `busy` output).
     active: DFF<Bit>,
+    /// SCLK is low (`dac_sclk` = !`sclk_low`; SCLK idles high).
     sclk_low: DFF<Bit>,
+    /// SYNC is asserted (`dac_sync_n` = !`sync`): the 48 half periods of the frame bits.
     sync: DFF<Bit>,
+    /// The data bit on `dac_sdin` (changes with SCLK rising, 0 outside the bits).
     sdin: DFF<Bit>,
+    /// The frame bits still to send, next bit in bit 23 (loaded with `word` << 1).
     shreg: DFF<Bits<24>>,
+    /// Cycles into the present SCLK half period, 0..=`hmax`.
     hcnt: DFF<Bits<8>>,
+    /// SCLK half period of the frame: 0..=47 the bits (SYNC low), 48..=49 the gap.
     half: DFF<Bits<6>>,
-    // timing: decisions precomputed one edge ahead (valid while `active`)
+    /// `hcnt` = `hmax`: the half period ends at this edge (precomputed one edge ahead).
+    ///
+    /// Decisions are precomputed one edge ahead (valid while `active`).
     hit: DFF<Bit>,
+    /// `half` = 47: the last half period of the frame bits (precomputed).
     half_is_47: DFF<Bit>,
+    /// `half` = 49: the last half period of the gap (precomputed).
     half_is_49: DFF<Bit>,
+    /// `half` < 47: inside the frame bits, before the last half period (precomputed).
     half_below_47: DFF<Bit>,
-    // shift = active & hit & half_below_47 & half[0]: the shift-register enable,
-    // one flip-flop
+    /// Shift-register enable: `active & hit & half_below_47 & half[0]`, one flip-flop.
     shift: DFF<Bit>,
     // ---- locals ----
+    /// `half` + 1.
     half_inc: Signal<Local, Bits<6>>,
     /// `cancel` takes effect: a frame bit is in flight (SYNC low part).
     abort: Signal<Local, Bit>,
     // ---- parameters ----
+    /// Last count of an SCLK half period: sclk_div / 2 − 1 (cycles).
     hmax: Constant<Bits<8>>,
+    /// `hmax` − 1 (mod 256): the count before a half period ends.
     hmax_m1: Constant<Bits<8>>,
 }
 
@@ -257,41 +271,73 @@ pub struct DacControl {
     /// STATUS.DAC_BUSY.
     pub busy: Signal<Out, Bit>,
     // ---- sub-blocks and registers ----
+    /// The SPI frame master.
     master: DacMaster,
+    /// Reset sequence: 0 control frame next, 1 midscale frame next, 2 done.
     init: DFF<Bits<2>>,
-    // the request stage (the model's `req`): the clamp's comparisons and
-    // bounds of the request cycle, registered (free-running; only `req_r`
-    // says whether they mean anything)
+    /// A DAC_CODE write was seen last cycle: the request stage below is valid.
+    ///
+    /// The request stage (the model's `req`): the clamp's comparisons and bounds of the
+    /// request cycle, registered (free-running; only `req_r` says whether they mean anything).
     req_r: DFF<Bit>,
+    /// The request was a DAC_CODE write while enabled (else it requests midscale).
     we_r: DFF<Bit>,
+    /// DAC_CODE of the request cycle.
     code_r: DFF<Bits<16>>,
+    /// The request code is above midscale + DAC_LIMIT (clamp to `hi_r` if bit 15 set).
     above_r: DFF<Bit>,
+    /// The request code is below midscale − DAC_LIMIT (clamp to `lo_r` if bit 15 clear).
     below_r: DFF<Bit>,
+    /// Upper clamp bound of the request cycle: 0x8000 + DAC_LIMIT.
     hi_r: DFF<Bits<16>>,
+    /// Lower clamp bound of the request cycle: 0x8000 − DAC_LIMIT.
     lo_r: DFF<Bits<16>>,
+    /// A data frame is pending, to start when the master is idle (the latest request wins).
     pend: DFF<Bit>,
+    /// The pending frame's DAC code, after clamp (midscale after a disarm).
     pend_code: DFF<Bits<16>>,
+    /// `enable` of the previous cycle (for its falling edge).
     en_prev: DFF<Bit>,
-    // `enable` fell at the last edge: the first cycle with the drive off
+    /// `enable` fell at the last edge: the first cycle with the drive off.
+    ///
+    /// The pending request becomes midscale, no frame starts and a data frame in flight is
+    /// aborted.
     disarmed: DFF<Bit>,
     // ---- locals ----
+    /// DAC_LIMIT widened to 17 bits.
     limit17: Signal<Local, Bits<17>>,
+    /// 0x8000 + DAC_LIMIT, 17 bits (the upper clamp bound).
     hi17: Signal<Local, Bits<17>>,
+    /// 0x8000 − DAC_LIMIT, 17 bits (the lower clamp bound).
     lo17: Signal<Local, Bits<17>>,
+    /// The code to latch into `pend_code`: the clamp bound if `clip`, else `keep`.
     clamped: Signal<Local, Bits<16>>,
+    /// DAC_CODE bits 14:0, zero-extended.
     code_lo: Signal<Local, Bits<16>>,
+    /// 0x7FFF − DAC_CODE bits 14:0 (their complement), zero-extended.
     code_lo_inv: Signal<Local, Bits<16>>,
+    /// DAC_CODE bits 14:0 > DAC_LIMIT (with bit 15: code > 0x8000 + limit).
     above_cmp: Signal<Local, Bit>,
+    /// DAC_LIMIT ≤ 0x7FFF − DAC_CODE bits 14:0 (with !bit 15: code + limit < 0x8000).
     below_cmp: Signal<Local, Bit>,
+    /// A DAC_CODE write while the drive is enabled.
     we: Signal<Local, Bit>,
+    /// The request code lies outside DAC_LIMIT on the side its bit 15 selects.
     clip: Signal<Local, Bit>,
+    /// The clamp bound of that side: `hi_r` if code bit 15, else `lo_r`.
     bound: Signal<Local, Bits<16>>,
+    /// The unclamped code: `code_r` for a write while enabled, else midscale.
     keep: Signal<Local, Bits<16>>,
     // ---- parameters ----
+    /// The control-register frame sent first after reset or DAC_INIT.
     ctrl_frame: Constant<Bits<24>>,
+    /// The write-and-update frame with midscale, sent after `ctrl_frame`.
     mid_frame: Constant<Bits<24>>,
+    /// The write-and-update command with data 0 (ORed with `pend_code`).
     cmd_update: Constant<Bits<24>>,
+    /// Midscale code 0x8000 (the offset-binary zero).
     midscale: Constant<Bits<16>>,
+    /// Midscale code 0x8000, 17 bits (for the clamp bounds).
     midscale17: Constant<Bits<17>>,
 }
 
