@@ -69,22 +69,36 @@ pub struct JcservoCore {
     /// DAC CLEAR, active low.
     pub dac_clr_n: Signal<Out, Bit>,
     // ---- power-on reset (SPEC §2.1) ----
-    // cycles since configuration, then frozen; the internal reset is
-    // rst | !por_done, so an undefined rst at power-up still resets
+    /// Power-on reset: cycles since configuration, counting until `por_done`, then frozen.
+    ///
+    /// The internal reset is rst | !por_done, so an undefined rst at power-up still resets.
     por_cnt: DFF<Bits<4>>,
+    /// Power-on reset done: the first POR_CYCLES (16) cycles after configuration are over.
     por_done: DFF<Bit>,
+    /// Last `por_cnt` of the power-on reset (POR_CYCLES − 1 = 15).
     por_last: Constant<Bits<4>>,
+    /// Internal synchronous reset of every block: `rst` | !`por_done`.
     reset: Signal<Local, Bit>,
     // ---- parameters ----
+    /// The CONFIG register value: the generator parameters.
     config_word: Constant<Bits<32>>,
+    /// Bit mask of STATUS.QUAD_ERR.
     st_quad_err: Constant<Bits<32>>,
+    /// Bit mask of STATUS.WDT_TRIP.
     st_wdt_trip: Constant<Bits<32>>,
+    /// Bit mask of STATUS.DAC_BUSY.
     st_dac_busy: Constant<Bits<32>>,
+    /// Bit mask of STATUS.OVERSPEED.
     st_overspeed: Constant<Bits<32>>,
+    /// Bit mask of STATUS.FAULT.
     st_fault: Constant<Bits<32>>,
+    /// Bit mask of STATUS.ARMED.
     st_armed: Constant<Bits<32>>,
+    /// Bit mask of STATUS.WR_LOCKED.
     st_wr_locked: Constant<Bits<32>>,
+    /// Bit mask of STATUS.INDEX_SEEN.
     st_index_seen: Constant<Bits<32>>,
+    /// Bit mask of STATUS.PROBE_SEEN.
     st_probe_seen: Constant<Bits<32>>,
     // ---- blocks ----
     /// Encoder front end.
@@ -98,6 +112,7 @@ pub struct JcservoCore {
     /// DAC frame sequencer and SPI master.
     pub dac: DacControl,
     // ---- combinational ----
+    /// The STATUS word, assembled from the fault unit, DAC and register-bank bits.
     status: Signal<Local, Bits<32>>,
 }
 
