@@ -69,7 +69,7 @@ pub struct Sampler {
     cap_pos: DFF<Bits<32>>,
     /// POSITION snapshot (`snap_position`), loaded when the velocity is published.
     snap_pos: DFF<Bits<32>>,
-    /// SAMPLE_COUNT snapshot: published samples since reset (wrapping).
+    /// SAMPLE_COUNT snapshot: sample ticks since reset (wrapping u32).
     snap_count: DFF<Bits<32>>,
     /// EDGE_TIME snapshot: the last-edge timestamp of the capture, cycles.
     snap_edge: DFF<Bits<32>>,
