@@ -57,10 +57,14 @@ fn gen_writes_register_docs_and_header() {
         "drv_pump",
         "dac_clr_n",
     ] {
-        assert!(
-            top.contains(&format!(" {port},")) || top.contains(&format!(" {port}\n")),
-            "port {port} missing"
-        );
+        // a port line: `input  wire [4:0] emif_ea,  // comment`
+        let declared = top.lines().any(|l| {
+            let code = l.split("//").next().unwrap();
+            let last = code.split_whitespace().last().unwrap_or("");
+            (code.contains("input ") || code.contains("output "))
+                && last.trim_end_matches(',') == port
+        });
+        assert!(declared, "port {port} missing");
     }
     let md = std::fs::read_to_string(out.join("jcservo_regs.md")).unwrap();
     assert!(md.contains("| 0x0A | WATCHDOG | RW | 0x00000008 |"));

@@ -21,6 +21,7 @@
 use jcservo_model::config::CoreConfig;
 use rust_hdl::prelude::Block;
 
+use crate::emit::docs::{field_docs, FieldDocs};
 use crate::harness::Clocked;
 
 use crate::{core, dac, divider, emif, encoder, fault, filter, quad, sampler, timer, velocity};
@@ -36,6 +37,11 @@ pub struct Info {
     pub model: &'static str,
     /// Its rust-hdl description, relative to the workspace root.
     pub description: &'static str,
+    /// The description's struct (`FaultUnit`).
+    pub ty: &'static str,
+    /// The description file's text (a test checks it is `description`'s):
+    /// where the emitter reads the fields' docs from.
+    pub source: &'static str,
     /// Where it sits in `jcservo_core`: the rust-hdl path of its first
     /// instance below the core (`encoder.fa`; `""` for the core itself).
     /// The module there is named after the block ([`Info::core_module`]).
@@ -51,6 +57,8 @@ pub struct Info {
 pub const ALL: &[Info] = &[
     Info {
         name: "filter",
+        ty: "EncFilter",
+        source: include_str!("filter.rs"),
         summary: "2-flip-flop synchroniser and glitch filter of one encoder channel",
         model: "model/src/filter.rs",
         description: "hdl/src/filter.rs",
@@ -60,6 +68,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "quad",
+        ty: "QuadDecoder",
+        source: include_str!("quad.rs"),
         summary: "×4 quadrature decoder with illegal-transition and overspeed flags",
         model: "model/src/quad.rs",
         description: "hdl/src/quad.rs",
@@ -69,6 +79,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "encoder",
+        ty: "Encoder",
+        source: include_str!("encoder.rs"),
         summary: "filters, decoder, 32-bit position, cycle time `now`, EDGE_TIME",
         model: "model/src/encoder.rs",
         description: "hdl/src/encoder.rs",
@@ -78,6 +90,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "timer",
+        ty: "SampleTimer",
+        source: include_str!("timer.rs"),
         summary: "sample-period counter and its capture pulse",
         model: "model/src/timer.rs",
         description: "hdl/src/timer.rs",
@@ -87,6 +101,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "divider",
+        ty: "Divider",
+        source: include_str!("divider.rs"),
         summary: "sequential restoring divider, 64 / 32 → 32 bits",
         model: "model/src/divider.rs",
         description: "hdl/src/divider.rs",
@@ -96,6 +112,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "velocity",
+        ty: "VelocityEstimator",
+        source: include_str!("velocity.rs"),
         summary: "M and M/T velocity estimator, Q16.16 counts per period",
         model: "model/src/velocity.rs",
         description: "hdl/src/velocity.rs",
@@ -105,6 +123,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "sampler",
+        ty: "Sampler",
+        source: include_str!("sampler.rs"),
         summary: "timer, estimator, coherent tick snapshot and `dsp_irq`",
         model: "model/src/sampler.rs",
         description: "hdl/src/sampler.rs",
@@ -114,6 +134,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "emif",
+        ty: "EmifRegs",
+        source: include_str!("emif.rs"),
         summary: "C6713 EMIF slave and the register bank",
         model: "model/src/emif.rs",
         description: "hdl/src/emif.rs",
@@ -123,6 +145,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "fault",
+        ty: "FaultUnit",
+        source: include_str!("fault.rs"),
         summary: "watchdog, fault latch, sticky status, arming, `drv_pump`, `dac_clr_n`",
         model: "model/src/fault.rs",
         description: "hdl/src/fault.rs",
@@ -132,6 +156,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "dac_master",
+        ty: "DacMaster",
+        source: include_str!("dac.rs"),
         summary: "24-bit SPI frame shifter of the AD5761R",
         model: "model/src/dac.rs",
         description: "hdl/src/dac.rs",
@@ -141,6 +167,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "dac",
+        ty: "DacControl",
+        source: include_str!("dac.rs"),
         summary: "which DAC frame to send: init, clamped code, midscale on a fault",
         model: "model/src/dac.rs",
         description: "hdl/src/dac.rs",
@@ -150,6 +178,8 @@ pub const ALL: &[Info] = &[
     },
     Info {
         name: "core",
+        ty: "JcservoCore",
+        source: include_str!("core.rs"),
         summary: "`jcservo_core`: power-on reset and the blocks wired per SPEC §2",
         model: "model/src/core.rs",
         description: "hdl/src/core.rs",
@@ -183,6 +213,17 @@ pub fn core_module_names() -> Vec<(&'static str, String)> {
     ALL.iter()
         .filter(|i| !i.path.is_empty())
         .map(|i| (i.path, i.core_module()))
+        .collect()
+}
+
+/// The field docs of every catalogued block of the core, by its path
+/// below the core (`""`: the core), for [`crate::emit::emit_all_named`].
+pub fn core_field_docs() -> Result<Vec<(&'static str, FieldDocs)>, String> {
+    ALL.iter()
+        .map(|i| {
+            let d = field_docs(i.source, i.ty).map_err(|e| format!("{}: {e}", i.description))?;
+            Ok((i.path, d))
+        })
         .collect()
 }
 

@@ -110,6 +110,39 @@ fn for_each_builds_every_block_in_catalogue_order() {
     assert!(blocks::get("nonesuch").is_none());
 }
 
+/// Each entry's `ty` is the type `for_each` builds, its `source` the text of
+/// its `description` file, and that struct's fields have docs (what the
+/// emitter prints as the HDL's comments).
+#[test]
+fn each_entry_names_its_struct_and_carries_its_source() {
+    struct Types(Vec<(&'static str, String)>);
+    impl Visit for Types {
+        fn block<B: Block + Clocked + 'static>(&mut self, info: &'static Info, _: B) {
+            self.0
+                .push((info.ty, std::any::type_name::<B>().to_string()));
+        }
+    }
+    let mut t = Types(vec![]);
+    blocks::for_each(&mut t);
+    for (ty, full) in &t.0 {
+        assert!(
+            full.ends_with(&format!("::{ty}")),
+            "catalogue `{ty}`, built `{full}`"
+        );
+    }
+    for b in ALL {
+        let text = std::fs::read_to_string(root().join(b.description)).unwrap();
+        assert!(
+            text == b.source,
+            "{}: `source` is not {}",
+            b.name,
+            b.description
+        );
+        let docs = jcservo_hdl::emit::docs::field_docs(b.source, b.ty).unwrap();
+        assert!(docs.contains_key("rst"), "{}: {docs:?}", b.name);
+    }
+}
+
 #[test]
 fn docs_blocks_md_shows_the_catalogue() {
     let doc = std::fs::read_to_string(root().join("docs/blocks.md")).unwrap();

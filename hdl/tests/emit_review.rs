@@ -165,6 +165,66 @@ fn the_combinational_logic_is_continuous_assignments() {
     }
 }
 
+/// The emitted modules (core and board tops), not the vendor stubs, the
+/// simulation models or the VHDL support package.
+fn is_generated(name: &str) -> bool {
+    let base = name.rsplit('/').next().unwrap_or(name);
+    is_hdl(name) && (base.starts_with("jcservo_core") || base.starts_with("jcservo_top"))
+}
+
+#[test]
+fn every_port_register_and_constant_carries_its_doc() {
+    let mut checked = 0;
+    for (name, text) in all_files().iter().filter(|f| is_generated(&f.0)) {
+        let vhdl = name.ends_with(".vhd");
+        let prefix = if vhdl { "-- " } else { "// " };
+        let lines: Vec<&str> = text.lines().collect();
+        let commented = |k: usize| {
+            let (l, above) = (lines[k], lines[k - 1].trim_start());
+            l.split_once(prefix)
+                .is_some_and(|(_, c)| c.trim().len() > 3)
+                || above
+                    .strip_prefix(prefix)
+                    .is_some_and(|c| c.trim().len() > 3)
+        };
+        // the port list: from the module / port header to its closing `);`
+        let open = lines
+            .iter()
+            .position(|l| l.starts_with("module ") || l.trim() == "port (")
+            .unwrap_or_else(|| panic!("{name}: no port list"));
+        let mut k = open + 1;
+        while !lines[k].trim_start().starts_with(");") {
+            assert!(
+                commented(k),
+                "{name}:{}: a port without its doc: {}",
+                k + 1,
+                lines[k]
+            );
+            checked += 1;
+            k += 1;
+        }
+        for (k, l) in lines.iter().enumerate() {
+            let t = l.trim_start();
+            let decl = if vhdl {
+                t.starts_with("constant ")
+                    || (t.starts_with("signal ") && t.contains("_q : ") && t.contains(":="))
+            } else {
+                t.starts_with("reg ")
+                    || t.starts_with("(* async_reg")
+                    || t.starts_with("localparam ")
+            };
+            if decl {
+                // a register's comment is above its `_d` declaration
+                let ok = commented(k) || (k > 1 && (commented(k - 1)));
+                assert!(ok, "{name}:{}: no doc for {l}", k + 1);
+                checked += 1;
+            }
+        }
+    }
+    // 20+ ports in the core alone, 18 registers in the fault unit alone
+    assert!(checked > 500, "only {checked} declarations checked");
+}
+
 #[test]
 fn timescale_is_consistent() {
     let mut seen = BTreeMap::new();

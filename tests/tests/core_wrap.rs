@@ -148,7 +148,10 @@ fn with_forces(e: &mut Emitted, forces: &[(usize, u32)]) {
     let t = &mut f.contents;
     let load = "now_r_q <= now_r_d;";
     assert_eq!(t.matches(load).count(), 1, "one `{load}` in {}", f.module);
-    let (decl, call, anchor) = match e.lang {
+    // the declarations go before the clocked block (Verilog) or the
+    // architecture's `begin` (VHDL); the cycle counter counts every edge,
+    // in reset too
+    let (decl, edge, count) = match e.lang {
         Lang::Verilog => {
             let arms: String = forces
                 .iter()
@@ -160,8 +163,8 @@ fn with_forces(e: &mut Emitted, forces: &[(usize, u32)]) {
                      function [31:0] force_now_d;\n        input integer c;\n        input [31:0] d;\n    begin\n        \
                      case (c)\n{arms}            default: force_now_d = d;\n        endcase\n    end\n    endfunction\n\n"
                 ),
-                "now_r_q <= force_now_d(force_cycle, now_r_d);\n        force_cycle <= force_cycle + 1;",
-                "    always @(posedge clock) begin",
+                "    always @(posedge clock) begin\n",
+                "        force_cycle <= force_cycle + 1;\n",
             )
         }
         Lang::Vhdl => {
@@ -180,18 +183,26 @@ fn with_forces(e: &mut Emitted, forces: &[(usize, u32)]) {
                      function force_now_d(c : natural; d : unsigned(31 downto 0)) return unsigned is\n    begin\n        \
                      case c is\n{arms}            when others => return d;\n        end case;\n    end function;\n"
                 ),
-                "now_r_q <= force_now_d(force_cycle, now_r_d);\n            force_cycle <= force_cycle + 1;",
-                "begin\n",
+                "        if rising_edge(clock) then\n",
+                "            force_cycle <= force_cycle + 1;\n",
             )
         }
     };
-    *t = t.replace(load, call);
+    *t = t.replace(load, "now_r_q <= force_now_d(force_cycle, now_r_d);");
+    assert_eq!(
+        t.matches(edge).count(),
+        1,
+        "one clocked block in {}",
+        f.module
+    );
+    let at = t.find(edge).unwrap() + edge.len();
+    t.insert_str(at, count);
     let at = match e.lang {
-        Lang::Verilog => t.find(anchor).expect("the register block"),
+        Lang::Verilog => t.find(edge).unwrap(),
         // the architecture's declarative part ends at its first `begin` line
         Lang::Vhdl => t
             .find("architecture ")
-            .and_then(|a| t[a..].find(anchor).map(|k| a + k))
+            .and_then(|a| t[a..].find("begin\n").map(|k| a + k))
             .expect("the architecture"),
     };
     t.insert_str(at, &decl);

@@ -141,6 +141,9 @@ pub struct BoardPort {
     pub width: usize,
     /// Direction (`In`, `Out`, `InOut`).
     pub dir: crate::emit::PortDir,
+    /// One-line description (the core port's, SPEC §2), the port's comment
+    /// in the emitted top.
+    pub doc: &'static str,
 }
 
 /// Board description errors.
@@ -233,23 +236,42 @@ pub const DRV_ENABLE_N: &str = "drv_enable_n";
 pub fn board_ports(bus: BusClocking) -> Vec<BoardPort> {
     use crate::emit::PortDir::{In, InOut, Out};
     let (i, o) = (CoreIn::NAME, CoreOut::NAME);
-    let p = |name: &str, width: u32, dir| BoardPort {
+    let p = |name: &str, width: u32, dir, doc| BoardPort {
         name: name.into(),
         width: width as usize,
         dir,
+        doc,
     };
-    let mut v = vec![p(clock_port(bus), 1, In)];
+    let clock_doc = match bus {
+        BusClocking::Synchronous => {
+            "The DSP's ECLKOUT: the core clock (the EMIF is synchronous to it)."
+        }
+        BusClocking::Asynchronous => {
+            "The board oscillator: the PLL's reference for the core clock."
+        }
+    };
+    let mut v = vec![p(clock_port(bus), 1, In, clock_doc)];
     for q in CoreIn::PORTS.iter().filter(|q| q.name != i.rst) {
         v.push(match q.name == i.emif_ed_in {
-            true => p(EMIF_ED, q.width, InOut),
-            false => p(q.name, q.width, In),
+            true => p(
+                EMIF_ED,
+                q.width,
+                InOut,
+                "EMIF data ED[31:0]: the FPGA drives it only during a read strobe.",
+            ),
+            false => p(q.name, q.width, In, q.doc),
         });
     }
     let merged = |q: &&Port| q.name == o.emif_ed_out || q.name == o.emif_ed_oe;
     for q in CoreOut::PORTS.iter().filter(|q| !merged(q)) {
         v.push(match q.name == o.drv_enable {
-            true => p(DRV_ENABLE_N, q.width, Out),
-            false => p(q.name, q.width, Out),
+            true => p(
+                DRV_ENABLE_N,
+                q.width,
+                Out,
+                "Drive enable, active low: high (or floating) is drive off (SPEC sec. 2.1).",
+            ),
+            false => p(q.name, q.width, Out, q.doc),
         });
     }
     v

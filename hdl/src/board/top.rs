@@ -58,6 +58,7 @@ impl B {
             kind,
             is_clock: false,
             var: None,
+            doc: None,
         });
         self.syms.len() - 1
     }
@@ -68,9 +69,19 @@ impl B {
         TEx::new(Ex::Sig(s), Ty::u(self.width(s)))
     }
     /// A register `<name>_d`/`<name>_q`; returns (d, q).
-    fn reg(&mut self, name: &str, width: usize, init: u128, clock: usize, sync: bool) -> usize {
+    /// A register `<name>_q` (next value `<name>_d`) with its comment.
+    fn reg(
+        &mut self,
+        name: &str,
+        width: usize,
+        init: u128,
+        clock: usize,
+        sync: bool,
+        doc: &str,
+    ) -> usize {
         let d = self.sym(&format!("{name}_d"), width, SymKind::RegD);
         let q = self.sym(&format!("{name}_q"), width, SymKind::RegQ(init));
+        self.syms[q].doc = Some(doc.to_string());
         self.regs.push(Reg {
             d,
             q,
@@ -101,7 +112,11 @@ impl B {
                 true => format!("{base}_sync{k}"),
                 false => format!("{base}_d{k}"),
             };
-            let q = self.reg(&name, w, init, clock, sync);
+            let doc = match sync {
+                true => format!("`{base}` synchroniser stage {k} of {n}."),
+                false => format!("`{base}` delay stage {k} of {n}."),
+            };
+            let q = self.reg(&name, w, init, clock, sync, &doc);
             let e = self.sig(prev);
             self.assign(q - 1, e);
             prev = q;
@@ -211,7 +226,9 @@ fn ports(b: &mut B, board: &Board) -> BTreeMap<String, usize> {
             PortDir::Out => SymKind::Out,
             PortDir::InOut => SymKind::InOut,
         };
-        port.insert(p.name.clone(), b.sym(&p.name, p.width, kind));
+        let s = b.sym(&p.name, p.width, kind);
+        b.syms[s].doc = Some(crate::emit::docs::ascii(p.doc));
+        port.insert(p.name.clone(), s);
     }
     port
 }
@@ -339,16 +356,44 @@ fn power_on_reset(b: &mut B, clk: usize, lock: Option<usize>) -> usize {
     let locked = match lock {
         Some(l) => b.stages("lock", l, 2, 0, clk, true),
         None => {
-            let q1 = b.reg("lock_d1", 1, 0, clk, false);
-            let q2 = b.reg("lock_d2", 1, 0, clk, false);
+            let q1 = b.reg(
+                "lock_d1",
+                1,
+                0,
+                clk,
+                false,
+                "No PLL: \"locked\" 1 cycle after configuration.",
+            );
+            let q2 = b.reg(
+                "lock_d2",
+                1,
+                0,
+                clk,
+                false,
+                "No PLL: \"locked\" 2 cycles after configuration.",
+            );
             b.assign(q1 - 1, one(1));
             let e = b.sig(q1);
             b.assign(q2 - 1, e);
             q2
         }
     };
-    let cnt = b.reg("por_cnt", 4, 0, clk, false);
-    let rst_q = b.reg(CoreIn::NAME.rst, 1, 1, clk, false);
+    let cnt = b.reg(
+        "por_cnt",
+        4,
+        0,
+        clk,
+        false,
+        "Power-on reset: cycles since the clock locked.",
+    );
+    let rst_q = b.reg(
+        CoreIn::NAME.rst,
+        1,
+        1,
+        clk,
+        false,
+        "The core's reset: high until POR_CYCLES after lock.",
+    );
     let full = TEx::new(
         Ex::Cmp(
             CmpOp::Eq,

@@ -244,6 +244,7 @@ impl Flat {
                     kind: SymKind::Local,
                     is_clock: false,
                     var: None,
+                    doc: None,
                 });
                 self.defs.insert(n, e);
                 self.cons.insert(key, n);

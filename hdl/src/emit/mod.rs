@@ -51,6 +51,7 @@
 //!   single-bit connections of bus bits.
 //! - Output is deterministic (no hash maps, no time stamps).
 
+pub mod docs;
 mod flat;
 pub(crate) mod ir;
 pub mod names;
@@ -242,7 +243,7 @@ pub fn emit_all<B: Block>(
     top_name: &str,
     header: &Header,
 ) -> Result<Vec<Emitted>, EmitError> {
-    emit_all_named(top, top_name, header, &[])
+    emit_all_named(top, top_name, header, &[], &[])
 }
 
 /// [`emit_all`] with the modules at the given instance paths named by the
@@ -250,15 +251,21 @@ pub fn emit_all<B: Block>(
 /// "jcservo_core_filter")`; the module shared by several instances is
 /// named once, and every instance uses the name. A path that names no
 /// module, an illegal name or one already taken is an
-/// [`EmitError::BadArgument`] naming the path.
+/// [`EmitError::BadArgument`] naming the path. `docs` gives the modules
+/// at paths (`""`: the top) their fields' docs ([`docs::field_docs`]),
+/// printed as the comments of their ports, registers, constants and wires.
 pub fn emit_all_named<B: Block>(
     top: &B,
     top_name: &str,
     header: &Header,
     names: &[(&str, String)],
+    docs: &[(&str, docs::FieldDocs)],
 ) -> Result<Vec<Emitted>, EmitError> {
     let mut design = build(top, top_name)?;
     design.rename(top_name, names)?;
+    for (path, d) in docs {
+        design.document(top_name, path, d)?;
+    }
     Ok(vec![
         print(&design, Lang::Verilog, header),
         print(&design, Lang::Vhdl, header),
@@ -293,6 +300,24 @@ pub const NETTYPE_NONE: &str = "`default_nettype none\n\n";
 /// Closes every Verilog file: restores the default for files compiled after
 /// it (vendor cell models, user test benches).
 pub const NETTYPE_WIRE: &str = "\n`default_nettype wire\n";
+
+/// `lines` with each `(text, Some(doc))` followed by `<prefix> doc`, the
+/// comments aligned one column after the longest such text.
+pub(crate) fn with_comments(lines: &[(String, Option<&str>)], prefix: &str) -> Vec<String> {
+    let col = lines
+        .iter()
+        .filter(|l| l.1.is_some())
+        .map(|l| l.0.chars().count())
+        .max()
+        .unwrap_or(0);
+    lines
+        .iter()
+        .map(|(t, d)| match d {
+            Some(d) => format!("{t:<col$} {prefix} {d}"),
+            None => t.clone(),
+        })
+        .collect()
+}
 
 fn print(design: &ir::Design, lang: Lang, header: &Header) -> Emitted {
     print_modules(&design.modules, lang, header, true)

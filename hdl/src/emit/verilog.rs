@@ -151,23 +151,28 @@ impl P<'_> {
         let m = self.m;
         let ports: Vec<usize> = m.ports().collect();
         self.line(0, &format!("module {} (", m.name));
-        for (i, &s) in ports.iter().enumerate() {
-            let sym = &m.syms[s];
-            let dir = match sym.kind {
-                SymKind::In => "input  wire",
-                SymKind::InOut => "inout  wire",
-                _ => "output wire",
-            };
-            let comma = if i + 1 < ports.len() { "," } else { "" };
-            self.line(
-                1,
-                &format!(
+        let lines: Vec<(String, Option<&str>)> = ports
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| {
+                let sym = &m.syms[s];
+                let dir = match sym.kind {
+                    SymKind::In => "input  wire",
+                    SymKind::InOut => "inout  wire",
+                    _ => "output wire",
+                };
+                let comma = if i + 1 < ports.len() { "," } else { "" };
+                let t = format!(
                     "{dir} {}{}{}{comma}",
                     sign(m, s),
                     range(sym.ty.width),
                     sym.name
-                ),
-            );
+                );
+                (t, sym.doc.as_deref())
+            })
+            .collect();
+        for l in super::with_comments(&lines, "//") {
+            self.line(1, &l);
         }
         self.line(0, ");");
     }
@@ -183,17 +188,23 @@ impl P<'_> {
         }
         self.out.push('\n');
         self.line(1, "// Constants (rust-hdl Constant fields)");
-        for s in consts {
-            let SymKind::Const(v) = m.syms[s].kind else {
-                unreachable!()
-            };
-            let l = format!(
-                "localparam {}{}{} = {};",
-                sign(m, s),
-                range(m.syms[s].ty.width),
-                m.syms[s].name,
-                lit(v, m.syms[s].ty)
-            );
+        let lines: Vec<(String, Option<&str>)> = consts
+            .iter()
+            .map(|&s| {
+                let SymKind::Const(v) = m.syms[s].kind else {
+                    unreachable!()
+                };
+                let l = format!(
+                    "localparam {}{}{} = {};",
+                    sign(m, s),
+                    range(m.syms[s].ty.width),
+                    m.syms[s].name,
+                    lit(v, m.syms[s].ty)
+                );
+                (l, m.syms[s].doc.as_deref())
+            })
+            .collect();
+        for l in super::with_comments(&lines, "//") {
             self.line(1, &l);
         }
     }
@@ -216,6 +227,9 @@ impl P<'_> {
             let SymKind::RegQ(init) = q.kind else {
                 unreachable!()
             };
+            if let Some(d) = &q.doc {
+                self.line(1, &format!("// {d}"));
+            }
             self.line(1, &decl_line(m, "wire", r.d));
             if first_sync == Some(i) {
                 self.line(

@@ -145,18 +145,23 @@ impl P<'_> {
         self.line(0, &format!("entity {} is", m.name));
         if !ports.is_empty() {
             self.line(1, "port (");
-            for (i, &s) in ports.iter().enumerate() {
-                let sym = &m.syms[s];
-                let semi = if i + 1 < ports.len() { ";" } else { "" };
-                self.line(
-                    2,
-                    &format!(
+            let lines: Vec<(String, Option<&str>)> = ports
+                .iter()
+                .enumerate()
+                .map(|(i, &s)| {
+                    let sym = &m.syms[s];
+                    let semi = if i + 1 < ports.len() { ";" } else { "" };
+                    let t = format!(
                         "{} : {} {}{semi}",
                         sym.name,
                         dir(&sym.kind),
                         ptype(sym.ty.width)
-                    ),
-                );
+                    );
+                    (t, sym.doc.as_deref())
+                })
+                .collect();
+            for l in super::with_comments(&lines, "--") {
+                self.line(2, &l);
             }
             self.line(1, ");");
         }
@@ -174,16 +179,22 @@ impl P<'_> {
             return;
         }
         self.line(1, "-- Constants (rust-hdl Constant fields)");
-        for s in consts {
-            let SymKind::Const(v) = m.syms[s].kind else {
-                unreachable!()
-            };
-            let l = format!(
-                "constant {} : {} := {};",
-                m.syms[s].name,
-                itype(m.syms[s].ty),
-                lit(v, m.syms[s].ty)
-            );
+        let lines: Vec<(String, Option<&str>)> = consts
+            .iter()
+            .map(|&s| {
+                let SymKind::Const(v) = m.syms[s].kind else {
+                    unreachable!()
+                };
+                let l = format!(
+                    "constant {} : {} := {};",
+                    m.syms[s].name,
+                    itype(m.syms[s].ty),
+                    lit(v, m.syms[s].ty)
+                );
+                (l, m.syms[s].doc.as_deref())
+            })
+            .collect();
+        for l in super::with_comments(&lines, "--") {
             self.line(1, &l);
         }
     }
@@ -205,6 +216,9 @@ impl P<'_> {
             let SymKind::RegQ(init) = q.kind else {
                 unreachable!()
             };
+            if let Some(doc) = &q.doc {
+                self.line(1, &format!("-- {doc}"));
+            }
             self.line(1, &format!("signal {} : {};", d.name, itype(d.ty)));
             self.line(
                 1,
@@ -262,6 +276,9 @@ impl P<'_> {
         }
         self.line(1, "-- Local signals");
         for s in locals {
+            if let Some(d) = &m.syms[s].doc {
+                self.line(1, &format!("-- {d}"));
+            }
             self.line(
                 1,
                 &format!("signal {} : {};", m.syms[s].name, itype(m.syms[s].ty)),

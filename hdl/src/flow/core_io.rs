@@ -92,7 +92,8 @@ pub fn emit_core_langs(
 ) -> Result<Vec<Emitted>, String> {
     let hdl = crate::core::JcservoCore::new(cfg).map_err(|e| e.to_string())?;
     let names = crate::blocks::core_module_names();
-    let all = emit::emit_all_named(&hdl, TOP, header, &names)
+    let docs = crate::blocks::core_field_docs()?;
+    let all = emit::emit_all_named(&hdl, TOP, header, &names, &docs)
         .map_err(|e| format!("HDL generation: {e}"))?;
     Ok(all
         .into_iter()

@@ -53,8 +53,22 @@ pub(super) fn data_pads(b: &mut B, board: &Board, p: Pipeline, ed: usize, clk: u
             Ty::u(32),
         );
         let (o, t) = if registered {
-            let o = b.reg("ed_o", 32, 0, clk, false);
-            let t = b.reg("ed_t", 32, u128::from(u32::MAX), clk, false);
+            let o = b.reg(
+                "ed_o",
+                32,
+                0,
+                clk,
+                false,
+                "EMIF read data to the pads (I/O-cell register).",
+            );
+            let t = b.reg(
+                "ed_t",
+                32,
+                u128::from(u32::MAX),
+                clk,
+                false,
+                "EMIF tristate per bit, 1 = released (I/O-cell register).",
+            );
             let e = b.sig(ed_out);
             b.assign(o - 1, e);
             b.assign(t - 1, all_t);

@@ -186,6 +186,7 @@ impl<'p> Table<'p> {
             kind,
             is_clock: a.is_clock,
             var: None,
+            doc: None,
         });
         self.syms.len() - 1
     }

@@ -11,7 +11,8 @@
 //! module already has, is an error naming the path: nothing is renamed
 //! silently wrong.
 
-use super::Design;
+use super::{Design, SymKind};
+use crate::emit::docs::FieldDocs;
 use crate::emit::names::legalise;
 use crate::emit::EmitError;
 
@@ -53,6 +54,45 @@ impl Design {
                     i.module = name.clone();
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// Gives the symbols of the module at `top_name.path` (`""`: the top)
+    /// the docs of the fields they come from: a port, constant or local its
+    /// own field's, a register's `d` and `q` the register field's.
+    pub(crate) fn document(
+        &mut self,
+        top_name: &str,
+        path: &str,
+        docs: &FieldDocs,
+    ) -> Result<(), EmitError> {
+        let full = if path.is_empty() {
+            top_name.to_string()
+        } else {
+            format!("{top_name}.{path}")
+        };
+        let Some(m) = self
+            .modules
+            .iter_mut()
+            .find(|m| m.path == full || m.also.contains(&full))
+        else {
+            return Err(EmitError::BadArgument {
+                param: format!("field docs for `{path}`"),
+                reason: format!("no module is instantiated at `{full}`"),
+            });
+        };
+        for s in &mut m.syms {
+            let field = match s.kind {
+                SymKind::RegD | SymKind::RegQ(_) => s.rust.split('$').next().unwrap_or(""),
+                SymKind::In
+                | SymKind::Out
+                | SymKind::InOut
+                | SymKind::Const(_)
+                | SymKind::Local => s.rust.as_str(),
+                _ => continue,
+            };
+            s.doc = docs.get(field).cloned();
         }
         Ok(())
     }

@@ -69,6 +69,9 @@ pub(crate) struct Sym {
     /// symbol after writing it (`None` otherwise): the symbol's own name for
     /// locals and temporaries (no signal exists), `<name>_v` otherwise.
     pub(crate) var: Option<String>,
+    /// The first line of the rust-hdl field's doc (`emit/docs.rs`), printed
+    /// as the symbol's comment.
+    pub(crate) doc: Option<String>,
 }
 
 /// Binary operators (both operands have the result type).

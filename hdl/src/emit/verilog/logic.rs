@@ -35,6 +35,9 @@ pub(super) fn assignments(p: &mut P<'_>) {
                     .iter()
                     .any(|i| i.conns.iter().any(|c| c.sym == *t));
                 let lhs = if sym.kind == SymKind::Local && !connected {
+                    if let Some(d) = &sym.doc {
+                        p.line(1, &format!("// {d}"));
+                    }
                     format!("wire {}{}{}", sign(m, *t), range(sym.ty.width), sym.name)
                 } else {
                     format!("assign {}", sym.name)

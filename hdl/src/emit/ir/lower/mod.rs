@@ -152,6 +152,7 @@ impl<'a> Lower<'a> {
             kind: SymKind::Temp,
             is_clock: false,
             var: Some(name),
+            doc: None,
         });
         self.temps.push(id);
         let ty = e.ty;
