@@ -367,6 +367,8 @@ impl P<'_> {
     fn unused_names(&self, usage: &Usage) -> Vec<String> {
         let m = self.m;
         let is_clock = |s: usize| m.regs.iter().any(|r| r.clock == s);
+        // the synchronous reset the clocked block reads (flat/reset.rs)
+        let is_reset = |s: usize| m.regs.iter().any(|r| r.reset.is_some_and(|x| x.0 == s));
         let conns = |s: usize| {
             m.instances
                 .iter()
@@ -378,11 +380,12 @@ impl P<'_> {
         for s in 0..m.syms.len() {
             let sym = &m.syms[s];
             let relevant = match sym.kind {
-                SymKind::In => !is_clock(s) && conns(s) == 0,
+                SymKind::In => !is_clock(s) && !is_reset(s) && conns(s) == 0,
                 // A sub-block output that feeds another instance or clocks a
                 // register is used structurally.
                 SymKind::StubOut => !is_clock(s) && conns(s) < 2,
-                SymKind::RegQ(_) => true,
+                // a register that feeds an instance is read there
+                SymKind::RegQ(_) => conns(s) == 0,
                 // a named intermediate value (part-selected only in part)
                 SymKind::Local => usage.written.contains(&s) && conns(s) == 0,
                 _ => false,
