@@ -45,8 +45,14 @@ fn range(width: u32) -> String {
 /// The module headers in `text`, by module name (ANSI-style headers as both
 /// our emitter and GHDL write them).
 pub(crate) fn headers(text: &str) -> Headers {
+    // without the `//` comments (our emitter comments every port)
+    let code: String = text
+        .lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n");
     let mut out = BTreeMap::new();
-    let mut rest = text;
+    let mut rest = code.as_str();
     while let Some(k) = find_module(rest) {
         let after = &rest[k + "module".len()..];
         let name: String = after
@@ -210,7 +216,8 @@ mod tests {
 
     #[test]
     fn headers_read_both_styles() {
-        let ours = "module sub (\n    input  wire clock,\n    input  wire [31:0] a,\n    output wire [7:0] q\n);\nendmodule\n";
+        // with the emitter's port comments (one holding a `,`, a `(` and `);`)
+        let ours = "module sub (\n    input  wire clock,      // Clock.\n    input  wire [31:0] a,   // A word, (any);\n    output wire [7:0] q     // The output q.\n);\nendmodule\n";
         assert_eq!(headers(ours), headers(GATE).into_iter().take(1).collect());
         let h = headers(GATE);
         assert_eq!(

@@ -27,9 +27,12 @@
 //!
 //! Only a next value that nothing else reads is split (the wire `d` then
 //! differs from rust-hdl's `d` while the reset is high), and only on the
-//! module's 1-bit input named `rst`.
+//! module's 1-bit input named as the core's reset (`rst`, the name every
+//! block's reset port shares).
 
 use std::collections::BTreeSet;
+
+use jcservo_model::core::CoreIn;
 
 use crate::emit::ir::{BinOp, Ex, Module, Stmt, SymKind, TEx, Usage};
 
@@ -38,7 +41,7 @@ use crate::emit::ir::{BinOp, Ex, Module, Stmt, SymKind, TEx, Usage};
 pub(super) fn split(m: &mut Module) {
     let Some(rst) = (0..m.syms.len()).find(|&s| {
         let sym = &m.syms[s];
-        sym.kind == SymKind::In && sym.name == "rst" && sym.ty.width == 1
+        sym.kind == SymKind::In && sym.name == CoreIn::NAME.rst && sym.ty.width == 1
     }) else {
         return;
     };
