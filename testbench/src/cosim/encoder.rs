@@ -133,7 +133,8 @@ impl Tracker {
     /// Sets `n` from cycle c and finds the first later cycle it may change
     /// at: a speed bound when that is far ([`Tracker::bound`]), else the
     /// exact search.
-    /// `known`: (θ, θ̇) at c if the search found them (same trajectory).
+    /// `known`: (θ, θ̇) at c if already evaluated on the present trajectory
+    /// (by the search, or by a re-plan).
     fn restart(&mut self, plant: &EventPlant, dt: f64, c: u64, known: Option<State>) {
         let t = c as f64 * dt;
         let p = plant.piece_at(t);
@@ -402,9 +403,12 @@ impl EncoderSim {
         let t = c as f64 * dt;
         let new = *plant.piece_at(t);
         let a0 = self.a.n;
+        // θ and θ̇ at c on the new trajectory, shared by both counters
+        // (state_at's θ is theta_at's)
+        let s = new.state_at(t);
         for tr in std::iter::once(&mut self.a).chain(self.b.as_mut()) {
             let n = tr.n;
-            let x = new.theta_at(t) * CPR / TAU - tr.offset;
+            let x = s.0 * CPR / TAU - tr.offset;
             if floor_i64(x) == n {
                 if let Some(drift) = tr.keeps_next(old, &new, t, dt) {
                     tr.next_state = None;
@@ -412,7 +416,7 @@ impl EncoderSim {
                     continue;
                 }
             }
-            tr.restart(plant, dt, c, None);
+            tr.restart(plant, dt, c, Some(s));
             if tr.n != n {
                 self.changed = c;
             }

@@ -121,6 +121,17 @@ impl Piece {
         let bp = s - self.theta0;
         (s, (self.theta0 - (s - bp)) + (d - bp))
     }
+    /// [`theta_split`](Self::theta_split) and [`omega_at`](Self::omega_at)
+    /// at t with one evaluation of φ1, φ2 (the same expressions).
+    pub fn split_state_at(&self, t: f64) -> ((f64, f64), f64) {
+        let tau = (t - self.t0).max(0.0);
+        let (p1, p2) = phi12(self.a, tau);
+        let d = self.theta0_lo + (self.omega0 * tau + self.alpha0 * p2);
+        let s = self.theta0 + d;
+        let bp = s - self.theta0;
+        let split = (s, (self.theta0 - (s - bp)) + (d - bp));
+        (split, self.omega0 + self.alpha0 * p1)
+    }
     /// θ̇(t), rad/s.
     pub fn omega_at(&self, t: f64) -> f64 {
         let (p1, _) = phi12(self.a, (t - self.t0).max(0.0));
@@ -311,8 +322,7 @@ impl EventPlant {
             v.is_finite(),
             "EventPlant::set_input: v must be finite, got {v}"
         );
-        let theta = self.cur.theta_split(self.t);
-        let mut omega = self.cur.omega_at(self.t);
+        let (theta, mut omega) = self.cur.split_state_at(self.t);
         if self.cur.dir * omega < 0.0 {
             omega = 0.0; // rounding just before a stop, or stuck
         }
