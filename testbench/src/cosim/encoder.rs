@@ -56,7 +56,10 @@
 //! sub-step): at slow speed the next edge lies many sub-steps ahead and
 //! moves at each of them (beyond the drift bound), so a full search per
 //! sub-step would be wasted; without a change up to the horizon the next
-//! cycle looked at is the one after it.
+//! cycle looked at is the one after it. When a drift bound from the state
+//! at the re-plan already proves that (θ̇·s + |α0|·s²/2 short of both
+//! boundaries), that answer is taken without evaluating θ (module
+//! `horizon`): the usual case at servo speeds.
 //!
 //! # Z and the probe
 //! Z and the probe switch are functions of A's count ([`Marks`]): they
@@ -81,6 +84,7 @@ use super::round::floor_i64;
 
 mod edge_proof;
 mod faults;
+mod horizon;
 mod marks;
 mod newton;
 
@@ -144,6 +148,8 @@ impl Tracker {
         self.n = floor_i64(x);
         (self.next, self.next_state, self.margin) = match self.bound(p, t, x, w, dt) {
             Some(k) => (c + k, None, 0.0),
+            // the search's answer without its evaluations (module horizon)
+            None if self.quiet_to_horizon(p, t, x, w, c, dt) => (self.horizon + 1, None, 0.0),
             None => self.search(plant, dt, c, (th, w)),
         };
     }
