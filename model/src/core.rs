@@ -54,9 +54,12 @@ use crate::regs;
 use crate::sampler::{Sampler, SamplerIn, SamplerOut};
 use crate::trace::{SigDef, Val};
 
+mod access;
 mod fast;
 mod ports;
 
+pub use access::{ReadAccess, ReadPhases};
+pub use fast::ReadsPlan;
 pub use ports::{CoreIn, CoreOut, Dir, Port, CLOCK, TOP};
 
 // ---------------------------------------------------------------------------

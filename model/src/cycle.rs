@@ -19,7 +19,7 @@
 //! [`CoreCycle::outputs`] tells a cycle's outputs before it runs (what a
 //! closed loop reacting to outputs needs to choose how far to advance).
 
-use crate::core::{CoreIn, CoreOut, CoreProbe, JcservoCore};
+use crate::core::{CoreIn, CoreOut, CoreProbe, JcservoCore, ReadAccess, ReadPhases, ReadsPlan};
 use crate::dac::DacFrameTx;
 
 /// One clock cycle of a `jcservo_core` implementation (the model, or an HDL simulator).
@@ -71,9 +71,39 @@ pub trait CoreCycle {
         let _ = (i, max_cycles);
         None
     }
+    /// What [`advance_reads`](CoreCycle::advance_reads) would find before
+    /// running, where the backend can tell ([`JcservoCore::plan_reads`]);
+    /// `None` by default. With it a caller learns the run's length
+    /// ([`ReadsPlan::cycles`]) and then runs it
+    /// ([`advance_reads_planned`](CoreCycle::advance_reads_planned))
+    /// without the backend finding it twice.
+    fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {
+        let _ = i;
+        None
+    }
+    /// [`advance_reads`](CoreCycle::advance_reads) with the plan
+    /// [`plan_reads`](CoreCycle::plan_reads) gave in this state for the
+    /// same `i`; by default `advance_reads`.
+    fn advance_reads_planned(
+        &mut self,
+        i: &CoreIn,
+        max_cycles: u64,
+        plan: Option<ReadsPlan>,
+    ) -> (u64, CoreOut) {
+        let _ = plan;
+        self.advance_reads(i, max_cycles)
+    }
     /// The DAC frame whose first cycle this is, where the backend can tell
     /// ([`JcservoCore::dac_frame_start`]); `None` by default.
     fn dac_frame_start(&self) -> Option<DacFrameTx> {
+        None
+    }
+    /// One whole EMIF read access in one call where the backend can prove
+    /// it ([`JcservoCore::read_access`]); `None` (nothing run) by default.
+    /// Only for a caller that needs no probe and looks at the EMIF data
+    /// pins in the strobe's last cycle alone.
+    fn read_access(&mut self, base: &CoreIn, phases: ReadPhases) -> Option<ReadAccess> {
+        let _ = (base, phases);
         None
     }
     /// Short backend name for messages: "model", "verilator", ...
@@ -115,8 +145,25 @@ impl CoreCycle for JcservoCore {
         JcservoCore::advance_reads_len(self, i, max_cycles)
     }
 
+    fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {
+        JcservoCore::plan_reads(self, i)
+    }
+
+    fn advance_reads_planned(
+        &mut self,
+        i: &CoreIn,
+        max_cycles: u64,
+        plan: Option<ReadsPlan>,
+    ) -> (u64, CoreOut) {
+        JcservoCore::advance_reads_planned(self, i, max_cycles, plan)
+    }
+
     fn dac_frame_start(&self) -> Option<DacFrameTx> {
         JcservoCore::dac_frame_start(self)
+    }
+
+    fn read_access(&mut self, base: &CoreIn, phases: ReadPhases) -> Option<ReadAccess> {
+        JcservoCore::read_access(self, base, phases)
     }
 
     fn backend(&self) -> &'static str {
@@ -163,8 +210,25 @@ macro_rules! forward_core_cycle {
                 (**self).advance_reads_len(i, max_cycles)
             }
 
+            fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {
+                (**self).plan_reads(i)
+            }
+
+            fn advance_reads_planned(
+                &mut self,
+                i: &CoreIn,
+                max_cycles: u64,
+                plan: Option<ReadsPlan>,
+            ) -> (u64, CoreOut) {
+                (**self).advance_reads_planned(i, max_cycles, plan)
+            }
+
             fn dac_frame_start(&self) -> Option<DacFrameTx> {
                 (**self).dac_frame_start()
+            }
+
+            fn read_access(&mut self, base: &CoreIn, phases: ReadPhases) -> Option<ReadAccess> {
+                (**self).read_access(base, phases)
             }
 
             fn backend(&self) -> &'static str {

@@ -6,6 +6,22 @@
 
 use super::{core_out, dac_in, encoder_in, fault_in, CoreIn, CoreOut, JcservoCore};
 use crate::dac::DacFrameTx;
+
+/// What [`JcservoCore::plan_reads`] found: the run's bound and the
+/// register bank's inputs over it (`None` when it is one cycle).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReadsPlan {
+    ne: u64,
+    ri: Option<EmifRegsIn>,
+}
+
+impl ReadsPlan {
+    /// The cycles [`JcservoCore::advance_reads_planned`] runs for
+    /// `max_cycles` (= [`JcservoCore::advance_reads_len`]).
+    pub fn cycles(&self, max_cycles: u64) -> u64 {
+        self.ne.min(max_cycles)
+    }
+}
 use crate::emif::EmifRegsIn;
 use crate::sampler::SamplerIn;
 
@@ -127,6 +143,48 @@ impl JcservoCore {
             return self.advance_reset(i, max_cycles);
         }
         let (ne, ri) = self.next_event_reads(i);
+        self.run_reads(i, max_cycles, ReadsPlan { ne, ri })
+    }
+
+    /// What [`advance_reads`](Self::advance_reads) finds before it runs
+    /// (`None` in reset): the blocks' next event with the read-data
+    /// exemption and the register bank's inputs. [`advance_reads_planned`](Self::advance_reads_planned)
+    /// runs with it in the same state, so a caller that needs the run's
+    /// length first ([`advance_reads_len`](Self::advance_reads_len)) does
+    /// not have the core find it twice.
+    pub fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {
+        (!self.reset_now(i)).then(|| {
+            let (ne, ri) = self.next_event_reads(i);
+            ReadsPlan { ne, ri }
+        })
+    }
+
+    /// [`advance_reads`](Self::advance_reads) with the plan
+    /// [`plan_reads`](Self::plan_reads) gave in this state for the same
+    /// `i` (`None`: as `advance_reads`).
+    pub fn advance_reads_planned(
+        &mut self,
+        i: &CoreIn,
+        max_cycles: u64,
+        plan: Option<ReadsPlan>,
+    ) -> (u64, CoreOut) {
+        match plan {
+            Some(p) => {
+                assert!(
+                    max_cycles >= 1,
+                    "advance_reads: max_cycles must be at least 1, got {max_cycles}"
+                );
+                debug_assert!(self.plan_reads(i) == Some(p), "a plan of another state");
+                self.run_reads(i, max_cycles, p)
+            }
+            None => self.advance_reads(i, max_cycles),
+        }
+    }
+
+    /// The run of [`advance_reads`](Self::advance_reads) out of reset, from
+    /// its plan.
+    fn run_reads(&mut self, i: &CoreIn, max_cycles: u64, plan: ReadsPlan) -> (u64, CoreOut) {
+        let ReadsPlan { ne, ri } = plan;
         let n = ne.min(max_cycles);
         // without a probe, a run cut by max_cycles ends without a step
         let skip_last = !self.probe_on && n < ne;
@@ -267,8 +325,25 @@ impl JcservoCore {
     /// that [`settles`](crate::emif::EmifRegs::settles) counts as at rest,
     /// and its inputs are returned (`None` when a block stopped first).
     fn next_event_with(&self, i: &CoreIn, frames: bool, reads: bool) -> (u64, Option<EmifRegsIn>) {
-        if self.reset_now(i) {
+        let Some((n, ri)) = self.next_event_others(i, frames) else {
             return (1, None);
+        };
+        if reads && self.regs.settles(&ri) {
+            return (n, Some(ri));
+        }
+        match n.min(self.regs.next_event(&ri)) {
+            1 => (1, None),
+            n => (n, Some(ri)),
+        }
+    }
+
+    /// The least of the next events of every block but the register bank,
+    /// and the bank's inputs this cycle; `None` when it is 1 (or in reset).
+    /// The bank's outputs the others see (CONTROL bits, DAC_CODE, the
+    /// pulses, ENC_CONFIG) are its registers of this cycle.
+    pub(super) fn next_event_others(&self, i: &CoreIn, frames: bool) -> Option<(u64, EmifRegsIn)> {
+        if self.reset_now(i) {
+            return None;
         }
         let e = self.encoder.outputs();
         let r = self.regs.outputs();
@@ -278,7 +353,7 @@ impl JcservoCore {
         let d = self.dac.outputs();
         let mut n = self.fault.next_event(&fi);
         if n == 1 {
-            return (1, None);
+            return None;
         }
         let di = dac_in(false, &r, self.fault.arm_next(&fi));
         n = n.min(if frames {
@@ -287,7 +362,7 @@ impl JcservoCore {
             self.dac.next_event(&di)
         });
         if n == 1 {
-            return (1, None);
+            return None;
         }
         n = n.min(self.sampler.next_event(&SamplerIn {
             rst: false,
@@ -298,24 +373,17 @@ impl JcservoCore {
             vel_mode: r.vel_mode,
         }));
         if n == 1 {
-            return (1, None);
-        }
-        let ri = self.regs_in(false, i, &e, &s, &f, &d);
-        if !(reads && self.regs.settles(&ri)) {
-            n = n.min(self.regs.next_event(&ri));
-            if n == 1 {
-                return (1, None);
-            }
+            return None;
         }
         let n = n.min(self.encoder.next_event(&encoder_in(false, i, &r)));
-        (n, Some(ri))
+        (n > 1).then(|| (n, self.regs_in(false, i, &e, &s, &f, &d)))
     }
 
     /// `n` cycles in closed form, `n < next_event(i)`: the blocks that move
     /// at rest (encoder counters and filters, sample timer and irq counter,
     /// DAC half-period counter, the fault unit's comparison pipeline); the
     /// register bank is at a fixed point.
-    fn jump(&mut self, i: &CoreIn, n: u64, frames: bool) {
+    pub(super) fn jump(&mut self, i: &CoreIn, n: u64, frames: bool) {
         let r = self.regs.outputs();
         self.encoder.jump(&encoder_in(false, i, &r), n);
         self.sampler.jump(n);
