@@ -18,6 +18,8 @@
 //! last cycle too, so a read latches the data and checks `emif_ed_oe` in
 //! the last strobe cycle either way. A write records a bus error when the
 //! core still drives the data pins (`emif_ed_oe`) in its first cycle.
+//! A rig that can prove a whole read needs no phase of its own runs it in
+//! one call instead ([`EmifRig::read_access`]; same cycles, same data).
 
 use jcservo_dsp::bus::Bus;
 use jcservo_dsp::emif::EmifCycles;
@@ -35,6 +37,15 @@ pub trait EmifRig {
     fn advance(&mut self, i: CoreIn, max: u64) -> (u64, CoreOut);
     /// A read latched data the core did not drive (`emif_ed_oe` low).
     fn bus_error(&mut self, e: String);
+    /// A whole read access with the address-phase inputs `base` and the
+    /// shape `t`, run at once where the rig can (the co-simulation's
+    /// [`World`](super::world::World) when nothing else happens during
+    /// it): the outputs of the strobe's last cycle. `None` (the default):
+    /// nothing ran, the master runs the three phases.
+    fn read_access(&mut self, base: CoreIn, t: EmifTiming) -> Option<CoreOut> {
+        let _ = (base, t);
+        None
+    }
 }
 
 /// One completed EMIF access.
@@ -139,25 +150,20 @@ impl<P: EmifRig> Bus for EmifMaster<'_, P> {
             emif_ea: addr,
             ..CoreIn::default()
         };
-        hold(self.rig, base, t.setup);
+        let latched = match self.rig.read_access(base, t) {
+            Some(o) => Some(o),
+            None => read_phases(self.rig, base, t),
+        };
         let mut val = 0;
-        if let Some(o) = hold(
-            self.rig,
-            CoreIn {
-                emif_are_n: false,
-                ..base
-            },
-            t.strobe,
-        ) {
+        if let Some(o) = latched {
             if !o.emif_ed_oe {
-                let c = self.rig.cycle() - 1;
+                let c = start + u64::from(t.setup + t.strobe) - 1;
                 self.rig.bus_error(format!(
                     "cycle {c}: read of {addr:#04x}: emif_ed_oe low when the DSP latched the data"
                 ));
             }
             val = o.emif_ed_out;
         }
-        hold(self.rig, base, t.hold);
         self.record(BusOp {
             cycle: start,
             write: false,
@@ -204,6 +210,19 @@ impl<P: EmifRig> Bus for EmifMaster<'_, P> {
             value,
         });
     }
+}
+
+/// A read access as its three phases from the address-phase inputs
+/// `base`: the outputs of the strobe's last cycle (`None` without one).
+fn read_phases<P: EmifRig>(rig: &mut P, base: CoreIn, t: EmifTiming) -> Option<CoreOut> {
+    hold(rig, base, t.setup);
+    let strobe = CoreIn {
+        emif_are_n: false,
+        ..base
+    };
+    let o = hold(rig, strobe, t.strobe);
+    hold(rig, base, t.hold);
+    o
 }
 
 /// `cycles` cycles with the bus inputs `i` held; the outputs of the last

@@ -61,7 +61,7 @@
 //! * the core keeps no probe ([`CoreCycle::set_probe`]): a run cut by the
 //!   rig's next event ends without a step;
 //! * disturbance sub-steps inside the run the core would make
-//!   ([`CoreCycle::advance_reads_len`]) are applied to the plant before it,
+//!   ([`CoreCycle::plan_reads`]) are applied to the plant before it,
 //!   each at its own cycle, while the A/B cannot change up to it: the
 //!   disturbance is known ahead, and no output of the run reacts to it.
 //!
@@ -72,10 +72,9 @@
 //!  c ── s1 ── s2 ── s3 ── A/B change     stepped: 4 runs · here: 1 run, the input set at s1, s2, s3
 //! ```
 
-use jcservo_model::core::{CoreIn, CoreOut};
+use jcservo_model::core::{CoreIn, CoreOut, ReadsPlan};
 use jcservo_model::cycle::CoreCycle;
 
-use super::bus::EmifRig;
 pub use super::bus::{BusOp, EmifMaster};
 use super::dac_out::DacOutput;
 use super::dist_clock::DisturbanceClock;
@@ -85,6 +84,8 @@ pub use super::hooks::{Analog, CycleHook, Hooks, Tap};
 use super::motion::Motion;
 use crate::disturbance::Disturbance;
 use crate::fpga::{DacFrame, DacReceiver};
+
+mod read;
 
 /// The rig.
 pub struct World<C: CoreCycle> {
@@ -432,8 +433,9 @@ impl<C: CoreCycle> World<C> {
                 } else if self.hook_done() {
                     // the EMIF data pins matter in a run's last cycle only
                     // (the master latches there), unless a hook records them
-                    let limit = self.substeps_ahead(i, limit, max);
-                    self.core.advance_reads(i, limit)
+                    let plan = self.core.plan_reads(i);
+                    let limit = self.substeps_ahead(plan, limit, max);
+                    self.core.advance_reads_planned(i, limit, plan)
                 } else {
                     self.core.advance(i, limit)
                 }
@@ -512,7 +514,7 @@ impl<C: CoreCycle> World<C> {
 
     /// A run from `self.cycle` of `limit` cycles that a disturbance
     /// sub-step cuts: the sub-steps inside the run the core would make
-    /// with `max` ([`CoreCycle::advance_reads_len`]) are applied to the
+    /// with `max` ([`CoreCycle::plan_reads`]) are applied to the
     /// plant now, each at its cycle, as long as the encoder's A/B cannot
     /// change up to it; returns the run's new limit (the next sub-step,
     /// A/B change or other event after them). The disturbance is known
@@ -522,7 +524,7 @@ impl<C: CoreCycle> World<C> {
     /// ```text
     ///  c ─── s1 ─── s2 ─── s3 ──── A/B change    one core run, the plant's input set at s1, s2, s3
     /// ```
-    fn substeps_ahead(&mut self, i: &CoreIn, mut limit: u64, max: u64) -> u64 {
+    fn substeps_ahead(&mut self, plan: Option<ReadsPlan>, mut limit: u64, max: u64) -> u64 {
         let c = self.cycle;
         // (a DAC settling step in flight keeps them events: one input change per cycle)
         if !self.dist.active()
@@ -532,7 +534,7 @@ impl<C: CoreCycle> World<C> {
         {
             return limit;
         }
-        let Some(run) = self.core.advance_reads_len(i, max) else {
+        let Some(run) = plan.map(|p| p.cycles(max)) else {
             return limit;
         };
         while c + limit == self.dist.next()
@@ -582,19 +584,5 @@ impl<C: CoreCycle> World<C> {
             self.advance(CoreIn::default(), end - self.cycle);
         }
         self.irq_pending.take()
-    }
-}
-
-impl<C: CoreCycle> EmifRig for World<C> {
-    fn cycle(&self) -> u64 {
-        self.cycle
-    }
-
-    fn advance(&mut self, i: CoreIn, max: u64) -> (u64, CoreOut) {
-        World::advance(self, i, max)
-    }
-
-    fn bus_error(&mut self, e: String) {
-        self.bus_errors.push(e);
     }
 }
