@@ -80,7 +80,12 @@ pub struct DacReceiver {
 
 impl DacReceiver {
     /// Observes one cycle of the core's DAC pins.
+    #[inline]
     pub fn observe(&mut self, cycle: u64, o: &CoreOut) {
+        // unchanged SCLK and SYNC: no edge, nothing to record
+        if self.started && o.dac_sclk == self.last_sclk && o.dac_sync_n == self.last_sync_n {
+            return;
+        }
         if !self.started {
             self.started = true;
             self.last_sclk = o.dac_sclk;
