@@ -56,7 +56,10 @@
 //! sub-step): at slow speed the next edge lies many sub-steps ahead and
 //! moves at each of them (beyond the drift bound), so a full search per
 //! sub-step would be wasted; without a change up to the horizon the next
-//! cycle looked at is the one after it.
+//! cycle looked at is the one after it. When a drift bound from the state
+//! at the re-plan already proves that (θ̇·s + |α0|·s²/2 short of both
+//! boundaries), that answer is taken without evaluating θ (module
+//! `horizon`): the usual case at servo speeds.
 //!
 //! # Z and the probe
 //! Z and the probe switch are functions of A's count ([`Marks`]): they
@@ -81,6 +84,7 @@ use super::round::floor_i64;
 
 mod edge_proof;
 mod faults;
+mod horizon;
 mod marks;
 mod newton;
 
@@ -133,7 +137,8 @@ impl Tracker {
     /// Sets `n` from cycle c and finds the first later cycle it may change
     /// at: a speed bound when that is far ([`Tracker::bound`]), else the
     /// exact search.
-    /// `known`: (θ, θ̇) at c if the search found them (same trajectory).
+    /// `known`: (θ, θ̇) at c if already evaluated on the present trajectory
+    /// (by the search, or by a re-plan).
     fn restart(&mut self, plant: &EventPlant, dt: f64, c: u64, known: Option<State>) {
         let t = c as f64 * dt;
         let p = plant.piece_at(t);
@@ -143,6 +148,8 @@ impl Tracker {
         self.n = floor_i64(x);
         (self.next, self.next_state, self.margin) = match self.bound(p, t, x, w, dt) {
             Some(k) => (c + k, None, 0.0),
+            // the search's answer without its evaluations (module horizon)
+            None if self.quiet_to_horizon(p, t, x, w, c, dt) => (self.horizon + 1, None, 0.0),
             None => self.search(plant, dt, c, (th, w)),
         };
     }
@@ -402,9 +409,12 @@ impl EncoderSim {
         let t = c as f64 * dt;
         let new = *plant.piece_at(t);
         let a0 = self.a.n;
+        // θ and θ̇ at c on the new trajectory, shared by both counters
+        // (state_at's θ is theta_at's)
+        let s = new.state_at(t);
         for tr in std::iter::once(&mut self.a).chain(self.b.as_mut()) {
             let n = tr.n;
-            let x = new.theta_at(t) * CPR / TAU - tr.offset;
+            let x = s.0 * CPR / TAU - tr.offset;
             if floor_i64(x) == n {
                 if let Some(drift) = tr.keeps_next(old, &new, t, dt) {
                     tr.next_state = None;
@@ -412,7 +422,7 @@ impl EncoderSim {
                     continue;
                 }
             }
-            tr.restart(plant, dt, c, None);
+            tr.restart(plant, dt, c, Some(s));
             if tr.n != n {
                 self.changed = c;
             }
