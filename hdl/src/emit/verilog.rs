@@ -318,24 +318,18 @@ impl P<'_> {
         for ck in clocks {
             self.out.push('\n');
             self.line(1, &format!("always @(posedge {}) begin", m.syms[ck].name));
-            let regs: Vec<_> = m.regs.iter().filter(|r| r.clock == ck).collect();
-            for r in regs.iter().filter(|r| r.reset.is_none()) {
+            let c = m.clocked(ck);
+            for r in &c.plain {
                 self.line(2, &format!("{} <= {};", m.syms[r.q].name, m.syms[r.d].name));
             }
-            let mut rsts: Vec<usize> = regs.iter().filter_map(|r| r.reset.map(|x| x.0)).collect();
-            rsts.dedup();
-            for rst in rsts {
-                let reset: Vec<_> = regs
-                    .iter()
-                    .filter_map(|r| r.reset.filter(|x| x.0 == rst).map(|x| (r, x.1)))
-                    .collect();
-                self.line(2, &format!("if ({}) begin", m.syms[rst].name));
-                for (r, init) in &reset {
+            for (rst, reset) in &c.reset {
+                self.line(2, &format!("if ({}) begin", m.syms[*rst].name));
+                for (r, init) in reset {
                     let q = &m.syms[r.q];
                     self.line(3, &format!("{} <= {};", q.name, lit(*init, q.ty)));
                 }
                 self.line(2, "end else begin");
-                for (r, _) in &reset {
+                for (r, _) in reset {
                     self.line(3, &format!("{} <= {};", m.syms[r.q].name, m.syms[r.d].name));
                 }
                 self.line(2, "end");

@@ -34,7 +34,7 @@ use std::collections::BTreeSet;
 
 use jcservo_model::core::CoreIn;
 
-use crate::emit::ir::{BinOp, Ex, Module, Stmt, SymKind, TEx, Usage};
+use crate::emit::ir::{chain, BinOp, Ex, Module, Stmt, SymKind, TEx, Usage};
 
 /// Splits the reset off every eligible register of `m` (see the module
 /// documentation).
@@ -100,17 +100,6 @@ fn peel(e: &TEx, rst: usize) -> Option<(u128, TEx)> {
             Some((init, next))
         }
         _ => None,
-    }
-}
-
-/// The operands of the `op` chain `e` (`(a op b) op c` → a, b, c).
-fn chain<'a>(e: &'a TEx, op: BinOp, out: &mut Vec<&'a TEx>) {
-    match &e.ex {
-        Ex::Bin(o, a, b) if *o == op => {
-            chain(a, op, out);
-            chain(b, op, out);
-        }
-        _ => out.push(e),
     }
 }
 

@@ -316,6 +316,45 @@ impl Module {
             )
         })
     }
+
+    /// The registers clocked by `ck` ([`Reg::reset`]): those without a
+    /// reset, then per reset input those with one and their reset values.
+    pub(crate) fn clocked(&self, ck: usize) -> Clocked<'_> {
+        let regs: Vec<&Reg> = self.regs.iter().filter(|r| r.clock == ck).collect();
+        let plain = regs.iter().copied().filter(|r| r.reset.is_none()).collect();
+        let mut rsts: Vec<usize> = regs.iter().filter_map(|r| r.reset.map(|x| x.0)).collect();
+        rsts.dedup();
+        let reset = rsts
+            .into_iter()
+            .map(|rst| {
+                let of = regs
+                    .iter()
+                    .filter_map(|r| r.reset.filter(|x| x.0 == rst).map(|x| (*r, x.1)))
+                    .collect();
+                (rst, of)
+            })
+            .collect();
+        Clocked { plain, reset }
+    }
+}
+
+/// The registers of one clock, as the printers write its clocked block.
+pub(crate) struct Clocked<'a> {
+    /// Loaded with `d` on every edge.
+    pub(crate) plain: Vec<&'a Reg>,
+    /// Per reset input: its registers with their reset values.
+    pub(crate) reset: Vec<(usize, Vec<(&'a Reg, u128)>)>,
+}
+
+/// The operands of the `op` chain `e` (`(a op b) op c` → a, b, c).
+pub(crate) fn chain<'a>(e: &'a TEx, op: BinOp, out: &mut Vec<&'a TEx>) {
+    match &e.ex {
+        Ex::Bin(o, a, b) if *o == op => {
+            chain(a, op, out);
+            chain(b, op, out);
+        }
+        _ => out.push(e),
+    }
 }
 
 pub(crate) fn mask(w: usize) -> u128 {

@@ -2,7 +2,7 @@
 //! flattened body (see [`crate::emit::flat`]).
 
 use super::{range, sign, P};
-use crate::emit::ir::{BinOp, Ex, Stmt, SymKind, TEx};
+use crate::emit::ir::{chain, BinOp, Ex, Stmt, SymKind, TEx};
 
 /// Longest single-line assignment; a longer mux chain is printed one
 /// condition per line.
@@ -82,16 +82,5 @@ fn assignment(p: &mut P<'_>, lhs: &str, e: &TEx) {
             }
         }
         _ => p.line(1, &one),
-    }
-}
-
-/// The operands of the `op` chain `e` (`(a op b) op c` → a, b, c).
-fn chain<'a>(e: &'a TEx, op: BinOp, out: &mut Vec<&'a TEx>) {
-    match &e.ex {
-        Ex::Bin(o, a, b) if *o == op => {
-            chain(a, op, out);
-            chain(b, op, out);
-        }
-        _ => out.push(e),
     }
 }
