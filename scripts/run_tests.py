@@ -23,11 +23,11 @@ import time
 # the longest binaries, longest first (measured on the 2-core CI machine
 # kind); any other binary runs after these, in name order
 LONG_FIRST = [
-    "core_hdl", "cosim_hdl_loop", "blocks_formal", "board_contract", "build_cli",
-    "core_equiv", "core_wrap", "cosim_replay", "cosim_fault_injection",
-    "cosim_hdl_cli", "board_lint", "sampler_equiv", "flow_fixtures", "encoder_equiv",
-    "floating_soak", "cosim_fast_forward", "core_power_on", "emit_blocks", "emit_t0",
-    "emit_sim_blocks",
+    "cosim_hdl_loop", "board_contract", "cosim_hdl_cli", "core_equiv", "build_cli",
+    "cosim_homing", "cosim_fault_injection", "core_wrap", "blocks_formal", "encoder_equiv",
+    "sampler_equiv", "experiments_cli", "core_hdl", "emit_sim_blocks", "flow_fixtures",
+    "cosim_replay", "board_lint", "floating_soak", "cosim_fast_forward", "core_power_on",
+    "emit_blocks", "emit_t0",
 ]
 
 
