@@ -64,13 +64,6 @@ pub trait CoreCycle {
     fn advance_reads(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
         self.advance(i, max_cycles)
     }
-    /// How many cycles [`advance_reads`](CoreCycle::advance_reads)`(i,
-    /// max_cycles)` would run now, where the backend can tell
-    /// ([`JcservoCore::advance_reads_len`]); `None` by default.
-    fn advance_reads_len(&self, i: &CoreIn, max_cycles: u64) -> Option<u64> {
-        let _ = (i, max_cycles);
-        None
-    }
     /// What [`advance_reads`](CoreCycle::advance_reads) would find before
     /// running, where the backend can tell ([`JcservoCore::plan_reads`]);
     /// `None` by default. With it a caller learns the run's length
@@ -141,10 +134,6 @@ impl CoreCycle for JcservoCore {
         JcservoCore::advance_reads(self, i, max_cycles)
     }
 
-    fn advance_reads_len(&self, i: &CoreIn, max_cycles: u64) -> Option<u64> {
-        JcservoCore::advance_reads_len(self, i, max_cycles)
-    }
-
     fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {
         JcservoCore::plan_reads(self, i)
     }
@@ -204,10 +193,6 @@ macro_rules! forward_core_cycle {
 
             fn advance_reads(&mut self, i: &CoreIn, max_cycles: u64) -> (u64, CoreOut) {
                 (**self).advance_reads(i, max_cycles)
-            }
-
-            fn advance_reads_len(&self, i: &CoreIn, max_cycles: u64) -> Option<u64> {
-                (**self).advance_reads_len(i, max_cycles)
             }
 
             fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {

@@ -6,6 +6,8 @@
 
 use super::{core_out, dac_in, encoder_in, fault_in, CoreIn, CoreOut, JcservoCore};
 use crate::dac::DacFrameTx;
+use crate::emif::EmifRegsIn;
+use crate::sampler::SamplerIn;
 
 /// What [`JcservoCore::plan_reads`] found: the run's bound and the
 /// register bank's inputs over it (`None` when it is one cycle).
@@ -22,8 +24,6 @@ impl ReadsPlan {
         self.ne.min(max_cycles)
     }
 }
-use crate::emif::EmifRegsIn;
-use crate::sampler::SamplerIn;
 
 impl JcservoCore {
     /// Runs `n` cycles (1 ≤ n ≤ `max_cycles`) with `i` held and returns
@@ -139,11 +139,10 @@ impl JcservoCore {
             max_cycles >= 1,
             "advance_reads: max_cycles must be at least 1, got {max_cycles}"
         );
-        if self.reset_now(i) {
-            return self.advance_reset(i, max_cycles);
+        match self.plan_reads(i) {
+            Some(p) => self.run_reads(i, max_cycles, p),
+            None => self.advance_reset(i, max_cycles),
         }
-        let (ne, ri) = self.next_event_reads(i);
-        self.run_reads(i, max_cycles, ReadsPlan { ne, ri })
     }
 
     /// What [`advance_reads`](Self::advance_reads) finds before it runs
@@ -226,7 +225,7 @@ impl JcservoCore {
             max_cycles >= 1,
             "advance_reads_len: max_cycles must be at least 1, got {max_cycles}"
         );
-        (!self.reset_now(i)).then(|| self.next_event_reads(i).0.min(max_cycles))
+        self.plan_reads(i).map(|p| p.cycles(max_cycles))
     }
 
     /// The DAC frame whose first cycle (SYNC↓) this is, if any
