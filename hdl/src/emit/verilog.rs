@@ -312,9 +312,7 @@ impl P<'_> {
     /// others (`flat/reset.rs`).
     fn clocked_blocks(&mut self) {
         let m = self.m;
-        let mut clocks: Vec<usize> = m.regs.iter().map(|r| r.clock).collect();
-        clocks.sort();
-        clocks.dedup();
+        let clocks = m.clocks();
         for ck in clocks {
             self.out.push('\n');
             self.line(1, &format!("always @(posedge {}) begin", m.syms[ck].name));

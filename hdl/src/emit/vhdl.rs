@@ -308,9 +308,7 @@ impl P<'_> {
     /// `jc_regs`, `jc_regs_2`, …: one clocked process per clock.
     fn reg_processes(&mut self) {
         let m = self.m;
-        let mut clocks: Vec<usize> = m.regs.iter().map(|r| r.clock).collect();
-        clocks.sort();
-        clocks.dedup();
+        let clocks = m.clocks();
         for (i, ck) in clocks.iter().enumerate() {
             self.out.push('\n');
             let label = if i == 0 {

@@ -317,12 +317,22 @@ impl Module {
         })
     }
 
+    /// The clocks of the registers, each once, in symbol order (one clocked
+    /// block each).
+    pub(crate) fn clocks(&self) -> Vec<usize> {
+        let mut clocks: Vec<usize> = self.regs.iter().map(|r| r.clock).collect();
+        clocks.sort();
+        clocks.dedup();
+        clocks
+    }
+
     /// The registers clocked by `ck` ([`Reg::reset`]): those without a
     /// reset, then per reset input those with one and their reset values.
     pub(crate) fn clocked(&self, ck: usize) -> Clocked<'_> {
         let regs: Vec<&Reg> = self.regs.iter().filter(|r| r.clock == ck).collect();
         let plain = regs.iter().copied().filter(|r| r.reset.is_none()).collect();
         let mut rsts: Vec<usize> = regs.iter().filter_map(|r| r.reset.map(|x| x.0)).collect();
+        rsts.sort();
         rsts.dedup();
         let reset = rsts
             .into_iter()
