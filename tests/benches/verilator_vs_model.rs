@@ -12,12 +12,23 @@
 //! and prints both rates side by side. Then the independent speed harness
 //! (`speed/harness.cpp`: its own `-O3` C++ main driving the core's ports,
 //! `JCSERVO_BENCH_HARNESS_CYCLES`, default 20 000 000, cycles) is built
-//! against today's emitted Verilog and against the checked-in output of the
-//! generator at 65bde7a (`tests/fixtures/core_65bde7a/`, the fixed
-//! reference), built first and then run in turn three times (best run per
-//! row: the machine is shared), side by side. Run: `cargo bench
+//! against three Verilog sets:
+//!
+//! - the checked-in output of the generator at 65bde7a
+//!   (`tests/fixtures/core_65bde7a/`, the fixed reference);
+//! - the same design, 65bde7a's rust-hdl description
+//!   (`tests/fixtures/design_65bde7a/`), emitted by today's generator: the
+//!   two generators on the same logic, which must give the same checksum
+//!   over every output of every cycle (the bench fails otherwise);
+//! - today's design emitted by today's generator (the design has grown
+//!   since 65bde7a: the safety contract, index, probe).
+//!
+//! All are built first and then run in turn three times (best run per row:
+//! the machine is shared), side by side. Run: `cargo bench
 //! -p jcservo-tests --bench verilator_vs_model`.
 
+#[path = "../fixtures/design_65bde7a/mod.rs"]
+mod design_65bde7a;
 #[path = "speed/mod.rs"]
 mod speed;
 
@@ -117,8 +128,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     harness_table(&vf, wd.path())
 }
 
-/// The independent harness on today's Verilog and on the 65bde7a reference
-/// (and on `JCSERVO_BENCH_COMPARE`'s): all built first, then run in turn
+/// The independent harness on the 65bde7a reference, on the 65bde7a design
+/// emitted today, on today's Verilog (and on `JCSERVO_BENCH_COMPARE`'s): all built first, then run in turn
 /// three times, each row's best run kept (the machine is shared).
 fn harness_table(
     today: &[std::path::PathBuf],
@@ -130,10 +141,19 @@ fn harness_table(
         })?,
         Err(_) => 20_000_000,
     };
-    let mut rows = vec![(
-        "generator at 65bde7a (fixture)".to_string(),
-        speed::build(&dir.join("h65"), &speed::reference_files()?)?,
-    )];
+    let mut rows = vec![
+        (
+            "65bde7a design, its generator (fixture)".to_string(),
+            speed::build(&dir.join("h65"), &speed::reference_files()?)?,
+        ),
+        (
+            "65bde7a design, generator today".to_string(),
+            speed::build(
+                &dir.join("h65now"),
+                &speed::same_design_today(&dir.join("v65now"))?,
+            )?,
+        ),
+    ];
     // JCSERVO_BENCH_COMPARE=<dir with files.f>: one more row (e.g. another
     // generator version's `jcservo gen` output)
     if let Ok(d) = std::env::var("JCSERVO_BENCH_COMPARE") {
@@ -141,26 +161,54 @@ fn harness_table(
         rows.push((d, b));
     }
     rows.push((
-        "generator today".to_string(),
+        "design today, generator today".to_string(),
         speed::build(&dir.join("hnow"), today)?,
     ));
     let mut best = vec![0.0f64; rows.len()];
+    let mut sums = vec![String::new(); rows.len()];
     for _ in 0..3 {
         for (k, (_, b)) in rows.iter().enumerate() {
-            best[k] = best[k].max(b.rate(cycles)?);
+            let r = b.run(cycles)?;
+            best[k] = best[k].max(r.rate);
+            sums[k] = r.checksum;
         }
+    }
+    // the same design through both generators: the same outputs every cycle
+    if sums[0] != sums[1] {
+        return Err(format!(
+            "the 65bde7a design's outputs differ between the generators: checksum {} (fixture) vs {} (today)",
+            sums[0], sums[1]
+        )
+        .into());
     }
     println!(
         "independent Verilator -O3 harness, {cycles} cycles driving the core's ports (best of 3):"
     );
     println!(
-        "  {:<34} {:>14} {:>10}",
-        "emitted Verilog", "M cycles/s", "build s"
+        "  {:<42} {:>12} {:>14} {:>9}",
+        "emitted Verilog", "M cycles/s", "instructions", "build s"
     );
     for ((name, b), r) in rows.iter().zip(&best) {
-        println!("  {:<34} {:>14.2} {:>10.1}", name, r / 1e6, b.build_s);
+        println!(
+            "  {:<42} {:>12.2} {:>14} {:>9.1}",
+            name,
+            r / 1e6,
+            b.instructions,
+            b.build_s
+        );
     }
-    println!("  today / 65bde7a: {:.2}x", best[best.len() - 1] / best[0]);
+    println!("  (instructions: Verilator --stats, one evaluation's fast critical path)");
+    println!(
+        "  generator today / 65bde7a on the same design: {:.2}x (outputs identical, checksum {})",
+        best[1] / best[0],
+        sums[0]
+    );
+    let last = rows.len() - 1;
+    println!(
+        "  design today / 65bde7a fixture: {:.2}x (today's design has {:.2}x the 65bde7a design's instructions, same generator)",
+        best[last] / best[0],
+        rows[last].1.instructions as f64 / rows[1].1.instructions as f64
+    );
     let mut rec =
         jcservo_testbench::bench_record::Record::new("jcservo-tests", "verilator_vs_model");
     for ((name, b), r) in rows.iter().zip(&best) {
@@ -169,6 +217,7 @@ fn harness_table(
             "emitted_verilog": name,
             "cycles": cycles,
             "cycles_per_s": r,
+            "verilator_instructions": b.instructions,
             "build_s": b.build_s,
         }));
     }
