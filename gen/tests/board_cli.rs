@@ -18,9 +18,10 @@ fn expected(board: &str) -> (u64, [u32; 6]) {
     match board {
         // 100 MHz EMIF: strobe > 5T + 16.5 ns = 72.1 ns, hold > 4T + 10 ns = 54.4 ns
         "hx8k-breakout" | "arty-a7-35" => (100_000_000, [2, 8, 6, 2, 2, 2]),
-        // ECLKOUT: SPEC §2's 1/4/1 read, one more for the output register,
-        // hold (1 + 1) T + 10 ns = 3 cycles; writes 1/1/1
-        _ => (90_000_000, [1, 5, 3, 1, 1, 1]),
+        // ECLKOUT, T = 11.11 ns, the SB_IO input register (n = 1) and the
+        // output register (m = 1): strobe (2+1+1)T + 16.5 ns = 60.9 ns → 6,
+        // hold (1+1+1)T + 10 ns = 43.3 ns → 4; writes 1/1/1
+        _ => (90_000_000, [1, 6, 4, 1, 1, 1]),
     }
 }
 
@@ -115,6 +116,10 @@ fn gen_board_states_the_boards_emif_timing_in_header_and_register_doc() {
             // layout: 0010 000010 10 0010 00 001000 0010 0 110
             assert_eq!(cectl, "0x20A20826u");
         }
+        if board == "hx8k-breakout-eclkout" {
+            // read 1/6/4, write 1/1/1: 0001 000001 01 0001 00 000110 0010 0 100
+            assert_eq!(cectl, "0x10510624u");
+        }
     }
     // without a board no figures: the core's ports are no board's timing
     let out = d.join("none");
@@ -183,13 +188,20 @@ fn every_document_a_bundle_points_to_is_in_the_bundle() {
 
 #[test]
 fn cosim_board_runs_at_the_header_timing_and_refuses_a_shorter_one() {
-    let d = scratch("cosim");
+    // an asynchronous board, and ECLKOUT's with its SB_IO input registers
+    for board in ["hx8k-breakout", "hx8k-breakout-eclkout"] {
+        cosim_board(board);
+    }
+}
+
+fn cosim_board(board: &str) {
+    let d = scratch(&format!("cosim-{board}"));
     let bundle = d.join("bundle");
-    gen(Some("hx8k-breakout"), &bundle);
+    gen(Some(board), &bundle);
     let (_, h) = emif_in_c(&bundle);
     let out = d.join("run");
     let r = bin()
-        .args(["cosim", "--board", "hx8k-breakout", "--duration", "0.02"])
+        .args(["cosim", "--board", board, "--duration", "0.02"])
         .args(["--vcd-window", "none", "--out"])
         .arg(&out)
         .output()
@@ -209,19 +221,12 @@ fn cosim_board_runs_at_the_header_timing_and_refuses_a_shorter_one() {
         ],
         h
     );
-    assert_eq!(s["bus_errors"].as_array().unwrap().len(), 0, "{s}");
+    assert_eq!(s["bus_errors"].as_array().unwrap().len(), 0, "{board}: {s}");
     // one cycle short of the header's strobe: refused, nothing written
     let short = d.join("short");
     let strobe = format!("{}/{}/{}", h[0], h[1] - 1, h[2]);
     let r = bin()
-        .args([
-            "cosim",
-            "--board",
-            "hx8k-breakout",
-            "--emif-read",
-            &strobe,
-            "--out",
-        ])
+        .args(["cosim", "--board", board, "--emif-read", &strobe, "--out"])
         .arg(&short)
         .output()
         .unwrap();
@@ -229,7 +234,7 @@ fn cosim_board_runs_at_the_header_timing_and_refuses_a_shorter_one() {
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(
         err.contains(&format!(
-            "jcservo: error: EMIF read strobe: board hx8k-breakout needs at least {} cycles, given {}",
+            "jcservo: error: EMIF read strobe: board {board} needs at least {} cycles, given {}",
             h[1],
             h[1] - 1
         )),

@@ -58,10 +58,17 @@ fn every_board_top_is_lint_clean_in_both_languages() {
         let d = dir(name);
         let (mut v, mut x) = sources(name, &d);
         std::fs::create_dir_all(d.join("lint")).unwrap();
-        for (k, (path, text)) in stubs::verilog_files().into_iter().enumerate() {
+        for (k, (path, text)) in stubs::verilog_files(&board::by_name(name).unwrap())
+            .into_iter()
+            .enumerate()
+        {
             v.insert(k, write(&d, &path, &text));
         }
-        let xs = write(&d, "lint_stubs.vhd", stubs::VHDL);
+        let xs = write(
+            &d,
+            "lint_stubs.vhd",
+            &stubs::vhdl(&board::by_name(name).unwrap()),
+        );
         x.insert(0, xs);
         for (tool, r) in [
             ("verilator", flow::lint_verilator(&v, "jcservo_top")),

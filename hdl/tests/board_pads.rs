@@ -54,9 +54,10 @@ fn each_board_states_the_emif_timing_its_top_needs() {
     for name in ["hx8k-breakout", "arty-a7-35"] {
         assert_eq!(stated(name), (2, 8, 6, 2, 2, 2, 100e6), "{name}");
     }
-    // ECLKOUT-clocked: SPEC §2's strobe of 4 plus the I/O register; hold
-    // (1 + 1) T + 10 ns → 3 cycles; writes 1/1/1.
-    assert_eq!(stated("hx8k-breakout-eclkout"), (1, 5, 3, 1, 1, 1, 90e6));
+    // ECLKOUT-clocked, the inputs in the SB_IO input registers (n = 1) and
+    // one output register (m = 1), T = 11.11 ns: strobe 4T + 16.5 ns =
+    // 60.9 ns → 6; hold 3T + 10 ns = 43.3 ns → 4; writes 1/1/1.
+    assert_eq!(stated("hx8k-breakout-eclkout"), (1, 6, 4, 1, 1, 1, 90e6));
     // at the core's own ports: SPEC §2
     let c = emif::CORE_PORTS;
     assert_eq!((c.read_setup, c.read_strobe, c.read_hold), (1, 4, 1));
@@ -68,16 +69,61 @@ fn the_top_has_the_stages_the_timing_is_derived_from() {
         let b = board::by_name(name).unwrap();
         let p = b.pipeline();
         let v = file(&bundle(name), &format!("verilog/{}.v", top::TOP_NAME)).to_string();
+        assert_eq!(p.output_stages, 1, "{name}");
+        if b.sb_io_input_registers() {
+            // one stage, in the I/O cells: no fabric stage at all
+            assert_eq!(p.input_stages, 1, "{name}");
+            assert!(
+                !v.contains("_sync1_q") && !v.contains("ed_in_d1_q"),
+                "{name}"
+            );
+            continue;
+        }
         for k in 1..=p.input_stages {
             assert!(v.contains(&format!("are_n_sync{k}_q")), "{name}: stage {k}");
             assert!(v.contains(&format!("ed_in_d{k}_q")), "{name}: stage {k}");
         }
         let extra = p.input_stages + 1;
         assert!(!v.contains(&format!("are_n_sync{extra}_q")), "{name}");
-        let asynchronous = b.bus == BusClocking::Asynchronous;
-        assert_eq!(p.input_stages > 0, asynchronous, "{name}");
-        assert_eq!(p.output_stages, 1, "{name}");
+        assert_eq!(b.bus, BusClocking::Asynchronous, "{name}");
+        assert_eq!(p.input_stages, emif::SYNC_STAGES, "{name}");
     }
+}
+
+#[test]
+fn the_eclkout_top_registers_its_bus_inputs_in_the_sb_io() {
+    // iCE40 SB_IO PIN_TYPE[1:0] = 00: PIN_INPUT_REGISTERED on INPUT_CLK.
+    // Data: [5:2] = 1101 as on every board → 6'b110100; strobes and
+    // address: [5:2] = 0000, no output → 6'b000000, one cell per pin.
+    let b = board::by_name("hx8k-breakout-eclkout").unwrap();
+    assert!(b.sb_io_input_registers());
+    let set = bundle("hx8k-breakout-eclkout");
+    let v = file(&set, "verilog/jcservo_top.v").to_string();
+    assert_eq!(v.matches(".PIN_TYPE(6'b110100)").count(), 32, "{v}");
+    assert_eq!(v.matches(".PIN_TYPE(6'b000000)").count(), 4 + 5, "{v}");
+    assert_eq!(v.matches(".INPUT_CLK(clk)").count(), 32 + 4 + 5, "{v}");
+    for (cell, pin) in [
+        ("u_io_ce_n", "pin_ce_n"),
+        ("u_io_are_n", "pin_are_n"),
+        ("u_io_ea4", "pin_ea4"),
+    ] {
+        assert!(
+            v.contains(&format!(") {cell} (\n        .PACKAGE_PIN({pin}),")),
+            "{cell}:\n{v}"
+        );
+    }
+    assert!(v.contains("assign pin_ea4 = emif_ea[4];"), "{v}");
+    assert!(v.contains(".D_IN_0(core_ea[4])"), "{v}");
+    // the core reads the registered pins, never the ports
+    assert!(v.contains(".emif_are_n(core_are_n)"), "{v}");
+    assert!(v.contains(".emif_ed_in(pad_in)"), "{v}");
+    // the lint stubs have the port the top connects
+    assert!(file(&set, "lint/SB_IO.v").contains("input  wire INPUT_CLK"));
+    assert!(file(&set, "lint/lint_stubs.vhd").contains("INPUT_CLK : in std_logic"));
+    // the asynchronous iCE40 top has no SB_IO input register
+    let a = file(&bundle("hx8k-breakout"), "verilog/jcservo_top.v").to_string();
+    assert!(!a.contains("INPUT_CLK") && !a.contains("6'b000000"), "{a}");
+    assert!(!file(&bundle("hx8k-breakout"), "lint/SB_IO.v").contains("INPUT_CLK"));
 }
 
 #[test]

@@ -25,11 +25,20 @@
 //! whatever the phase of the two clocks); write setup, strobe and hold and
 //! read setup each cover one core cycle T. Synchronous (the EMIF clock is
 //! the core clock, edges aligned, no sampling uncertainty): a phase lasts
-//! `ceil(x / T)` cycles, with strobe `x = (2+m)T + t_pad + t_su` (data from
-//! the core's 3rd strobe cycle, then the output registers) and hold
-//! `x = (1+m)T + t_pad`; write 1/1/1 and read setup 1 (SPEC §2). At the
-//! core's own ports (no pads, no registers) the SPEC §2 figures hold:
-//! [`CORE_PORTS`].
+//! `ceil(x / T)` cycles, with the same `x` as above: strobe
+//! `(2+n+m)T + t_pad + t_su`, hold `(1+n+m)T + t_pad` (the first stage
+//! samples the pins at the next edge, T after they change); write 1/1/1
+//! and read setup 1 (SPEC §2: the `n` input stages delay strobes, address
+//! and data alike, so a 1-cycle write strobe is still sampled exactly once,
+//! with its address and data, and the core sees each phase as long as the
+//! DSP drove it). At the core's own ports (no pads, no registers) the
+//! SPEC §2 figures hold: [`CORE_PORTS`].
+//!
+//! | bus | n | m | write s/t/h | read setup | read strobe | read hold |
+//! |---|---|---|---|---|---|---|
+//! | asynchronous, 100 MHz EMIF | 2 | 1 | 2/2/2 | 2 | 8 | 6 |
+//! | synchronous (ECLKOUT = T) | 1 | 1 | 1/1/1 | 1 | 6 | 4 |
+//! | core ports | 0 | 0 | 1/1/1 | 1 | 4 | 1 |
 
 use super::{Board, BusClocking};
 
@@ -78,7 +87,8 @@ pub struct Pipeline {
     /// How the bus relates to the core clock.
     pub bus: BusClocking,
     /// Stages on the strobes, address and write data (synchronisers on the
-    /// strobes): the core sees the pins this many cycles late.
+    /// strobes of an asynchronous bus; on a synchronous iCE40 bus the SB_IO
+    /// input registers): the core sees the pins this many cycles late.
     pub input_stages: u32,
     /// I/O-cell registers on the read data and its output enable: the pads
     /// follow the core's `emif_ed_out`/`emif_ed_oe` this many cycles late.
@@ -87,6 +97,9 @@ pub struct Pipeline {
 
 /// Synchroniser depth on an asynchronous bus (2 flip-flops).
 pub const SYNC_STAGES: u32 = 2;
+/// Input registers on a synchronous bus (one aligned stage: the I/O cell's
+/// own input register, so the pad-to-flop path is fixed and short).
+pub const ALIGNED_INPUT_STAGES: u32 = 1;
 /// I/O-cell output registers on the data bus and its enable.
 pub const OUTPUT_STAGES: u32 = 1;
 
@@ -97,7 +110,7 @@ impl Pipeline {
             bus,
             input_stages: match bus {
                 BusClocking::Asynchronous => SYNC_STAGES,
-                BusClocking::Synchronous => 0,
+                BusClocking::Synchronous => ALIGNED_INPUT_STAGES,
             },
             output_stages: OUTPUT_STAGES,
         }
@@ -119,6 +132,14 @@ impl Board {
     /// The stages between this board's pins and the core.
     pub fn pipeline(&self) -> Pipeline {
         Pipeline::of(self.bus)
+    }
+
+    /// Whether the top's input stage is the SB_IO's own input register (a
+    /// synchronous iCE40 board: strobes, address and data registered on
+    /// the core clock in the I/O cell, PIN_TYPE[1:0] = 00); elsewhere the
+    /// input stages are fabric flops.
+    pub fn sb_io_input_registers(&self) -> bool {
+        self.family == super::Family::Ice40 && self.bus == BusClocking::Synchronous
     }
 
     /// The EMIF timing the firmware must program for this board with the
@@ -154,8 +175,8 @@ pub fn min_timing(p: Pipeline, core_hz: f64, emif_hz: f64) -> EmifTiming {
     let (n, m) = (f64::from(p.input_stages), f64::from(p.output_stages));
     match p.bus {
         BusClocking::Synchronous => EmifTiming {
-            read_strobe: cycles_aligned((2.0 + m) * t + PAD_NS + DSP_READ_SETUP_NS, t),
-            read_hold: cycles_aligned((1.0 + m) * t + PAD_NS, t),
+            read_strobe: cycles_aligned((2.0 + n + m) * t + PAD_NS + DSP_READ_SETUP_NS, t),
+            read_hold: cycles_aligned((1.0 + n + m) * t + PAD_NS, t),
             ..CORE_PORTS
         },
         BusClocking::Asynchronous => {
@@ -214,5 +235,28 @@ mod tests {
         let t = min_timing(pipe(BusClocking::Synchronous, 0, 1), 90e6, 90e6);
         assert_eq!((t.read_setup, t.read_strobe, t.read_hold), (1, 5, 3));
         assert_eq!((t.write_setup, t.write_strobe, t.write_hold), (1, 1, 1));
+    }
+
+    #[test]
+    fn synchronous_input_registers_lengthen_the_read() {
+        // n = 1, m = 1, T = 11.11 ns: 4T + 16.5 = 60.94 ns = 5.48 T → 6;
+        // 3T + 10 = 43.33 ns = 3.9 T → 4; writes and read setup unchanged.
+        let t = min_timing(pipe(BusClocking::Synchronous, 1, 1), 90e6, 90e6);
+        assert_eq!((t.read_setup, t.read_strobe, t.read_hold), (1, 6, 4));
+        assert_eq!((t.write_setup, t.write_strobe, t.write_hold), (1, 1, 1));
+        // n = 2: 5T + 16.5 = 72.06 ns = 6.49 T → 7; 4T + 10 = 54.4 ns → 5.
+        let t = min_timing(pipe(BusClocking::Synchronous, 2, 1), 90e6, 90e6);
+        assert_eq!((t.read_strobe, t.read_hold), (7, 5));
+        // at 50 MHz (T = 20 ns), n = 1, m = 1: 96.5 ns → 5; 70 ns → 4.
+        let t = min_timing(pipe(BusClocking::Synchronous, 1, 1), 50e6, 50e6);
+        assert_eq!((t.read_strobe, t.read_hold), (5, 4));
+    }
+
+    #[test]
+    fn each_bus_has_its_pipeline() {
+        let p = Pipeline::of(BusClocking::Synchronous);
+        assert_eq!((p.input_stages, p.output_stages), (1, 1));
+        let p = Pipeline::of(BusClocking::Asynchronous);
+        assert_eq!((p.input_stages, p.output_stages), (2, 1));
     }
 }

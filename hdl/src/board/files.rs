@@ -45,15 +45,15 @@ pub const LINT_STUBS_VHDL: &str = "lint/lint_stubs.vhd";
 /// The lint script: Verilator `-Wall` on the top with the lint stubs.
 pub const LINT_SH: &str = "lint.sh";
 
-/// The LINT ONLY stubs (Verilog, VHDL) and `lint.sh`.
-fn lint_files() -> Vec<TopFile> {
-    let mut v: Vec<TopFile> = super::stubs::verilog_files()
+/// The LINT ONLY stubs of `board`'s top (Verilog, VHDL) and `lint.sh`.
+fn lint_files(board: &Board) -> Vec<TopFile> {
+    let mut v: Vec<TopFile> = super::stubs::verilog_files(board)
         .into_iter()
         .map(|(path, contents)| TopFile { path, contents })
         .collect();
     v.push(TopFile {
         path: LINT_STUBS_VHDL.into(),
-        contents: super::stubs::VHDL.into(),
+        contents: super::stubs::vhdl(board),
     });
     v.push(TopFile {
         path: LINT_SH.into(),
@@ -159,7 +159,7 @@ pub fn generate(
             );
         }
     }
-    files.extend(lint_files());
+    files.extend(lint_files(board));
     Ok(TopSet {
         board: board.clone(),
         clock,
@@ -206,6 +206,8 @@ pub fn pin_table(board: &Board, clock: ClockGen, core_hz: f64) -> String {
         core_hz / 1e6,
         clock_line(board, clock),
         match board.bus {
+            BusClocking::Synchronous if board.sb_io_input_registers() =>
+                "synchronous (the core runs on the DSP's ECLKOUT; strobes, address and data registered in the SB_IO input registers)",
             BusClocking::Synchronous => "synchronous (the core runs on the DSP's ECLKOUT)",
             BusClocking::Asynchronous =>
                 "asynchronous (strobes through 2-FF synchronisers, address and data through aligned stages)",

@@ -10,7 +10,7 @@
 //!   pins ──▶ ┌──────────────────────── jcservo_top ───────────────────────┐
 //!  clk_in ──▶│ SB_PLL40_CORE / MMCME2_BASE ─clk─┬─▶ jcservo_core          │
 //!            │   LOCK ─▶ 2-FF sync ─▶ 16-cycle POR ─rst─▶                 │
-//!  strobes ─▶│ [Async: 2-FF sync, ea/ed_in delayed alike] ─▶ emif_*       │
+//!  strobes ─▶│ [Async: 2-FF sync, ea/ed_in alike; ECLKOUT: SB_IO input reg]│
 //!  emif_ed ◀▶│ SB_IO / IOBUF ×32, out + OE registered ◀─▶ ed_in / ed_out  │
 //!  enc, dac, irq, drv_enable ◀────────────────────────────────────────▶   │
 //!            └─────────────────────────────────────────────────────────────┘
@@ -26,7 +26,9 @@
 //! - The core clock is made within 0.5 % of [`CoreConfig::clk_hz`]
 //!   ([`pll`]); an oscillator the PLL/MMCM cannot bring there is an error.
 //! - [`BusClocking::Synchronous`]: the core runs on the DSP's ECLKOUT (no
-//!   PLL) and the EMIF goes straight to the core (SPEC §1).
+//!   PLL); the strobes, address and write data pass one aligned stage, on
+//!   iCE40 the SB_IO's own input register ([`Board::sb_io_input_registers`]),
+//!   so the core sees them one cycle late and aligned (SPEC §1).
 //!   [`BusClocking::Asynchronous`]: the core runs on the board's PLL; the
 //!   four strobes pass a 2-flip-flop synchroniser (`async_reg`) and address
 //!   and write data pass two plain stages, so the core sees all of them

@@ -3,6 +3,13 @@
 //! without the vendor libraries. Never simulate or synthesise with them
 //! (the simulation uses Yosys's `SB_IO` model and the sim-only PLL in
 //! [`super::files::SIM_PLL`]; synthesis maps the real primitives).
+//!
+//! Rules: `SB_IO` has the ports the board's top connects: `INPUT_CLK`
+//! only on a board whose SB_IOs register their inputs
+//! ([`Board::sb_io_input_registers`]), so that Verilator `-Wall` sees no
+//! unconnected stub port on any board.
+
+use super::Board;
 
 /// One Verilog lint stub: module name, parameter list text, ports
 /// (direction, name).
@@ -70,14 +77,23 @@ const STUBS: [Stub; 6] = [
     ),
 ];
 
-/// Verilog lint stubs, one file per primitive (`lint/<NAME>.v`: the file is
-/// named after its module), lint-clean without waivers: outputs tied to 0,
-/// inputs and bit-vector parameters read by the `unused` idiom. Yosys sees
-/// them as `(* blackbox *)`.
-pub fn verilog_files() -> Vec<(String, String)> {
+/// The SB_IO input-register clock, on boards that use it.
+const SB_IO_INPUT_CLK: (&str, &str) = ("input", "INPUT_CLK");
+
+/// Verilog lint stubs for `board`'s top, one file per primitive
+/// (`lint/<NAME>.v`: the file is named after its module), lint-clean
+/// without waivers: outputs tied to 0, inputs and bit-vector parameters
+/// read by the `unused` idiom. Yosys sees them as `(* blackbox *)`.
+pub fn verilog_files(board: &Board) -> Vec<(String, String)> {
     STUBS
         .iter()
-        .map(|(name, params, ports)| (format!("lint/{name}.v"), verilog_stub(name, params, ports)))
+        .map(|(name, params, ports)| {
+            let mut ports = ports.to_vec();
+            if *name == "SB_IO" && board.sb_io_input_registers() {
+                ports.push(SB_IO_INPUT_CLK);
+            }
+            (format!("lint/{name}.v"), verilog_stub(name, params, &ports))
+        })
         .collect()
 }
 
@@ -128,9 +144,22 @@ fn verilog_stub(name: &str, params: &str, ports: &[(&str, &str)]) -> String {
     s
 }
 
-/// VHDL lint stubs (entities with empty architectures) of the same
-/// primitives, for GHDL elaboration.
-pub const VHDL: &str = r#"-- LINT ONLY -- black-box stand-ins for vendor primitives; never simulate or synthesise.
+/// VHDL lint stubs for `board`'s top (entities with empty architectures)
+/// of the same primitives, for GHDL elaboration.
+pub fn vhdl(board: &Board) -> String {
+    if board.sb_io_input_registers() {
+        VHDL.replacen(
+            "D_OUT_0 : in std_logic; D_IN_0 : out std_logic);",
+            "D_OUT_0 : in std_logic; D_IN_0 : out std_logic;\n          INPUT_CLK : in std_logic := '0');",
+            1,
+        )
+    } else {
+        VHDL.to_string()
+    }
+}
+
+/// The VHDL stubs of a board whose SB_IOs have no input register.
+const VHDL: &str = r#"-- LINT ONLY -- black-box stand-ins for vendor primitives; never simulate or synthesise.
 library ieee;
 use ieee.std_logic_1164.all;
 entity SB_IO is

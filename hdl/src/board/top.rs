@@ -7,6 +7,8 @@
 //!  emif_ce_n ─▶ ce_sync1 ─▶ ce_sync2 ─▶ core (Asynchronous; also aoe/are/awe)
 //!  emif_ea   ─▶ ea_d1 ─▶ ea_d2 ─▶ core         (two plain stages, aligned)
 //!  emif_ed ◀▶ SB_IO/IOBUF[i] ─▶ pad_in ─▶ ed_in_d1 ─▶ ed_in_d2 ─▶ core
+//!  Synchronous iCE40: emif_ce_n/aoe_n/are_n/awe_n/ea[i] ─▶ SB_IO input
+//!  register ─▶ core; emif_ed ◀▶ SB_IO[i] (input registered too) ─▶ pad_in ─▶ core
 //!               ◀─ I/O-cell register ◀─ core emif_ed_out[i]
 //!               ◀─ I/O-cell OE register (one per pin) ◀─ core emif_ed_oe
 //! ```
@@ -19,7 +21,9 @@
 //! (`async_reg` / `ASYNC_REG`). The read data and its enable leave through
 //! I/O-cell registers: SB_IO `PIN_TYPE = 6'b110101`
 //! (PIN_OUTPUT_REGISTERED_ENABLE_REGISTERED, PIN_INPUT: output and OE
-//! registered on `OUTPUT_CLK`, input unregistered); on 7-series one
+//! registered on `OUTPUT_CLK`, input unregistered; on a synchronous board
+//! `6'b110100`, the input registered on `INPUT_CLK` too, and the strobes
+//! and address through input-only SB_IOs `6'b000000`); on 7-series one
 //! fabric register per pin for `I` and for `T = !emif_ed_oe` (power-up 1:
 //! released), packed into the IOB by the constraints (`IOB TRUE`). Vendor
 //! primitives are black boxes.
@@ -174,7 +178,7 @@ pub(crate) fn build(
     let core_rst = power_on_reset(&mut b, clk, lock);
     let pipe = board.pipeline();
     let pads = data_pads(&mut b, board, pipe, port[super::EMIF_ED], clk);
-    let to_core = bus_inputs(&mut b, pipe, &port, pads.pad_in, clk);
+    let to_core = bus_inputs(&mut b, board, pipe, &port, pads.pad_in, clk);
     let (ci, co) = (CoreIn::NAME, CoreOut::NAME);
     let drv_enable = drive_enable_n(&mut b, port[super::DRV_ENABLE_N]);
     core_instance(&mut b, core_ports, |n| {

@@ -2,6 +2,23 @@
 //! their I/O-cell registers, and the bus inputs on their way to the core
 //! (synchronisers, plain stages, or on a synchronous iCE40 board the
 //! SB_IO's own input registers).
+//!
+//! ```text
+//!   synchronous iCE40 (Board::sb_io_input_registers):
+//!   emif_ce_n ─▶ pin_ce_n ─▶ SB_IO 6'b000000 (D_IN_0 registered on INPUT_CLK = clk) ─▶ core_ce_n
+//!   emif_ea[i] ─▶ pin_ea<i> ─▶ SB_IO 6'b000000 ─▶ core_ea[i]        (also aoe_n, are_n, awe_n)
+//!   emif_ed[i] ◀▶ SB_IO 6'b110100 (output, OE and input registered) ─▶ pad_in[i] ─▶ core
+//! ```
+//!
+//! Rules: every SB_IO of such a top connects the same ports (one VHDL
+//! component serves them all; an I/O tile's two pads share its clocks, so
+//! each takes the core clock on both `INPUT_CLK` and `OUTPUT_CLK`); the
+//! input-only cells' output side is off (PIN_TYPE[5:2] = 0000, `D_OUT_0`
+//! and `OUTPUT_ENABLE` tied low). Their `PACKAGE_PIN` (`inout`) takes the
+//! board port through a wire `pin_<name>`: VHDL cannot associate an `in`
+//! port with an `inout` formal. The input registers have no power-up value
+//! of their own; the first clock edge loads them, long before the core
+//! leaves reset.
 
 use std::collections::BTreeMap;
 
@@ -23,8 +40,10 @@ pub(super) struct Pads {
 
 /// One bidirectional pad buffer per bit of the data bus `ed`, the read
 /// data and its enable through `p.output_stages` (0 or 1) I/O-cell
-/// registers on `clk`: SB_IO with its own output and OE flops, or IOBUF fed
-/// by one `I` and one `T` register per pin on 7-series.
+/// registers on `clk`: SB_IO with its own output and OE flops (and, with
+/// [`Board::sb_io_input_registers`], its input flop: `pad_in` is then the
+/// first input stage), or IOBUF fed by one `I` and one `T` register per
+/// pin on 7-series.
 pub(super) fn data_pads(b: &mut B, board: &Board, p: Pipeline, ed: usize, clk: usize) -> Pads {
     use SymKind::{StubIn, StubOut};
     assert!(
@@ -37,8 +56,9 @@ pub(super) fn data_pads(b: &mut B, board: &Board, p: Pipeline, ed: usize, clk: u
     let ed_oe = b.sym("core_ed_oe", 1, StubOut);
     if board.family == Family::Ice40 {
         let clk_bit = registered.then_some(clk);
+        let input_clk = board.sb_io_input_registers().then_some(clk);
         for i in 0..32 {
-            let io = sb_io(i, ed, pad_in, ed_out, ed_oe, clk_bit);
+            let io = sb_io(i, ed, pad_in, ed_out, ed_oe, clk_bit, input_clk);
             b.instances.push(io);
         }
     } else {
@@ -98,8 +118,9 @@ fn bit(port: &str, sym: usize, i: usize) -> Conn {
 }
 
 /// SB_IO for bit `i`: registered output and OE on `clk` (PIN_TYPE
-/// 6'b110101), or with `clk = None` combinational (6'b101001); the input
-/// is unregistered either way.
+/// 6'b1101xx), or with `clk = None` combinational (6'b1010xx); the input
+/// registered on `input_clk` when given (PIN_TYPE[1:0] = 00), else
+/// unregistered (01).
 fn sb_io(
     i: usize,
     ed: usize,
@@ -107,6 +128,7 @@ fn sb_io(
     ed_out: usize,
     ed_oe: usize,
     clk: Option<usize>,
+    input_clk: Option<usize>,
 ) -> Instance {
     use SymKind::{In, InOut, Out};
     let mut conns = vec![
@@ -115,12 +137,19 @@ fn sb_io(
         bit("D_OUT_0", ed_out, i),
         bit("D_IN_0", pad_in, i),
     ];
-    let pin_type = match clk {
+    let output = match clk {
         Some(c) => {
             conns.push(conn("OUTPUT_CLK", c));
-            0b110101
+            0b110100
         }
-        None => 0b101001,
+        None => 0b101000,
+    };
+    let input = match input_clk {
+        Some(c) => {
+            conns.push(conn("INPUT_CLK", c));
+            0b00
+        }
+        None => 0b01,
     };
     let mut ports = vec![
         ("PACKAGE_PIN", InOut, 1),
@@ -131,15 +160,60 @@ fn sb_io(
     if clk.is_some() {
         ports.push(("OUTPUT_CLK", In, 1));
     }
+    if input_clk.is_some() {
+        ports.push(("INPUT_CLK", In, 1));
+    }
     Instance {
         label: format!("u_io_ed{i}"),
         module: "SB_IO".into(),
         conns,
         params: vec![
-            ("PIN_TYPE".into(), Param::Bits(6, pin_type)),
+            ("PIN_TYPE".into(), Param::Bits(6, output | input)),
             ("PULLUP".into(), Param::Bits(1, 0)),
         ],
         black_box: bb(&ports),
+    }
+}
+
+/// An input-only SB_IO `label` on the 1-bit `pin` registering it on `clk`
+/// into bit `i` of `q` (`None`: all of the 1-bit `q`): PIN_TYPE 6'b000000
+/// (no output, registered input), the same ports as the data pads' SB_IO
+/// (`off` on `OUTPUT_ENABLE` and `D_OUT_0`).
+fn sb_io_input(
+    label: String,
+    pin: usize,
+    q: usize,
+    i: Option<usize>,
+    clk: usize,
+    off: usize,
+) -> Instance {
+    use SymKind::{In, InOut, Out};
+    Instance {
+        label,
+        module: "SB_IO".into(),
+        conns: vec![
+            conn("PACKAGE_PIN", pin),
+            conn("OUTPUT_ENABLE", off),
+            conn("D_OUT_0", off),
+            match i {
+                Some(i) => bit("D_IN_0", q, i),
+                None => conn("D_IN_0", q),
+            },
+            conn("OUTPUT_CLK", clk),
+            conn("INPUT_CLK", clk),
+        ],
+        params: vec![
+            ("PIN_TYPE".into(), Param::Bits(6, 0b000000)),
+            ("PULLUP".into(), Param::Bits(1, 0)),
+        ],
+        black_box: bb(&[
+            ("PACKAGE_PIN", InOut, 1),
+            ("OUTPUT_ENABLE", In, 1),
+            ("D_OUT_0", In, 1),
+            ("D_IN_0", Out, 1),
+            ("OUTPUT_CLK", In, 1),
+            ("INPUT_CLK", In, 1),
+        ]),
     }
 }
 
@@ -163,9 +237,12 @@ fn iobuf(i: usize, ed: usize, pad_in: usize, o: usize, t: usize) -> Instance {
 
 /// The bus inputs of the core (core port → symbol): each through
 /// `p.input_stages` stages (synchronisers for the strobes, plain stages
-/// for address and data), the pins themselves when there are none.
+/// for address and data), the pins themselves when there are none; with
+/// [`Board::sb_io_input_registers`] the strobes and address through
+/// input-only SB_IO registers and the data as the data pads registered it.
 pub(super) fn bus_inputs(
     b: &mut B,
+    board: &Board,
     p: Pipeline,
     port: &BTreeMap<String, usize>,
     pad_in: usize,
@@ -180,6 +257,32 @@ pub(super) fn bus_inputs(
         (ci.emif_awe_n, "awe_n"),
     ];
     let n = p.input_stages;
+    if board.sb_io_input_registers() {
+        assert_eq!(n, 1, "an SB_IO has one input register");
+        let off = b.sym("io_out_off", 1, SymKind::StubIn);
+        b.assign(off, zero(1));
+        for (q, base) in strobes.into_iter().chain([(ci.emif_ea, "ea")]) {
+            let src = port[q];
+            let w = b.width(src);
+            let reg = b.sym(&format!("core_{base}"), w, SymKind::StubOut);
+            for i in 0..w {
+                // one 1-bit wire per pad (Verilator reads a bit-select on
+                // an inout connection as unused)
+                let (name, bit_of) = match w {
+                    1 => (base.to_string(), None),
+                    _ => (format!("{base}{i}"), Some(i)),
+                };
+                let pin = b.sym(&format!("pin_{name}"), 1, SymKind::StubIn);
+                let e = TEx::new(Ex::Select(src, i), Ty::u(1));
+                b.assign(pin, e);
+                let io = sb_io_input(format!("u_io_{name}"), pin, reg, bit_of, clk, off);
+                b.instances.push(io);
+            }
+            to_core.insert(q.to_string(), reg);
+        }
+        to_core.insert(ci.emif_ed_in.into(), pad_in);
+        return to_core;
+    }
     if n == 0 {
         for (q, _) in strobes {
             to_core.insert(q.to_string(), port[q]);
