@@ -123,3 +123,31 @@ fn a_too_short_read_strobe_fails_the_async_contract_run() {
     let out = contract("short", "hx8k-breakout", t);
     assert!(out.contains("CONTRACT FAIL ID"), "{out}");
 }
+
+#[test]
+fn a_read_strobe_one_cycle_shorter_than_stated_fails_the_eclkout_contract_run() {
+    // ECLKOUT board: ARE through the SB_IO input register (n = 1), the data
+    // from the core's 3rd strobe cycle, one SB_IO output register (m = 1);
+    // the bench's DSP latches the word it has seen stable through t_pad
+    // for t_su before ARE rises. Stated: (2+1+1)T + 16.5 ns = 5.49 T → 6;
+    // 5 cycles latch the pads before the FPGA drives them.
+    let mut t = stated("hx8k-breakout-eclkout");
+    assert_eq!(t.read_strobe, 6);
+    t.read_strobe -= 1;
+    let out = contract("eclkout_short_strobe", "hx8k-breakout-eclkout", t);
+    assert!(out.contains("CONTRACT FAIL ID"), "{out}");
+}
+
+#[test]
+fn a_read_hold_one_cycle_shorter_than_stated_fails_the_eclkout_contract_run() {
+    // Stated: (1+1+1)T + 10 ns = 3.9 T → 4; at 3 the FPGA still drives the
+    // bus (as the DSP sees it, t_pad after the pads) when the hold ends.
+    let mut t = stated("hx8k-breakout-eclkout");
+    assert_eq!(t.read_hold, 4);
+    t.read_hold -= 1;
+    let out = contract("eclkout_short_hold", "hx8k-breakout-eclkout", t);
+    assert!(
+        out.contains("CONTRACT FAIL bus driven after the read hold"),
+        "{out}"
+    );
+}

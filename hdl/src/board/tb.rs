@@ -4,7 +4,10 @@
 //!   tb: oscillator/ECLKOUT ─▶ jcservo_top ◀─▶ emif_ed (TB drives only while writing)
 //!       DSP bus-functional model with the minimum EMIF timing (`emif`), on a
 //!       100 MHz EMIF clock unrelated to the core clock (asynchronous boards)
-//!       or on ECLKOUT's falling edges (synchronous boards)
+//!       or TB_DSP_OUTPUT_DELAY_NS after ECLKOUT's rising edges (synchronous
+//!       boards: the top samples each change at the next edge); it sees `ed`
+//!       through the pad budget t_pad and latches a read t_su before ARE
+//!       rises (the budgets the timing is derived with)
 //!       encoder A/B stepping, SPI frame capture on dac_*, dsp_irq ticks
 //! ```
 //!
@@ -15,7 +18,8 @@
 //! DAC_CODE write sends frame 0x039000 (command 0011, code 0x9000) and
 //! `drv_enable_n` falls; 1200 back-to-back TICK_TIME reads across ticks
 //! each read a whole snapshot, no read word changing while driven (SPEC
-//! §2.1); `drv_pump` toggles while armed; a WATCHDOG write
+//! §2.1); at the end of every read hold the bus is released as the DSP
+//! sees it (t_pad after the pads); `drv_pump` toggles while armed; a WATCHDOG write
 //! while armed is ignored and sets STATUS.WR_LOCKED (SPEC §2.1); with
 //! WATCHDOG = 2 (written before arming) and no further DAC_CODE write the
 //! watchdog latches FAULT: `drv_enable_n` rises, `dac_clr_n` pulses low,
@@ -23,11 +27,18 @@
 //! OUT_EN = 0, and a midscale frame 0x038000 goes out. The bench prints
 //! `CONTRACT PASS` or `CONTRACT FAIL <what>` lines.
 
-use super::emif::EmifTiming;
+use super::emif::{EmifTiming, DSP_READ_SETUP_NS, PAD_NS};
 use super::{clock_port, Board, BusClocking};
 
 /// EMIF clock of the bus-functional model on asynchronous boards (Hz).
 pub const TB_EMIF_HZ: f64 = 100e6;
+
+/// On synchronous boards the bus-functional model changes its outputs this
+/// long after ECLKOUT rises (ns). Not the C6713's output-delay figure
+/// (jcservo has no data sheet for it): any delay between the input
+/// register's hold and T minus its setup gives the same cycles, which is
+/// what the timing derivation assumes (`emif`: sampled at the next edge).
+pub const TB_DSP_OUTPUT_DELAY_NS: f64 = 1.0;
 
 /// The test bench for `board` (core clock `core_hz`) using EMIF phases `t`.
 pub fn contract_tb(board: &Board, core_hz: f64, t: EmifTiming) -> String {
@@ -81,14 +92,26 @@ module tb;
 }
 
 /// The DSP's bus cycles: `cyc` (one EMIF clock), `wr` and `rd` with the
-/// phases of `t`.
+/// phases of `t`; the DSP sees the bus `PAD_NS` after the pads (`ed_pad`)
+/// and latches a read word that has been stable there `DSP_READ_SETUP_NS`
+/// before ARE rises (`ed_latch`: both inertial, so a word that changed
+/// within the window is not latched).
 fn bus_tasks(bus: BusClocking, t: EmifTiming) -> String {
     let cyc = match bus {
         BusClocking::Asynchronous => format!("#({})", (1e12 / TB_EMIF_HZ).round() as u64),
-        BusClocking::Synchronous => "@(negedge clk_in)".to_string(),
+        BusClocking::Synchronous => format!(
+            "begin @(posedge clk_in); #({}); end",
+            (TB_DSP_OUTPUT_DELAY_NS * 1e3).round() as u64
+        ),
     };
+    let pad_ps = (PAD_NS * 1e3).round() as u64;
+    let latch_ps = ((PAD_NS + DSP_READ_SETUP_NS) * 1e3).round() as u64;
     format!(
-        r#"    task cyc(input integer n);
+        r#"    wire [31:0] ed_pad, ed_latch;
+    assign #({pad_ps}) ed_pad = ed;
+    assign #({latch_ps}) ed_latch = ed;
+    integer busy = 0;
+    task cyc(input integer n);
         integer k;
         begin
             for (k = 0; k < n; k = k + 1) {cyc};
@@ -126,9 +149,10 @@ fn bus_tasks(bus: BusClocking, t: EmifTiming) -> String {
                     else if (ed !== rd_first) torn = torn + 1;
                 end
             end
-            d = ed;
+            d = ed_latch;
             are_n = 1'b1;
             cyc({rh});
+            if (ed_pad !== 32'bz) busy = busy + 1;
             aoe_n = 1'b1; ce_n = 1'b1;
             cyc(2);
         end
@@ -175,11 +199,12 @@ const MODELS: &str = r#"    // Quadrature: (A,B) 00 -> 10 -> 11 -> 01 -> 00 coun
     realtime tc0, tc1;
 "#;
 
-/// The checks, in order, then `CONTRACT PASS` (the core clock period is
-/// checked against `core_hz`).
+/// The checks, in order, the bus released after every read hold, then
+/// `CONTRACT PASS` (the core clock period is checked against `core_hz`).
 fn checks(core_hz: f64, cyc_ps: f64, t: EmifTiming) -> String {
     format!(
-        "    initial begin\n{}{}{}        if (fails == 0) $display(\"CONTRACT PASS frames=%0d\", frames);\n        \
+        "    initial begin\n{}{}{}        if (busy != 0) fail(\"bus driven after the read hold\", busy, 0);\n        \
+         if (fails == 0) $display(\"CONTRACT PASS frames=%0d\", frames);\n        \
          $finish;\n    end\nendmodule\n`default_nettype wire\n",
         clock_id_and_counts(core_hz),
         whole_reads(core_hz, cyc_ps, t),
