@@ -115,3 +115,35 @@ fn the_firmware_programs_the_boards_emif_timing_before_its_first_access() {
     assert_eq!(log[1].cycle - log[0].cycle, 2 + 8 + 6);
     assert_eq!(log[2].cycle - log[1].cycle, 2 + 2 + 2, "a write after it");
 }
+
+/// The ECLKOUT board top: the strobes, address and data in the SB_IO input
+/// registers (1 stage in), 1 I/O-cell register out; read 1/6/4, write
+/// 1/1/1 cycles of ECLKOUT = the core clock.
+fn eclkout() -> BoardBus {
+    BoardBus {
+        name: "hx8k-breakout-eclkout".into(),
+        input_stages: 1,
+        output_stages: 1,
+        read: t(1, 6, 4),
+        write: t(1, 1, 1),
+    }
+}
+
+#[test]
+fn the_loop_runs_behind_the_eclkout_input_registers_at_the_board_timing() {
+    let b = eclkout();
+    let r = cosim(&config(b.clone(), b.read, b.write)).unwrap();
+    assert!(r.stats.bus_errors.is_empty(), "{:?}", r.stats.bus_errors);
+    assert_ne!(r.stats.end_status & regs::STATUS_ARMED, 0);
+    // a 1-cycle write strobe still reaches the core once through the
+    // input register: the DAC frames of every sample period went out
+    let periods = (0.02 * 90e6 / 8192.0) as u64;
+    assert!(r.stats.frames >= periods, "{} frames", r.stats.frames);
+    // the core's own read strobe of 4 is too short behind the registers:
+    // the data reaches the pins 1 + 1 cycles later than at the core
+    let mut lax = eclkout();
+    lax.read = t(1, 4, 1);
+    let e = cosim(&config(lax, t(1, 4, 4), b.write))
+        .expect_err("the start-up's ID read must fail behind the registers");
+    assert!(e.contains("ID"), "{e}");
+}
