@@ -1,8 +1,10 @@
 //! `jcservo build --board hx8k-breakout` end to end (Yosys → nextpnr-ice40
 //! → icepack → icetime): a bitstream at the core clock with the board's
 //! pads and PLL, and a clock the design cannot make rejected by icetime's
-//! figure with no `jcservo.bin` left behind. One nextpnr run each (seed
-//! 1). Missing tools (package fpga-icestorm) fail the tests loudly.
+//! figure with no `jcservo.bin` left behind; `hx8k-breakout-eclkout` meets
+//! ECLKOUT with no EMIF input on a fabric path from its pad. One nextpnr
+//! run each (seed 1). Missing tools (package fpga-icestorm) fail the tests
+//! loudly.
 
 mod common;
 use common::{bin, scratch};
@@ -114,4 +116,49 @@ fn build_rejects_a_core_clock_the_design_cannot_make() {
     assert!(has_sync_word(&kept));
     assert!(!so.contains("bitstream "), "{so}");
     assert!(so.contains("target 150.00 MHz"), "{so}");
+}
+
+#[test]
+fn the_eclkout_build_registers_the_bus_inputs_in_their_io_cells() {
+    let d = scratch("build_eclkout");
+    let out = d.join("out");
+    let r = bin()
+        .args(["build", "--board", "hx8k-breakout-eclkout", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&r.stdout),
+        String::from_utf8_lossy(&r.stderr),
+    );
+    assert!(r.status.success(), "{so}\n{se}");
+    let log = std::fs::read_to_string(out.join("top/build/nextpnr.log")).unwrap();
+    // every strobe and address pin is its input-only SB_IO's pad
+    for (pin, cell) in [
+        ("emif_ce_n", "u_io_ce_n"),
+        ("emif_aoe_n", "u_io_aoe_n"),
+        ("emif_are_n", "u_io_are_n"),
+        ("emif_awe_n", "u_io_awe_n"),
+        ("emif_ea[0]", "u_io_ea0"),
+        ("emif_ea[4]", "u_io_ea4"),
+    ] {
+        assert!(
+            log.contains(&format!("{pin} feeds SB_IO {cell}, removing")),
+            "{pin}: {log}"
+        );
+    }
+    // the post-route pad-to-flop paths: none starts at an EMIF pad (the
+    // input register is inside the I/O cell), only the encoder and probe
+    // inputs into their synchronisers remain
+    let report = log
+        .rsplit("Critical path report for cross-domain path '<async>' -> 'posedge clk':")
+        .next()
+        .and_then(|r| r.split("\n\n").next())
+        .unwrap_or_else(|| panic!("no <async> -> clk report: {log}"));
+    let source = report
+        .lines()
+        .find_map(|l| l.split("Source ").nth(1))
+        .unwrap_or_else(|| panic!("no source: {report}"));
+    assert!(!source.starts_with("emif_"), "{report}");
+    assert!(!out.join("top/build/jcservo.timing-failed.bin").exists());
 }
