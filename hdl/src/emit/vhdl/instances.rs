@@ -1,7 +1,7 @@
 //! VHDL instances: component declarations of black-box primitives and the
 //! instantiations with their generic and port maps.
 
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
 
 use super::{dir, ptype, P};
 use crate::emit::ir::Param;
@@ -31,17 +31,24 @@ fn param_type(v: &Param) -> String {
 impl P<'_> {
     /// Component declarations of the black-box primitives instantiated in
     /// the module (one per primitive, generics typed from the first
-    /// instance).
+    /// instance). Every instance of a primitive must declare the same
+    /// ports: one component serves them all.
     pub(super) fn components(&mut self) {
         let m = self.m;
-        let mut done = BTreeSet::new();
+        let mut done = BTreeMap::new();
         for inst in &m.instances {
             let Some(ports) = &inst.black_box else {
                 continue;
             };
-            if !done.insert(inst.module.clone()) {
+            if let Some(first) = done.get(&inst.module) {
+                assert_eq!(
+                    first, ports,
+                    "{}: black box {} declared with other ports than its first instance",
+                    inst.label, inst.module
+                );
                 continue;
             }
+            done.insert(inst.module.clone(), ports.clone());
             self.line(
                 1,
                 "-- Vendor primitive (black box: the vendor library provides it)",
