@@ -34,7 +34,7 @@
 //! DSP drove it). At the core's own ports (no pads, no registers) the
 //! SPEC §2 figures hold: [`CORE_PORTS`].
 //!
-//! | bus | n | m | write s/t/h | read setup | read strobe | read hold |
+//! | bus (T = 11.11 ns) | n | m | write s/t/h | read setup | read strobe | read hold |
 //! |---|---|---|---|---|---|---|
 //! | asynchronous, 100 MHz EMIF | 2 | 1 | 2/2/2 | 2 | 8 | 6 |
 //! | synchronous (ECLKOUT = T) | 1 | 1 | 1/1/1 | 1 | 6 | 4 |
