@@ -30,8 +30,23 @@ fn write(d: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
-/// Runs the contract bench of `board_name`; returns the simulator output.
+/// Runs the contract bench of `board_name` to its end; returns the
+/// simulator output.
 fn contract(label: &str, board_name: &str, timing: emif::EmifTiming) -> String {
+    run_contract(label, board_name, timing, false)
+}
+
+/// The contract bench up to its first failure (`+first_fail`).
+fn contract_to_first_fail(label: &str, board_name: &str, timing: emif::EmifTiming) -> String {
+    run_contract(label, board_name, timing, true)
+}
+
+fn run_contract(
+    label: &str,
+    board_name: &str,
+    timing: emif::EmifTiming,
+    first_fail: bool,
+) -> String {
     let cfg = CoreConfig::default();
     let b = board::by_name(board_name).unwrap();
     let h = Header::jcservo(vec![]);
@@ -73,6 +88,7 @@ fn contract(label: &str, board_name: &str, timing: emif::EmifTiming) -> String {
     let run = Command::new("vvp")
         .current_dir(&d)
         .args(["-n", "sim.vvp"])
+        .args(first_fail.then_some("+first_fail"))
         .output()
         .expect("vvp is required (Debian package iverilog)");
     format!(
@@ -120,7 +136,7 @@ fn a_too_short_read_strobe_fails_the_async_contract_run() {
     // the FPGA drives them.
     let mut t = stated("hx8k-breakout");
     t.read_strobe = 4;
-    let out = contract("short", "hx8k-breakout", t);
+    let out = contract_to_first_fail("short", "hx8k-breakout", t);
     assert!(out.contains("CONTRACT FAIL ID"), "{out}");
 }
 
@@ -134,7 +150,7 @@ fn a_read_strobe_one_cycle_shorter_than_stated_fails_the_eclkout_contract_run() 
     let mut t = stated("hx8k-breakout-eclkout");
     assert_eq!(t.read_strobe, 6);
     t.read_strobe -= 1;
-    let out = contract("eclkout_short_strobe", "hx8k-breakout-eclkout", t);
+    let out = contract_to_first_fail("eclkout_short_strobe", "hx8k-breakout-eclkout", t);
     assert!(out.contains("CONTRACT FAIL ID"), "{out}");
 }
 
@@ -145,7 +161,7 @@ fn a_read_hold_one_cycle_shorter_than_stated_fails_the_eclkout_contract_run() {
     let mut t = stated("hx8k-breakout-eclkout");
     assert_eq!(t.read_hold, 4);
     t.read_hold -= 1;
-    let out = contract("eclkout_short_hold", "hx8k-breakout-eclkout", t);
+    let out = contract_to_first_fail("eclkout_short_hold", "hx8k-breakout-eclkout", t);
     assert!(
         out.contains("CONTRACT FAIL bus driven after the read hold"),
         "{out}"

@@ -25,7 +25,9 @@
 //! watchdog latches FAULT: `drv_enable_n` rises, `dac_clr_n` pulses low,
 //! `drv_pump` holds 0, STATUS shows WDT_TRIP and FAULT, CONTROL reads
 //! OUT_EN = 0, and a midscale frame 0x038000 goes out. The bench prints
-//! `CONTRACT PASS` or `CONTRACT FAIL <what>` lines.
+//! `CONTRACT PASS` or `CONTRACT FAIL <what>` lines; run with `+first_fail`
+//! it ends at the first failure (the bus left driven after a read hold
+//! included), which is all a run expected to fail needs.
 
 use super::emif::{EmifTiming, DSP_READ_SETUP_NS, PAD_NS};
 use super::{clock_port, Board, BusClocking};
@@ -84,6 +86,7 @@ module tb;
         begin
             $display("CONTRACT FAIL %0s: got %h want %h", what, got, want);
             fails = fails + 1;
+            if ($test$plusargs("first_fail")) $finish;
         end
     endtask
 "#,
@@ -152,7 +155,10 @@ fn bus_tasks(bus: BusClocking, t: EmifTiming) -> String {
             d = ed_latch;
             are_n = 1'b1;
             cyc({rh});
-            if (ed_pad !== 32'bz) busy = busy + 1;
+            if (ed_pad !== 32'bz) begin
+                busy = busy + 1;
+                if ($test$plusargs("first_fail")) fail("bus driven after the read hold", busy, 0);
+            end
             aoe_n = 1'b1; ce_n = 1'b1;
             cyc(2);
         end
