@@ -55,6 +55,7 @@ use crate::sampler::{Sampler, SamplerIn, SamplerOut};
 use crate::trace::{SigDef, Val};
 
 mod access;
+mod counts;
 mod fast;
 mod ports;
 

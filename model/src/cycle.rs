@@ -74,8 +74,16 @@ pub trait CoreCycle {
         let _ = i;
         None
     }
+    /// [`plan_reads`](CoreCycle::plan_reads) for a run that may go on
+    /// through the core's internal events that change no output
+    /// ([`JcservoCore::plan_counts`]: the encoder's counts, for a core
+    /// that keeps no probe); by default `plan_reads`.
+    fn plan_counts(&self, i: &CoreIn) -> Option<ReadsPlan> {
+        self.plan_reads(i)
+    }
     /// [`advance_reads`](CoreCycle::advance_reads) with the plan
-    /// [`plan_reads`](CoreCycle::plan_reads) gave in this state for the
+    /// [`plan_reads`](CoreCycle::plan_reads) or
+    /// [`plan_counts`](CoreCycle::plan_counts) gave in this state for the
     /// same `i`; by default `advance_reads`.
     fn advance_reads_planned(
         &mut self,
@@ -137,6 +145,9 @@ impl CoreCycle for JcservoCore {
     fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {
         JcservoCore::plan_reads(self, i)
     }
+    fn plan_counts(&self, i: &CoreIn) -> Option<ReadsPlan> {
+        JcservoCore::plan_counts(self, i)
+    }
 
     fn advance_reads_planned(
         &mut self,
@@ -197,6 +208,9 @@ macro_rules! forward_core_cycle {
 
             fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {
                 (**self).plan_reads(i)
+            }
+            fn plan_counts(&self, i: &CoreIn) -> Option<ReadsPlan> {
+                (**self).plan_counts(i)
             }
 
             fn advance_reads_planned(

@@ -461,6 +461,52 @@ impl Encoder {
         self.last_q = QuadDecoderOut::default();
     }
 
+    /// Up to `len` cycles of the encoder alone with `i` held: jumped to
+    /// each of its own events ([`next_event`](Self::next_event)) and
+    /// stepped there, the state that of stepping every cycle. It stops
+    /// after the first stepped cycle whose edge changes what the other
+    /// blocks of the core see ([`Encoder::seen`]: the qerr, overspeed,
+    /// index and probe pulses, INDEX_POS, PROBE_POS); a counted step
+    /// (`position`, `count`, `edge_time`, `edge_pulse`) does not stop it.
+    /// Returns the cycles run (≥ 1 for `len` ≥ 1).
+    ///
+    /// ```text
+    ///  A/B change ── jump N+2 ── step (count) ── step (pulse falls) ── jump to len
+    /// ```
+    pub(crate) fn run_alone(&mut self, i: &EncoderIn, len: u64) -> u64 {
+        let seen = self.seen();
+        let mut done = 0;
+        while done < len {
+            let ne = self.next_event(i);
+            if ne > len - done {
+                self.jump(i, len - done);
+                return len;
+            }
+            self.jump(i, ne - 1);
+            self.step(i);
+            done += ne;
+            if self.seen() != seen {
+                break;
+            }
+        }
+        done
+    }
+
+    /// The outputs other blocks of the core take from the encoder outside
+    /// a capture of the sampler: the fault unit's qerr and overspeed, the
+    /// register bank's index and probe pulses and latches.
+    fn seen(&self) -> (bool, bool, bool, bool, bool, u32, u32) {
+        (
+            self.qerr,
+            self.overspeed,
+            self.index_ev,
+            self.index_hit,
+            self.probe_ev,
+            self.index_pos,
+            self.probe_pos,
+        )
+    }
+
     // -- internal state for traces ------------------------------------------
 
     /// Filtered (a, b) of the cycle just stepped.

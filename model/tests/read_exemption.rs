@@ -7,6 +7,8 @@
 //!   stepped core: step per cycle, every cycle's outputs kept
 //!   fast core:    advance_reads / advance (probe on or off) until the hold is done
 //!   * advance_reads_len before each call = the n the call runs
+//!   * counts mode (plan_counts, probe off): at least that n, through the
+//!     encoder's counts
 //!   * every cycle of a run: the stepped outputs, emif_ed_* aside (reads mode)
 //!   * the last cycle of a run: all the stepped outputs (where a master latches)
 //!   * after each segment: every register equal (and the probe, when kept)
@@ -136,15 +138,26 @@ fn no_emif(o: CoreOut) -> CoreOut {
     }
 }
 
-/// Runs the programme on a stepped and a fast core; `reads`: the fast
-/// core runs `advance_reads` (else `advance`); `probe`: it keeps its probe.
-/// Returns (cycles, fast calls).
+/// How the fast core runs.
+#[derive(Clone, Copy, PartialEq)]
+enum Mode {
+    /// `advance`.
+    Advance,
+    /// `advance_reads`.
+    Reads,
+    /// `advance_reads_planned` with `plan_counts`.
+    Counts,
+}
+
+/// Runs the programme on a stepped and a fast core in `mode`; `probe`:
+/// the fast core keeps its probe. Returns (cycles, fast calls).
 fn run(
     cfg: &CoreConfig,
     segs: &[(CoreIn, u64)],
-    reads: bool,
+    mode: Mode,
     probe: bool,
 ) -> Result<(u64, u64), TestCaseError> {
+    let reads = mode != Mode::Advance;
     let mut stepped = JcservoCore::new(cfg).unwrap();
     let mut fast = JcservoCore::new(cfg).unwrap();
     fast.set_probe(probe);
@@ -155,13 +168,18 @@ fn run(
         let mut done = 0;
         while done < h {
             let predicted = fast.advance_reads_len(&i, h - done);
-            let (n, o) = if reads {
-                fast.advance_reads(&i, h - done)
-            } else {
-                fast.advance(&i, h - done)
+            let (n, o) = match mode {
+                Mode::Advance => fast.advance(&i, h - done),
+                Mode::Reads => fast.advance_reads(&i, h - done),
+                Mode::Counts => {
+                    let plan = fast.plan_counts(&i);
+                    fast.advance_reads_planned(&i, h - done, plan)
+                }
             };
             prop_assert!(n >= 1 && n <= h - done);
-            if reads {
+            if mode == Mode::Counts {
+                prop_assert!(predicted.is_none_or(|p| n >= p), "at least the reads plan");
+            } else if reads {
                 // None in reset: `rst`, or the first 16 cycles (SPEC §2.1)
                 let reset = i.rst || t + done < u64::from(jcservo_model::regs::POR_CYCLES);
                 prop_assert_eq!(predicted, (!reset).then_some(n), "advance_reads_len");
@@ -205,10 +223,11 @@ proptest! {
     ) {
         let cfg = CoreConfig { sample_div, filter_len, max_speed_rad_s: 1.0, ..CoreConfig::default() };
         let segs = segments(&ops);
-        let (_, with_probe) = run(&cfg, &segs, true, true)?;
-        let (_, without) = run(&cfg, &segs, true, false)?;
+        let (_, with_probe) = run(&cfg, &segs, Mode::Reads, true)?;
+        let (_, without) = run(&cfg, &segs, Mode::Reads, false)?;
         prop_assert_eq!(without, with_probe, "the probe changes no run length");
-        run(&cfg, &segs, false, false)?;
+        run(&cfg, &segs, Mode::Advance, false)?;
+        run(&cfg, &segs, Mode::Counts, false)?;
     }
 }
 
@@ -266,6 +285,51 @@ fn a_read_is_one_call_per_phase() {
     };
     assert_eq!(read(true), 3);
     assert!(read(false) >= 6, "advance: {} calls", read(false));
+}
+
+/// An encoder count on a core at rest: `advance_reads` stops at the
+/// count and at its pulse (3 calls), a run planned with `plan_counts`
+/// goes through both (1 call, the same registers).
+#[test]
+fn a_count_is_one_call_with_plan_counts() {
+    let cfg = CoreConfig {
+        sample_div: 8192,
+        ..CoreConfig::default()
+    };
+    let calls = |counts: bool| {
+        let mut c = JcservoCore::new(&cfg).unwrap();
+        c.set_probe(false);
+        let mut t = 0;
+        while t < 2000 {
+            t += c.advance(&CoreIn::default(), 2000 - t).0;
+        }
+        let moved = CoreIn {
+            enc_a: true,
+            ..CoreIn::default()
+        };
+        let (mut calls, mut done) = (0, 0);
+        while done < 1000 {
+            let plan = if counts {
+                c.plan_counts(&moved)
+            } else {
+                c.plan_reads(&moved)
+            };
+            done += c.advance_reads_planned(&moved, 1000 - done, plan).0;
+            calls += 1;
+        }
+        (calls, c)
+    };
+    let (slow, a) = calls(false);
+    let (fast, b) = calls(true);
+    assert_eq!((slow, fast), (3, 1));
+    let mut stepped = JcservoCore::new(&cfg).unwrap();
+    for k in 0..3000 {
+        stepped.step(&CoreIn {
+            enc_a: k >= 2000,
+            ..CoreIn::default()
+        });
+    }
+    assert!(a.same_registers(&stepped) && b.same_registers(&stepped));
 }
 
 #[test]

@@ -13,13 +13,18 @@ use crate::sampler::SamplerIn;
 /// register bank's inputs over it (`None` when it is one cycle).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ReadsPlan {
-    ne: u64,
-    ri: Option<EmifRegsIn>,
+    pub(super) ne: u64,
+    pub(super) ri: Option<EmifRegsIn>,
+    /// For [`JcservoCore::plan_counts`]: the bound of the blocks but the
+    /// encoder and the register bank, when the encoder alone ends the run
+    /// before it, and the bank's inputs (module `counts`).
+    pub(super) counts: Option<(u64, EmifRegsIn)>,
 }
 
 impl ReadsPlan {
     /// The cycles [`JcservoCore::advance_reads_planned`] runs for
-    /// `max_cycles` (= [`JcservoCore::advance_reads_len`]).
+    /// `max_cycles` (= [`JcservoCore::advance_reads_len`]); at least
+    /// these with a plan of [`JcservoCore::plan_counts`].
     pub fn cycles(&self, max_cycles: u64) -> u64 {
         self.ne.min(max_cycles)
     }
@@ -152,15 +157,40 @@ impl JcservoCore {
     /// length first ([`advance_reads_len`](Self::advance_reads_len)) does
     /// not have the core find it twice.
     pub fn plan_reads(&self, i: &CoreIn) -> Option<ReadsPlan> {
-        (!self.reset_now(i)).then(|| {
-            let (ne, ri) = self.next_event_reads(i);
-            ReadsPlan { ne, ri }
-        })
+        self.plan_with(i, false)
+    }
+
+    /// [`plan_reads`](Self::plan_reads), and with `counts` the bound of
+    /// a run through the encoder's own events ([`JcservoCore::plan_counts`]).
+    pub(super) fn plan_with(&self, i: &CoreIn, counts: bool) -> Option<ReadsPlan> {
+        if self.reset_now(i) {
+            return None;
+        }
+        let Some((others, enc, ri)) = self.next_event_split(i, false) else {
+            return Some(ReadsPlan {
+                ne: 1,
+                ri: None,
+                counts: None,
+            });
+        };
+        let settles = self.regs.settles(&ri);
+        let counts = (counts && !self.probe_on && enc < others && settles).then_some((others, ri));
+        let (ne, ri) = match others.min(enc) {
+            1 => (1, None),
+            n if settles => (n, Some(ri)),
+            n => match n.min(self.regs.next_event(&ri)) {
+                1 => (1, None),
+                n => (n, Some(ri)),
+            },
+        };
+        Some(ReadsPlan { ne, ri, counts })
     }
 
     /// [`advance_reads`](Self::advance_reads) with the plan
     /// [`plan_reads`](Self::plan_reads) gave in this state for the same
-    /// `i` (`None`: as `advance_reads`).
+    /// `i` (`None`: as `advance_reads`); with one of
+    /// [`plan_counts`](Self::plan_counts), a run that may go on through
+    /// the encoder's events (module `counts`).
     pub fn advance_reads_planned(
         &mut self,
         i: &CoreIn,
@@ -173,8 +203,16 @@ impl JcservoCore {
                     max_cycles >= 1,
                     "advance_reads: max_cycles must be at least 1, got {max_cycles}"
                 );
-                debug_assert!(self.plan_reads(i) == Some(p), "a plan of another state");
-                self.run_reads(i, max_cycles, p)
+                debug_assert!(
+                    self.plan_with(i, p.counts.is_some()) == Some(p),
+                    "a plan of another state"
+                );
+                match p.counts {
+                    Some((others, ri)) if others.min(max_cycles) > p.ne => {
+                        self.run_counts(i, max_cycles.min(others), others, ri)
+                    }
+                    _ => self.run_reads(i, max_cycles, p),
+                }
             }
             None => self.advance_reads(i, max_cycles),
         }
@@ -183,7 +221,7 @@ impl JcservoCore {
     /// The run of [`advance_reads`](Self::advance_reads) out of reset, from
     /// its plan.
     fn run_reads(&mut self, i: &CoreIn, max_cycles: u64, plan: ReadsPlan) -> (u64, CoreOut) {
-        let ReadsPlan { ne, ri } = plan;
+        let ReadsPlan { ne, ri, .. } = plan;
         let n = ne.min(max_cycles);
         // without a probe, a run cut by max_cycles ends without a step
         let skip_last = !self.probe_on && n < ne;
@@ -309,31 +347,8 @@ impl JcservoCore {
     /// [`next_event`](Self::next_event), in frame mode with `frames`
     /// ([`advance_frames`](Self::advance_frames)).
     fn next_event_in(&self, i: &CoreIn, frames: bool) -> u64 {
-        self.next_event_with(i, frames, false).0
-    }
-
-    /// [`next_event`](Self::next_event) with the read-data exemption
-    /// ([`advance_reads`](Self::advance_reads)), and the register bank's
-    /// inputs of this cycle, constant over the run (`None` when it is one
-    /// cycle).
-    fn next_event_reads(&self, i: &CoreIn) -> (u64, Option<EmifRegsIn>) {
-        self.next_event_with(i, false, true)
-    }
-
-    /// The least of the blocks' next events; with `reads`, a register bank
-    /// that [`settles`](crate::emif::EmifRegs::settles) counts as at rest,
-    /// and its inputs are returned (`None` when a block stopped first).
-    fn next_event_with(&self, i: &CoreIn, frames: bool, reads: bool) -> (u64, Option<EmifRegsIn>) {
-        let Some((n, ri)) = self.next_event_others(i, frames) else {
-            return (1, None);
-        };
-        if reads && self.regs.settles(&ri) {
-            return (n, Some(ri));
-        }
-        match n.min(self.regs.next_event(&ri)) {
-            1 => (1, None),
-            n => (n, Some(ri)),
-        }
+        self.next_event_others(i, frames)
+            .map_or(1, |(n, ri)| n.min(self.regs.next_event(&ri)))
     }
 
     /// The least of the next events of every block but the register bank,
@@ -341,6 +356,20 @@ impl JcservoCore {
     /// The bank's outputs the others see (CONTROL bits, DAC_CODE, the
     /// pulses, ENC_CONFIG) are its registers of this cycle.
     pub(super) fn next_event_others(&self, i: &CoreIn, frames: bool) -> Option<(u64, EmifRegsIn)> {
+        let (n, enc, ri) = self.next_event_split(i, frames)?;
+        let n = n.min(enc);
+        (n > 1).then_some((n, ri))
+    }
+
+    /// [`next_event_others`](Self::next_event_others) in two parts: the
+    /// least of the fault unit's, the DAC's and the sampler's next events
+    /// (`None` when it is 1, or in reset), the encoder's, and the bank's
+    /// inputs.
+    pub(super) fn next_event_split(
+        &self,
+        i: &CoreIn,
+        frames: bool,
+    ) -> Option<(u64, u64, EmifRegsIn)> {
         if self.reset_now(i) {
             return None;
         }
@@ -374,8 +403,8 @@ impl JcservoCore {
         if n == 1 {
             return None;
         }
-        let n = n.min(self.encoder.next_event(&encoder_in(false, i, &r)));
-        (n > 1).then(|| (n, self.regs_in(false, i, &e, &s, &f, &d)))
+        let enc = self.encoder.next_event(&encoder_in(false, i, &r));
+        Some((n, enc, self.regs_in(false, i, &e, &s, &f, &d)))
     }
 
     /// `n` cycles in closed form, `n < next_event(i)`: the blocks that move
@@ -385,6 +414,11 @@ impl JcservoCore {
     pub(super) fn jump(&mut self, i: &CoreIn, n: u64, frames: bool) {
         let r = self.regs.outputs();
         self.encoder.jump(&encoder_in(false, i, &r), n);
+        self.jump_others(n, frames);
+    }
+
+    /// [`jump`](Self::jump) of the sampler, the fault unit and the DAC.
+    pub(super) fn jump_others(&mut self, n: u64, frames: bool) {
         self.sampler.jump(n);
         self.fault.jump(n);
         if frames {

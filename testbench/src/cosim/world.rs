@@ -57,7 +57,9 @@
 //! that has passed), nothing looks at single cycles and three more rules hold:
 //! * runs use [`CoreCycle::advance_reads`]: the EMIF data pins may change
 //!   inside a run (the master looks at them in a phase's last cycle
-//!   only), so a bus phase is one call;
+//!   only), so a bus phase is one call; planned with
+//!   [`CoreCycle::plan_counts`], a run also goes on through the core's
+//!   encoder counts, which change no output;
 //! * the core keeps no probe ([`CoreCycle::set_probe`]): a run cut by the
 //!   rig's next event ends without a step;
 //! * disturbance sub-steps inside the run the core would make
@@ -433,7 +435,7 @@ impl<C: CoreCycle> World<C> {
                 } else if self.hook_done() {
                     // the EMIF data pins matter in a run's last cycle only
                     // (the master latches there), unless a hook records them
-                    let plan = self.core.plan_reads(i);
+                    let plan = self.core.plan_counts(i);
                     let limit = self.substeps_ahead(plan, limit, max);
                     self.core.advance_reads_planned(i, limit, plan)
                 } else {
@@ -514,7 +516,7 @@ impl<C: CoreCycle> World<C> {
 
     /// A run from `self.cycle` of `limit` cycles that a disturbance
     /// sub-step cuts: the sub-steps inside the run the core would make
-    /// with `max` ([`CoreCycle::plan_reads`]) are applied to the
+    /// with `max` (at least [`ReadsPlan::cycles`]) are applied to the
     /// plant now, each at its cycle, as long as the encoder's A/B cannot
     /// change up to it; returns the run's new limit (the next sub-step,
     /// A/B change or other event after them). The disturbance is known
