@@ -48,8 +48,25 @@ pub enum Disturbance {
 
 /// Unit triangle wave of the phase x (periods): 0 at x = 0, +1 at ¼, −1 at ¾.
 pub fn tri(x: f64) -> f64 {
-    let p = (x - 0.25).rem_euclid(1.0);
+    let p = rem_euclid_1(x - 0.25);
     4.0 * (p - 0.5).abs() - 1.0
+}
+
+/// `y.rem_euclid(1.0)`, bit for bit, without the software `fmod` below
+/// 2⁵² in magnitude: there trunc(y) is `y as i64` and y − trunc(y) is
+/// exact (the fraction of y is representable), which is fmod(y, 1) up
+/// to the sign of a zero (fmod keeps y's).
+fn rem_euclid_1(y: f64) -> f64 {
+    if y.abs() < 4_503_599_627_370_496.0 {
+        let r = (y - (y as i64) as f64).copysign(y);
+        if r < 0.0 {
+            r + 1.0
+        } else {
+            r
+        }
+    } else {
+        y.rem_euclid(1.0) // NaN, ±inf, integers
+    }
 }
 
 impl Disturbance {
@@ -137,6 +154,35 @@ impl Disturbance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rem_euclid_1_is_the_standard_librarys_bit_for_bit() {
+        let mut ys = vec![
+            0.0, -0.0, 1.0, -1.0, -0.25, 0.75, 1e-300, -1e-300, 4.5e15, -4.5e15,
+        ];
+        ys.extend([
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            2f64.powi(52) - 0.5,
+        ]);
+        let mut r = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..200_000 {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            let m = (r >> 11) as f64 / (1u64 << 53) as f64;
+            let y = (m - 0.5) * 10f64.powi((r % 40) as i32 - 20);
+            ys.extend([y, y.round(), -y.round()]);
+        }
+        for y in ys {
+            let (a, b) = (rem_euclid_1(y), y.rem_euclid(1.0));
+            assert!(
+                a.to_bits() == b.to_bits() || a.is_nan() && b.is_nan(),
+                "{y:e}: {a:e} vs {b:e}"
+            );
+        }
+    }
 
     #[test]
     fn thesis_triangle_shape() {
