@@ -58,23 +58,63 @@ use crate::plant::PlantConfig;
 pub fn phi12(a: f64, tau: f64) -> (f64, f64) {
     let x = a * tau;
     if x <= 1.0 {
-        // Σ (−x)^k/(k+1)! and Σ (−x)^k/(k+2)!, alternating and decreasing
-        let (mut g1, mut g2) = (1.0, 0.5);
-        let mut term = 1.0; // (−x)^k / k!
-        for k in 1..40 {
-            term *= -x / k as f64;
-            let t1 = term / (k + 1) as f64;
-            let t2 = t1 / (k + 2) as f64;
-            g1 += t1;
-            g2 += t2;
-            if t1.abs() <= 1e-18 * g1 {
-                break;
-            }
-        }
+        let (g1, g2) = series12(x);
         (tau * g1, tau * tau * g2)
     } else {
         let p1 = -(-x).exp_m1() / a;
         (p1, (tau - p1) / a)
+    }
+}
+
+/// Σ (−x)^k/(k+1)! and Σ (−x)^k/(k+2)! (alternating and decreasing for
+/// 0 ≤ x ≤ 1), summed up to the first term of the first below 10⁻¹⁸ of
+/// it: term_k = term_{k−1}·(−x/k), t1 = term_k/(k+1), t2 = t1/(k+2).
+/// The first four terms are written out, a division by 1, 2 or 4 as
+/// the product by 1, ½ or ¼ (the same value: powers of two).
+fn series12(x: f64) -> (f64, f64) {
+    let mut s = Series {
+        g1: 1.0,
+        g2: 0.5,
+        term: 1.0,
+    };
+    if s.add(-x, |t| t * 0.5, |t| t / 3.0)
+        || s.add(-x * 0.5, |t| t / 3.0, |t| t * 0.25)
+        || s.add(-x / 3.0, |t| t * 0.25, |t| t / 5.0)
+        || s.add(-x * 0.25, |t| t / 5.0, |t| t / 6.0)
+    {
+        return (s.g1, s.g2);
+    }
+    for k in 5..40 {
+        let done = s.add(
+            -x / k as f64,
+            |t| t / (k + 1) as f64,
+            |t| t / (k + 2) as f64,
+        );
+        if done {
+            break;
+        }
+    }
+    (s.g1, s.g2)
+}
+
+/// The partial sums of [`series12`] and its last term (−x)^k/k!.
+struct Series {
+    g1: f64,
+    g2: f64,
+    term: f64,
+}
+
+impl Series {
+    /// The next term: `term·q`, its t1 = `d1(term)` and t2 = `d2(t1)`
+    /// added; whether the sum is done.
+    #[inline(always)]
+    fn add(&mut self, q: f64, d1: impl Fn(f64) -> f64, d2: impl Fn(f64) -> f64) -> bool {
+        self.term *= q;
+        let t1 = d1(self.term);
+        let t2 = d2(t1);
+        self.g1 += t1;
+        self.g2 += t2;
+        t1.abs() <= 1e-18 * self.g1
     }
 }
 
@@ -372,6 +412,45 @@ mod tests {
         }
         // a = 0: the double integrator
         assert_eq!(phi12(0.0, 3.0), (3.0, 4.5));
+    }
+
+    /// The series as first written (one loop, every division): the
+    /// reference for [`series12`].
+    fn series12_loop(x: f64) -> (f64, f64) {
+        let (mut g1, mut g2) = (1.0, 0.5);
+        let mut term = 1.0;
+        for k in 1..40 {
+            term *= -x / k as f64;
+            let t1 = term / (k + 1) as f64;
+            let t2 = t1 / (k + 2) as f64;
+            g1 += t1;
+            g2 += t2;
+            if t1.abs() <= 1e-18 * g1 {
+                break;
+            }
+        }
+        (g1, g2)
+    }
+
+    #[test]
+    fn series_with_its_first_terms_written_out_is_the_loop_bit_for_bit() {
+        let mut xs = vec![0.0, -0.0, 1.0, 0.5, 0.25, 1e-300, f64::MIN_POSITIVE / 3.0];
+        let mut r = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..200_000 {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            // magnitudes from 1e-20 to 1 (the plant's a·τ is ~1e-8)
+            let m = (r >> 11) as f64 / (1u64 << 53) as f64;
+            xs.push(10f64.powf(-20.0 * m));
+        }
+        for x in xs {
+            let (a, b) = (series12(x), series12_loop(x));
+            assert!(
+                a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits(),
+                "x = {x:e}: {a:?} vs {b:?}"
+            );
+        }
     }
 
     #[test]
