@@ -403,13 +403,12 @@ impl Encoder {
         if i.rst || pulse || self.index_ev || self.index_hit || self.probe_ev {
             return 1;
         }
-        let n = i.cfg.filter;
-        let fs = [&self.fa, &self.fb, &self.fz, &self.fp].map(|f| f.with_len(n));
+        // y does not depend on the filter length (its bypass is a register)
         let l = Levels {
-            a: fs[0].y(),
-            b: fs[1].y(),
-            z: fs[2].y(),
-            p: fs[3].y(),
+            a: self.fa.y(),
+            b: self.fb.y(),
+            z: self.fz.y(),
+            p: self.fp.y(),
         };
         let q = self.quad.next_event(&QuadDecoderIn {
             rst: self.arm != 0,
@@ -419,12 +418,13 @@ impl Encoder {
         if q == 1 || index_level(&l, &i.cfg) != self.idx_prev || l.p != self.probe_prev {
             return 1;
         }
-        let xs = [i.enc_a, i.enc_b, i.enc_z, i.probe];
-        fs.iter()
-            .zip(xs)
-            .map(|(f, x)| f.next_event(&EncFilterIn { rst: false, x }))
-            .min()
-            .expect("four filters")
+        // each filter on its own (no array of copies: it stalled the loads)
+        let n = i.cfg.filter;
+        let f = |f: &EncFilter, x| f.with_len(n).next_event(&EncFilterIn { rst: false, x });
+        f(&self.fa, i.enc_a)
+            .min(f(&self.fb, i.enc_b))
+            .min(f(&self.fz, i.enc_z))
+            .min(f(&self.fp, i.probe))
             .saturating_add(1)
     }
 
