@@ -288,9 +288,21 @@ pub fn sigma(e2: f32, e3: f32, k: f32) -> f32 {
 #[inline]
 pub fn big_e1(e2: f32, e3: f32, k: f32) -> f32 {
     let s = sigma(e2, e3, k);
-    let w = libm::fmaxf(0.5 * e3 * e3 + s * k * e2, 0.0);
+    let w = max0(0.5 * e3 * e3 + s * k * e2);
     let w32 = w * libm::sqrtf(w);
     -(e3 * e3 * e3 / 3.0 + s * k * e2 * e3 + s * w32) / (k * k)
+}
+
+/// `libm::fmaxf(x, 0.0)` inline (its rule: the other argument for a NaN,
+/// else the greater, x on a tie): the law's hot path calls it 96 times a
+/// sample.
+#[inline]
+fn max0(x: f32) -> f32 {
+    if x.is_nan() || x < 0.0 {
+        0.0
+    } else {
+        x
+    }
 }
 
 /// q = 3 − √3, the Ω box parameter.
@@ -477,6 +489,22 @@ mod tests {
 
     fn law(k: f32) -> Jctoc {
         Jctoc::new(JctocParams::new(k, 10.0).unwrap(), Model::nominal())
+    }
+
+    #[test]
+    fn max0_is_libms_fmaxf_with_zero_bit_for_bit() {
+        let special = [
+            0.0,
+            -0.0,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+        ];
+        let spread = (0..100_000u32).map(|k| f32::from_bits(k.wrapping_mul(0x9e37_79b9)));
+        for x in special.into_iter().chain(spread) {
+            assert_eq!(max0(x).to_bits(), libm::fmaxf(x, 0.0).to_bits(), "{x:e}");
+        }
     }
 
     #[test]
