@@ -287,6 +287,15 @@ impl Motion {
     /// Recomputes the overlaid A/B/Z and the probe for cycle c and how
     /// long they hold.
     fn refresh(&mut self, c: u64) {
+        if self.faultless() {
+            self.refresh_ideal();
+        } else {
+            self.refresh_overlay(c);
+        }
+    }
+
+    /// [`refresh`](Self::refresh) with the fault overlay.
+    fn refresh_overlay(&mut self, c: u64) {
         let (ia, ib) = self.enc.levels();
         let (iz, ip) = self.enc.marks_levels();
         let (ia, ib) = (ia ^ self.flipped, ib ^ self.flipped);
@@ -318,6 +327,26 @@ impl Motion {
             .last()
             .map_or(u64::MAX, |&i| self.stuck[i].start);
         self.next_slow = self.enc.next_change().min(self.fault_next).min(capture);
+    }
+
+    /// No fault configured (no glitch, stuck channel or illegal burst)
+    /// and no probe bounce: the pins are the ideal encoder's.
+    fn faultless(&self) -> bool {
+        self.glitches.is_empty()
+            && self.stuck.is_empty()
+            && self.illegal.is_empty()
+            && self.bounce == 0
+    }
+
+    /// [`refresh`](Self::refresh) without faults: what its overlay
+    /// leaves of the ideal levels (nothing flipped, inverted, overridden
+    /// or bounced; no fault edge, no capture ahead).
+    fn refresh_ideal(&mut self) {
+        let (a, b) = self.enc.levels();
+        let (z, probe) = self.enc.marks_levels();
+        self.out = Pins { a, b, z, probe };
+        self.fault_next = u64::MAX;
+        self.next_slow = self.enc.next_change();
     }
 
     /// A/B levels the FPGA samples in cycle `c`.
@@ -393,5 +422,37 @@ impl Motion {
     /// `u64::MAX` if nothing changes until the next input.
     pub fn next_event(&self) -> u64 {
         self.enc.next_change().min(self.fault_next)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Without faults the short refresh leaves what the overlay leaves, at
+    /// every cycle of a moving plant with input changes.
+    #[test]
+    fn refresh_without_faults_is_the_overlays() {
+        let enc = EncoderConfig {
+            phase_error: 0.1,
+            ..EncoderConfig::default()
+        };
+        let mut m = Motion::new(&PlantConfig::default(), &enc, 90e6).unwrap();
+        assert!(m.faultless());
+        let mut changes = 0;
+        for c in 0..200_000u64 {
+            if c % 5_000 == 0 {
+                m.set_input(c, if c < 150_000 { 3.0 } else { -3.0 });
+            }
+            m.pins(c);
+            let (mut ideal, mut overlay) = (m.clone(), m.clone());
+            ideal.refresh_ideal();
+            overlay.refresh_overlay(c);
+            assert_eq!(ideal.out, overlay.out, "cycle {c}");
+            assert_eq!(ideal.fault_next, overlay.fault_next, "cycle {c}");
+            assert_eq!(ideal.next_slow, overlay.next_slow, "cycle {c}");
+            changes += usize::from(m.enc.changed_in(c));
+        }
+        assert!(changes > 20, "the encoder moved: {changes} changes");
     }
 }
