@@ -162,6 +162,7 @@ impl EncFilter {
     // -- fast-forward (crate::event) ----------------------------------------
 
     /// At rest for input `x`: a fixed point of [`step`](Self::step).
+    #[inline]
     fn settled(&self, x: bool) -> bool {
         self.s1 == x && self.s2 == x && self.yr == x && self.cnt == 0 && self.byp == (self.n == 0)
     }
@@ -179,6 +180,7 @@ impl EncFilter {
     /// `i` held ([`crate::event`]). At rest ([`NEVER`]) once `s1 = s2 = yr =
     /// x` and `cnt = 0`; otherwise found by stepping a copy, at most
     /// N + 3 cycles (2 synchroniser + N count + 1 to clear `cnt`).
+    #[inline]
     pub fn next_event(&self, i: &EncFilterIn) -> u64 {
         if i.rst {
             return 1;
@@ -186,6 +188,13 @@ impl EncFilter {
         if self.settled(i.x) {
             return NEVER;
         }
+        self.next_change(i)
+    }
+
+    /// [`next_event`](Self::next_event) of a filter not at rest, by
+    /// stepping a copy (the at-rest answer stays inline at the caller).
+    #[inline(never)]
+    fn next_change(&self, i: &EncFilterIn) -> u64 {
         let y0 = self.y();
         let mut f = self.clone();
         let mut k = 0;
@@ -209,7 +218,17 @@ impl EncFilter {
 
     /// [`skip`](Self::skip) without the check: steps until at rest (at most
     /// N + 3 cycles), then nothing changes — exact for every `n`.
+    #[inline]
     pub(crate) fn jump(&mut self, i: &EncFilterIn, n: u64) {
+        if n != 0 && !self.settled(i.x) {
+            self.jump_moving(i, n);
+        }
+    }
+
+    /// [`jump`](Self::jump) of a filter not at rest (the at-rest case
+    /// stays inline at the caller).
+    #[inline(never)]
+    fn jump_moving(&mut self, i: &EncFilterIn, n: u64) {
         let mut left = n;
         while left != 0 && !self.settled(i.x) {
             self.step(i);
