@@ -403,13 +403,12 @@ impl Encoder {
         if i.rst || pulse || self.index_ev || self.index_hit || self.probe_ev {
             return 1;
         }
-        let n = i.cfg.filter;
-        let fs = [&self.fa, &self.fb, &self.fz, &self.fp].map(|f| f.with_len(n));
+        // y does not depend on the filter length (its bypass is a register)
         let l = Levels {
-            a: fs[0].y(),
-            b: fs[1].y(),
-            z: fs[2].y(),
-            p: fs[3].y(),
+            a: self.fa.y(),
+            b: self.fb.y(),
+            z: self.fz.y(),
+            p: self.fp.y(),
         };
         let q = self.quad.next_event(&QuadDecoderIn {
             rst: self.arm != 0,
@@ -419,12 +418,13 @@ impl Encoder {
         if q == 1 || index_level(&l, &i.cfg) != self.idx_prev || l.p != self.probe_prev {
             return 1;
         }
-        let xs = [i.enc_a, i.enc_b, i.enc_z, i.probe];
-        fs.iter()
-            .zip(xs)
-            .map(|(f, x)| f.next_event(&EncFilterIn { rst: false, x }))
-            .min()
-            .expect("four filters")
+        // each filter on its own (no array of copies: it stalled the loads)
+        let n = i.cfg.filter;
+        let f = |f: &EncFilter, x| f.with_len(n).next_event(&EncFilterIn { rst: false, x });
+        f(&self.fa, i.enc_a)
+            .min(f(&self.fb, i.enc_b))
+            .min(f(&self.fz, i.enc_z))
+            .min(f(&self.fp, i.probe))
             .saturating_add(1)
     }
 
@@ -459,6 +459,52 @@ impl Encoder {
         self.last_fa = ya;
         self.last_fb = yb;
         self.last_q = QuadDecoderOut::default();
+    }
+
+    /// Up to `len` cycles of the encoder alone with `i` held: jumped to
+    /// each of its own events ([`next_event`](Self::next_event)) and
+    /// stepped there, the state that of stepping every cycle. It stops
+    /// after the first stepped cycle whose edge changes what the other
+    /// blocks of the core see ([`Encoder::seen`]: the qerr, overspeed,
+    /// index and probe pulses, INDEX_POS, PROBE_POS); a counted step
+    /// (`position`, `count`, `edge_time`, `edge_pulse`) does not stop it.
+    /// Returns the cycles run (≥ 1 for `len` ≥ 1).
+    ///
+    /// ```text
+    ///  A/B change ── jump N+2 ── step (count) ── step (pulse falls) ── jump to len
+    /// ```
+    pub(crate) fn run_alone(&mut self, i: &EncoderIn, len: u64) -> u64 {
+        let seen = self.seen();
+        let mut done = 0;
+        while done < len {
+            let ne = self.next_event(i);
+            if ne > len - done {
+                self.jump(i, len - done);
+                return len;
+            }
+            self.jump(i, ne - 1);
+            self.step(i);
+            done += ne;
+            if self.seen() != seen {
+                break;
+            }
+        }
+        done
+    }
+
+    /// The outputs other blocks of the core take from the encoder outside
+    /// a capture of the sampler: the fault unit's qerr and overspeed, the
+    /// register bank's index and probe pulses and latches.
+    fn seen(&self) -> (bool, bool, bool, bool, bool, u32, u32) {
+        (
+            self.qerr,
+            self.overspeed,
+            self.index_ev,
+            self.index_hit,
+            self.probe_ev,
+            self.index_pos,
+            self.probe_pos,
+        )
     }
 
     // -- internal state for traces ------------------------------------------
