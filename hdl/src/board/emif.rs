@@ -136,7 +136,7 @@ impl Board {
 
     /// Whether the top's input stage is the SB_IO's own input register (a
     /// synchronous iCE40 board: strobes, address and data registered on
-    /// the core clock in the I/O cell, PIN_TYPE[1:0] = 00); elsewhere the
+    /// the core clock in the I/O cell, `PIN_TYPE[1:0]` = 00); elsewhere the
     /// input stages are fabric flops.
     pub fn sb_io_input_registers(&self) -> bool {
         self.family == super::Family::Ice40 && self.bus == BusClocking::Synchronous

@@ -13,7 +13,7 @@
 //! Rules: every SB_IO of such a top connects the same ports (one VHDL
 //! component serves them all; an I/O tile's two pads share its clocks, so
 //! each takes the core clock on both `INPUT_CLK` and `OUTPUT_CLK`); the
-//! input-only cells' output side is off (PIN_TYPE[5:2] = 0000, `D_OUT_0`
+//! input-only cells' output side is off (`PIN_TYPE[5:2]` = 0000, `D_OUT_0`
 //! and `OUTPUT_ENABLE` tied low). Their `PACKAGE_PIN` (`inout`) takes the
 //! board port through a wire `pin_<name>`: VHDL cannot associate an `in`
 //! port with an `inout` formal. The input registers have no power-up value
@@ -119,7 +119,7 @@ fn bit(port: &str, sym: usize, i: usize) -> Conn {
 
 /// SB_IO for bit `i`: registered output and OE on `clk` (PIN_TYPE
 /// 6'b1101xx), or with `clk = None` combinational (6'b1010xx); the input
-/// registered on `input_clk` when given (PIN_TYPE[1:0] = 00), else
+/// registered on `input_clk` when given (`PIN_TYPE[1:0]` = 00), else
 /// unregistered (01).
 fn sb_io(
     i: usize,
