@@ -23,11 +23,12 @@ import time
 # the longest binaries, longest first (measured on the 2-core CI machine
 # kind); any other binary runs after these, in name order
 LONG_FIRST = [
-    "cosim_hdl_loop", "board_contract", "cosim_hdl_cli", "core_equiv", "build_cli",
-    "cosim_homing", "cosim_fault_injection", "core_wrap", "blocks_formal", "encoder_equiv",
-    "sampler_equiv", "experiments_cli", "core_hdl", "emit_sim_blocks", "flow_fixtures",
-    "cosim_replay", "board_lint", "floating_soak", "cosim_fast_forward", "core_power_on",
-    "emit_blocks", "emit_t0",
+    "build_cli", "cosim_hdl_loop", "cosim_hdl_cli", "core_equiv", "blocks_formal",
+    "board_contract", "cosim_homing", "core_wrap", "cosim_fault_injection",
+    "emit_sim_blocks", "encoder_equiv", "cosim_replay", "sampler_equiv",
+    "flow_fixtures", "core_hdl", "experiments_cli", "board_lint", "cosim_fast_forward",
+    "core_power_on", "floating_soak", "emit_t0", "read_exemption", "emit_blocks",
+    "core_mutants",
 ]
 
 
