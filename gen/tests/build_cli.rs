@@ -16,6 +16,16 @@ fn has_sync_word(bytes: &[u8]) -> bool {
     bytes.windows(4).any(|w| w == SYNC)
 }
 
+/// Runs `jcservo build` with `args`; its exit code, stdout and stderr.
+fn build(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, String) {
+    let r = bin().arg("build").args(args).output().unwrap();
+    (
+        r.status.code(),
+        String::from_utf8_lossy(&r.stdout).into_owned(),
+        String::from_utf8_lossy(&r.stderr).into_owned(),
+    )
+}
+
 #[test]
 fn build_writes_a_bitstream_that_meets_the_90_mhz_core_clock() {
     let d = scratch("build_ok");
@@ -32,16 +42,13 @@ fn build_writes_a_bitstream_that_meets_the_90_mhz_core_clock() {
     std::fs::write(out.join("top/build/stale.bin"), "old").unwrap();
     let link = d.join("link");
     std::os::unix::fs::symlink(&out, &link).unwrap();
-    let r = bin()
-        .args(["build", "--board", "hx8k-breakout", "--out"])
-        .arg(&link)
-        .output()
-        .unwrap();
-    let (so, se) = (
-        String::from_utf8_lossy(&r.stdout),
-        String::from_utf8_lossy(&r.stderr),
-    );
-    assert!(r.status.success(), "{so}\n{se}");
+    let (code, so, se) = build(&[
+        "--board".as_ref(),
+        "hx8k-breakout".as_ref(),
+        "--out".as_ref(),
+        link.as_ref(),
+    ]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
     assert!(std::fs::symlink_metadata(&link)
         .unwrap()
         .file_type()
@@ -86,18 +93,15 @@ fn build_rejects_a_core_clock_the_design_cannot_make() {
     let cfg = d.join("fast.toml");
     std::fs::write(&cfg, "clk_hz = 150000000\nsclk_div = 4\n").unwrap();
     let out = d.join("out");
-    let r = bin()
-        .args(["build", "--board", "hx8k-breakout", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let (so, se) = (
-        String::from_utf8_lossy(&r.stdout),
-        String::from_utf8_lossy(&r.stderr),
-    );
-    assert_eq!(r.status.code(), Some(1), "{so}\n{se}");
+    let (code, so, se) = build(&[
+        "--board".as_ref(),
+        "hx8k-breakout".as_ref(),
+        "--config".as_ref(),
+        cfg.as_ref(),
+        "--out".as_ref(),
+        out.as_ref(),
+    ]);
+    assert_eq!(code, Some(1), "{so}\n{se}");
     let err = se
         .lines()
         .find(|l| l.starts_with("jcservo: error: "))
@@ -122,16 +126,13 @@ fn build_rejects_a_core_clock_the_design_cannot_make() {
 fn the_eclkout_build_registers_the_bus_inputs_in_their_io_cells() {
     let d = scratch("build_eclkout");
     let out = d.join("out");
-    let r = bin()
-        .args(["build", "--board", "hx8k-breakout-eclkout", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let (so, se) = (
-        String::from_utf8_lossy(&r.stdout),
-        String::from_utf8_lossy(&r.stderr),
-    );
-    assert!(r.status.success(), "{so}\n{se}");
+    let (code, so, se) = build(&[
+        "--board".as_ref(),
+        "hx8k-breakout-eclkout".as_ref(),
+        "--out".as_ref(),
+        out.as_ref(),
+    ]);
+    assert_eq!(code, Some(0), "{so}\n{se}");
     let log = std::fs::read_to_string(out.join("top/build/nextpnr.log")).unwrap();
     // every strobe and address pin is its input-only SB_IO's pad
     for (pin, cell) in [
