@@ -130,7 +130,6 @@ fn sb_io(
     clk: Option<usize>,
     input_clk: Option<usize>,
 ) -> Instance {
-    use SymKind::{In, InOut, Out};
     let mut conns = vec![
         bit("PACKAGE_PIN", ed, i),
         conn("OUTPUT_ENABLE", ed_oe),
@@ -151,28 +150,7 @@ fn sb_io(
         }
         None => 0b01,
     };
-    let mut ports = vec![
-        ("PACKAGE_PIN", InOut, 1),
-        ("OUTPUT_ENABLE", In, 1),
-        ("D_OUT_0", In, 1),
-        ("D_IN_0", Out, 1),
-    ];
-    if clk.is_some() {
-        ports.push(("OUTPUT_CLK", In, 1));
-    }
-    if input_clk.is_some() {
-        ports.push(("INPUT_CLK", In, 1));
-    }
-    Instance {
-        label: format!("u_io_ed{i}"),
-        module: "SB_IO".into(),
-        conns,
-        params: vec![
-            ("PIN_TYPE".into(), Param::Bits(6, output | input)),
-            ("PULLUP".into(), Param::Bits(1, 0)),
-        ],
-        black_box: bb(&ports),
-    }
+    sb_io_cell(format!("u_io_ed{i}"), conns, output | input)
 }
 
 /// An input-only SB_IO `label` on the 1-bit `pin` registering it on `clk`
@@ -187,33 +165,48 @@ fn sb_io_input(
     clk: usize,
     off: usize,
 ) -> Instance {
-    use SymKind::{In, InOut, Out};
+    let conns = vec![
+        conn("PACKAGE_PIN", pin),
+        conn("OUTPUT_ENABLE", off),
+        conn("D_OUT_0", off),
+        match i {
+            Some(i) => bit("D_IN_0", q, i),
+            None => conn("D_IN_0", q),
+        },
+        conn("OUTPUT_CLK", clk),
+        conn("INPUT_CLK", clk),
+    ];
+    sb_io_cell(label, conns, 0b000000)
+}
+
+/// The SB_IO ports a top connects, in declaration order, with their
+/// directions.
+const SB_IO_PORTS: [(&str, SymKind); 6] = [
+    ("PACKAGE_PIN", SymKind::InOut),
+    ("OUTPUT_ENABLE", SymKind::In),
+    ("D_OUT_0", SymKind::In),
+    ("D_IN_0", SymKind::Out),
+    ("OUTPUT_CLK", SymKind::In),
+    ("INPUT_CLK", SymKind::In),
+];
+
+/// An SB_IO `label` with `conns`, PIN_TYPE `pin_type` and no pull-up; its
+/// black box declares the [`SB_IO_PORTS`] it connects.
+fn sb_io_cell(label: String, conns: Vec<Conn>, pin_type: u128) -> Instance {
+    let ports: Vec<(&str, SymKind, usize)> = SB_IO_PORTS
+        .iter()
+        .filter(|(name, _)| conns.iter().any(|c| c.port == *name))
+        .map(|(name, dir)| (*name, dir.clone(), 1))
+        .collect();
     Instance {
         label,
         module: "SB_IO".into(),
-        conns: vec![
-            conn("PACKAGE_PIN", pin),
-            conn("OUTPUT_ENABLE", off),
-            conn("D_OUT_0", off),
-            match i {
-                Some(i) => bit("D_IN_0", q, i),
-                None => conn("D_IN_0", q),
-            },
-            conn("OUTPUT_CLK", clk),
-            conn("INPUT_CLK", clk),
-        ],
+        conns,
         params: vec![
-            ("PIN_TYPE".into(), Param::Bits(6, 0b000000)),
+            ("PIN_TYPE".into(), Param::Bits(6, pin_type)),
             ("PULLUP".into(), Param::Bits(1, 0)),
         ],
-        black_box: bb(&[
-            ("PACKAGE_PIN", InOut, 1),
-            ("OUTPUT_ENABLE", In, 1),
-            ("D_OUT_0", In, 1),
-            ("D_IN_0", Out, 1),
-            ("OUTPUT_CLK", In, 1),
-            ("INPUT_CLK", In, 1),
-        ]),
+        black_box: bb(&ports),
     }
 }
 
