@@ -147,25 +147,19 @@ fn verilog_stub(name: &str, params: &str, ports: &[(&str, &str)]) -> String {
 /// VHDL lint stubs for `board`'s top (entities with empty architectures)
 /// of the same primitives, for GHDL elaboration.
 pub fn vhdl(board: &Board) -> String {
-    if board.sb_io_input_registers() {
-        VHDL.replacen(
-            "D_OUT_0 : in std_logic; D_IN_0 : out std_logic);",
-            "D_OUT_0 : in std_logic; D_IN_0 : out std_logic;\n          INPUT_CLK : in std_logic := '0');",
-            1,
-        )
+    let input_clk = if board.sb_io_input_registers() {
+        ";\n          INPUT_CLK : in std_logic := '0'"
     } else {
-        VHDL.to_string()
-    }
-}
-
-/// The VHDL stubs of a board whose SB_IOs have no input register.
-const VHDL: &str = r#"-- LINT ONLY -- black-box stand-ins for vendor primitives; never simulate or synthesise.
+        ""
+    };
+    format!(
+        r#"-- LINT ONLY -- black-box stand-ins for vendor primitives; never simulate or synthesise.
 library ieee;
 use ieee.std_logic_1164.all;
 entity SB_IO is
     generic (PIN_TYPE : std_logic_vector(5 downto 0) := "000000"; PULLUP : std_logic := '0');
     port (PACKAGE_PIN : inout std_logic; OUTPUT_CLK : in std_logic := '0'; OUTPUT_ENABLE : in std_logic;
-          D_OUT_0 : in std_logic; D_IN_0 : out std_logic);
+          D_OUT_0 : in std_logic; D_IN_0 : out std_logic{input_clk});
 end entity SB_IO;
 architecture stub of SB_IO is
 begin
@@ -232,4 +226,6 @@ begin
     CLKOUT0 <= '0';
     LOCKED <= '0';
 end architecture stub;
-"#;
+"#
+    )
+}
