@@ -54,13 +54,11 @@ impl JcservoCore {
         let o0 = self.outputs(i);
         let ei = encoder_in(false, i, &self.regs.outputs());
         let n = self.encoder.run_alone(&ei, alone);
-        if whole_last && n == alone {
-            self.bank_alone(&ri, n);
-            self.jump_others(n, false);
-            return (len, self.step(i));
-        }
         let r = self.bank_alone(&ri, n);
         self.jump_others(n, false);
+        if whole_last && n == alone {
+            return (len, self.step(i));
+        }
         let o = CoreOut {
             emif_ed_out: r.emif_ed_out,
             emif_ed_oe: r.emif_ed_oe,
