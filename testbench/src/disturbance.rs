@@ -166,13 +166,9 @@ mod tests {
             f64::NEG_INFINITY,
             2f64.powi(52) - 0.5,
         ]);
-        let mut r = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rng = fastrand::Rng::with_seed(0x9e37_79b9_7f4a_7c15);
         for _ in 0..200_000 {
-            r ^= r << 13;
-            r ^= r >> 7;
-            r ^= r << 17;
-            let m = (r >> 11) as f64 / (1u64 << 53) as f64;
-            let y = (m - 0.5) * 10f64.powi((r % 40) as i32 - 20);
+            let y = (rng.f64() - 0.5) * 10f64.powi(rng.i32(-20..20));
             ys.extend([y, y.round(), -y.round()]);
         }
         for y in ys {

@@ -435,15 +435,9 @@ mod tests {
     #[test]
     fn series_with_its_first_terms_written_out_is_the_loop_bit_for_bit() {
         let mut xs = vec![0.0, -0.0, 1.0, 0.5, 0.25, 1e-300, f64::MIN_POSITIVE / 3.0];
-        let mut r = 0x2545_f491_4f6c_dd1d_u64;
-        for _ in 0..200_000 {
-            r ^= r << 13;
-            r ^= r >> 7;
-            r ^= r << 17;
-            // magnitudes from 1e-20 to 1 (the plant's a·τ is ~1e-8)
-            let m = (r >> 11) as f64 / (1u64 << 53) as f64;
-            xs.push(10f64.powf(-20.0 * m));
-        }
+        let mut rng = fastrand::Rng::with_seed(0x2545_f491_4f6c_dd1d);
+        // magnitudes from 1e-20 to 1 (the plant's a·τ is ~1e-8)
+        xs.extend((0..200_000).map(|_| 10f64.powf(-20.0 * rng.f64())));
         for x in xs {
             let (a, b) = (series12(x), series12_loop(x));
             assert!(
