@@ -17,7 +17,7 @@ fn has_sync_word(bytes: &[u8]) -> bool {
 }
 
 /// Runs `jcservo build` with `args`; its exit code, stdout and stderr.
-fn build(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, String) {
+fn build(args: &[&str]) -> (Option<i32>, String, String) {
     let r = bin().arg("build").args(args).output().unwrap();
     (
         r.status.code(),
@@ -42,12 +42,7 @@ fn build_writes_a_bitstream_that_meets_the_90_mhz_core_clock() {
     std::fs::write(out.join("top/build/stale.bin"), "old").unwrap();
     let link = d.join("link");
     std::os::unix::fs::symlink(&out, &link).unwrap();
-    let (code, so, se) = build(&[
-        "--board".as_ref(),
-        "hx8k-breakout".as_ref(),
-        "--out".as_ref(),
-        link.as_ref(),
-    ]);
+    let (code, so, se) = build(&["--board", "hx8k-breakout", "--out", link.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     assert!(std::fs::symlink_metadata(&link)
         .unwrap()
@@ -94,12 +89,12 @@ fn build_rejects_a_core_clock_the_design_cannot_make() {
     std::fs::write(&cfg, "clk_hz = 150000000\nsclk_div = 4\n").unwrap();
     let out = d.join("out");
     let (code, so, se) = build(&[
-        "--board".as_ref(),
-        "hx8k-breakout".as_ref(),
-        "--config".as_ref(),
-        cfg.as_ref(),
-        "--out".as_ref(),
-        out.as_ref(),
+        "--board",
+        "hx8k-breakout",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, Some(1), "{so}\n{se}");
     let err = se
@@ -127,10 +122,10 @@ fn the_eclkout_build_registers_the_bus_inputs_in_their_io_cells() {
     let d = scratch("build_eclkout");
     let out = d.join("out");
     let (code, so, se) = build(&[
-        "--board".as_ref(),
-        "hx8k-breakout-eclkout".as_ref(),
-        "--out".as_ref(),
-        out.as_ref(),
+        "--board",
+        "hx8k-breakout-eclkout",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, Some(0), "{so}\n{se}");
     let log = std::fs::read_to_string(out.join("top/build/nextpnr.log")).unwrap();

@@ -26,14 +26,7 @@ pub fn same_design_today(dir: &Path) -> Result<Vec<PathBuf>, String> {
     ]);
     let v = emit(&core, "jcservo_core", Lang::Verilog, &header)
         .map_err(|e| format!("65bde7a design: {e}"))?;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut files = Vec::new();
-    for f in &v.files {
-        let p = dir.join(&f.name);
-        std::fs::write(&p, &f.contents).map_err(|e| format!("{}: {e}", p.display()))?;
-        files.push(p);
-    }
-    Ok(files)
+    jcservo_hdl::flow::emitted::write_files(&v, dir).map_err(|e| e.to_string())
 }
 
 /// The Verilog files `dir/files.f` lists, in order.
